@@ -1,0 +1,46 @@
+//! The render side of lumen: from an ECS world to an image.
+//!
+//! Systems in [`systems`] flatten the world into plain render data ([`RenderGeometry`],
+//! [`RenderMaterials`], [`RenderLights`], [`RenderCamera`]) when, and only when, their inputs
+//! changed; [`render_frame`] then runs the per-pixel luminance pass over that data alone, never
+//! touching the world; [`output`] writes the result as PNG or EXR, atomically.
+//!
+//! ```
+//! use bevy_ecs::prelude::*;
+//! use glam::Vec3;
+//! use lumen_render::Frame;
+//! use lumen_scene::{Ambient, Background, Camera, Shape, SurfaceMaterial};
+//! use lumen_shading::Material;
+//! use lumen_geometry::Sphere;
+//!
+//! let mut world = World::new();
+//! world.insert_resource(Camera {
+//!     eye: Vec3::new(0.0, 0.0, 5.0), look_at: Vec3::ZERO, up: Vec3::Y,
+//!     fov_y: 30.0, width: 9, height: 9,
+//! });
+//! world.insert_resource(Ambient(Vec3::ONE));
+//! world.insert_resource(Background(Vec3::ZERO));
+//! world.spawn((
+//!     Shape::Sphere(Sphere { center: Vec3::ZERO, radius: 1.0 }),
+//!     SurfaceMaterial { name: "grey".into(), material: Material { ambient: Vec3::splat(0.5), ..Default::default() } },
+//! ));
+//! lumen_render::run(&mut world);
+//! let frame = world.resource::<Frame>();
+//! assert_eq!(frame.pixel(4, 4), Vec3::splat(0.5)); // ambient 1 · response 0.5 at the centre
+//! assert_eq!(frame.pixel(0, 0), Vec3::ZERO);       // the corner sees the background
+//! ```
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+mod data;
+mod frame;
+mod integrator;
+pub mod output;
+pub mod systems;
+
+pub use data::{RenderCamera, RenderGeometry, RenderLights, RenderMaterials, SceneView};
+pub use frame::Frame;
+pub use integrator::{render_frame, shade_pixel, trace, PixelTrace, RenderOptions, RenderStats};
+pub use systems::{
+    run, schedule, Progress, RebuildCounts, RenderError, RenderSchedule, RenderSettings,
+};

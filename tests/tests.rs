@@ -1,0 +1,7 @@
+//! lumen's integration tests: one test binary, one module per area.
+
+mod util;
+
+mod cli;
+mod ecs;
+mod scenes;
