@@ -1,0 +1,444 @@
+//! The scene's geometry: builder, nearest-hit and occlusion queries.
+
+use std::ops::Range;
+
+use glam::{Affine3A, Mat3A, Vec3};
+
+use crate::bvh::{BoxRay, Bvh, BvhPrim};
+use crate::float::{next_float_down, next_float_up};
+use crate::shapes::{
+    face_normal, plane_hit, plane_t, sphere_hit, sphere_t, triangle_hit, triangle_intersect,
+    triangle_t, PreparedRay,
+};
+use crate::{Hit, Plane, PrimId, Ray, Sphere, Triangle, TriangleMesh};
+
+/// No primitive (never a valid PrimId of a hit).
+const NO_PRIM: PrimId = PrimId::MAX;
+
+/// No BVH leaf slot.
+const NO_SLOT: u32 = u32::MAX;
+
+/// What a builder was given, in PrimId order.
+#[derive(Clone, Copy, Debug)]
+enum Input {
+    Sphere(Sphere),
+    Plane(Plane),
+    Triangle(Triangle),
+    /// A mesh face that could not be read (index out of range): kept for its PrimId, never hit.
+    Invalid,
+}
+
+/// How much time the BVH build spends to make traversal faster (obvhs' presets).
+///
+/// Measured with `examples/bvh.rs` (release; 1M triangles, 1M random rays, one thread of a shared
+/// 2-vCPU AMD EPYC VM, run-to-run noise about ±30%): the build takes 0.8–1.3 s for `Fastest`,
+/// `Fast` and `Medium` and 1.6–2.1 s for `High`; closest-hit queries run at 1.1–1.8 M rays/s on
+/// a height field and 0.15–0.3 M rays/s on a random triangle soup with every preset, the
+/// presets' traversal differences staying within the noise. The default is therefore obvhs'
+/// recommended `Medium`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum BuildQuality {
+    /// obvhs `fastest_build`: for geometry rebuilt every frame.
+    Fastest,
+    /// obvhs `fast_build`.
+    Fast,
+    /// obvhs `medium_build`: the default.
+    #[default]
+    Medium,
+    /// obvhs `slow_build` (spatial pre-splits are not used by the generic builder).
+    High,
+}
+
+impl BuildQuality {
+    fn params(self) -> obvhs::BvhBuildParams {
+        use obvhs::BvhBuildParams as P;
+        match self {
+            BuildQuality::Fastest => P::fastest_build(),
+            BuildQuality::Fast => P::fast_build(),
+            BuildQuality::Medium => P::medium_build(),
+            BuildQuality::High => P::slow_build(),
+        }
+    }
+}
+
+/// Collects primitives, then builds a [`Geometry`]. PrimIds are handed out in insertion order.
+#[derive(Clone, Debug, Default)]
+pub struct GeometryBuilder {
+    inputs: Vec<Input>,
+}
+
+impl GeometryBuilder {
+    /// An empty builder.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Number of primitives added so far.
+    pub fn prim_count(&self) -> usize {
+        self.inputs.len()
+    }
+
+    fn push(&mut self, input: Input) -> PrimId {
+        let id = PrimId::try_from(self.inputs.len()).expect("more than u32::MAX primitives");
+        assert!(id != NO_PRIM, "more than u32::MAX - 1 primitives");
+        self.inputs.push(input);
+        id
+    }
+
+    /// Adds a sphere (one with a non-finite centre or radius ≤ 0 is kept but never hit).
+    pub fn sphere(&mut self, s: Sphere) -> PrimId {
+        self.push(Input::Sphere(s))
+    }
+
+    /// Adds an infinite plane (its normal is normalised; a zero or non-finite one is never hit).
+    pub fn plane(&mut self, p: Plane) -> PrimId {
+        self.push(Input::Plane(p))
+    }
+
+    /// Adds a triangle (a degenerate one keeps its PrimId but is never hit).
+    pub fn triangle(&mut self, t: Triangle) -> PrimId {
+        self.push(Input::Triangle(t))
+    }
+
+    /// Adds every face of `mesh` placed by `transform` (points by the affine map, normals by its inverse transpose, renormalised); returns the PrimIds of the faces, consecutive.
+    ///
+    /// A transform that mirrors (negative determinant) also swaps the winding of each face so that
+    /// face normals keep pointing the way the transformed normals do. Faces with out-of-range
+    /// indices (see [`TriangleMesh::validate`]) keep their PrimId but are never hit; vertex normals
+    /// are ignored if their count does not match the positions.
+    pub fn mesh(&mut self, mesh: &TriangleMesh, transform: Affine3A) -> Range<PrimId> {
+        let start = PrimId::try_from(self.inputs.len()).expect("more than u32::MAX primitives");
+        let positions: Vec<Vec3> = mesh
+            .positions
+            .iter()
+            .map(|&p| transform.transform_point3(p))
+            .collect();
+        let normal_matrix: Mat3A = transform.matrix3.inverse().transpose();
+        let normals: Option<Vec<Vec3>> = mesh
+            .normals
+            .as_ref()
+            .filter(|n| n.len() == mesh.positions.len())
+            .map(|n| {
+                n.iter()
+                    .map(|&n| (normal_matrix * n).normalize_or_zero())
+                    .collect()
+            });
+        let mirror = transform.matrix3.determinant() < 0.0;
+        self.inputs.reserve(mesh.indices.len());
+        for idx in &mesh.indices {
+            let [a, mut b, mut c] = idx.map(|k| k as usize);
+            if mirror {
+                std::mem::swap(&mut b, &mut c);
+            }
+            if a.max(b).max(c) >= positions.len() {
+                self.push(Input::Invalid);
+                continue;
+            }
+            let t = Triangle {
+                v: [positions[a], positions[b], positions[c]],
+                normals: normals.as_ref().map(|n| [n[a], n[b], n[c]]),
+            };
+            self.push(Input::Triangle(t));
+        }
+        let end = PrimId::try_from(self.inputs.len()).expect("more than u32::MAX primitives");
+        start..end
+    }
+
+    /// Builds the acceleration structure with the default [`BuildQuality::Medium`].
+    pub fn build(self) -> Geometry {
+        self.build_with_quality(BuildQuality::default())
+    }
+
+    /// Builds the acceleration structure with the given build-time/traversal-speed trade-off.
+    pub fn build_with_quality(self, quality: BuildQuality) -> Geometry {
+        let mut prims = Vec::with_capacity(self.inputs.len());
+        let mut vertex_normals = Vec::new();
+        let mut planes = Vec::new();
+        let mut bounded = Vec::new();
+        for (id, input) in self.inputs.into_iter().enumerate() {
+            let id = id as PrimId;
+            let prim = match input {
+                Input::Sphere(s) if s.is_valid() => {
+                    bounded.push(BvhPrim::Sphere {
+                        center: s.center,
+                        radius: s.radius,
+                        id,
+                    });
+                    Prim::Sphere(s)
+                }
+                Input::Plane(p) => match p.normal.try_normalize() {
+                    Some(normal) if p.point.is_finite() => {
+                        let p = Plane {
+                            point: p.point,
+                            normal,
+                        };
+                        planes.push((p, id));
+                        Prim::Plane(p)
+                    }
+                    _ => Prim::Degenerate,
+                },
+                // Degenerate triangles are skipped here, so no test ever sees them.
+                Input::Triangle(t) if face_normal(&t.v).is_some() => {
+                    let normals = match t.normals {
+                        Some(n) => {
+                            vertex_normals.push(n);
+                            (vertex_normals.len() - 1) as u32
+                        }
+                        None => NO_NORMALS,
+                    };
+                    bounded.push(BvhPrim::Triangle {
+                        v: t.v,
+                        id,
+                        normals,
+                    });
+                    Prim::Triangle { v: t.v, normals }
+                }
+                _ => Prim::Degenerate,
+            };
+            prims.push(prim);
+        }
+        Geometry {
+            bvh: Bvh::build(bounded, quality.params()),
+            prims,
+            vertex_normals,
+            planes,
+        }
+    }
+}
+
+/// `Prim::Triangle::normals` when the triangle has no vertex normals.
+const NO_NORMALS: u32 = u32::MAX;
+
+/// A primitive as stored, by PrimId.
+#[derive(Clone, Copy, Debug)]
+enum Prim {
+    Sphere(Sphere),
+    Plane(Plane),
+    /// `normals` indexes `Geometry::vertex_normals`, or is NO_NORMALS.
+    Triangle {
+        v: [Vec3; 3],
+        normals: u32,
+    },
+    /// Never hit.
+    Degenerate,
+}
+
+impl Prim {
+    #[inline(always)]
+    fn t(&self, r: &PreparedRay) -> f32 {
+        match self {
+            Prim::Sphere(s) => sphere_t(r, s.center, s.radius),
+            Prim::Plane(p) => plane_t(r, p.point, p.normal),
+            Prim::Triangle { v, .. } => triangle_t(r, v),
+            Prim::Degenerate => f32::INFINITY,
+        }
+    }
+}
+
+/// Spheres, planes and triangles with a BVH over the bounded ones; immutable, `Send + Sync`.
+#[derive(Clone)]
+pub struct Geometry {
+    prims: Vec<Prim>,
+    vertex_normals: Vec<[Vec3; 3]>,
+    /// Infinite planes cannot be bounded, so they are tested in a loop beside the BVH.
+    planes: Vec<(Plane, PrimId)>,
+    bvh: Option<Bvh>,
+}
+
+impl std::fmt::Debug for Geometry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Geometry")
+            .field("prims", &self.prims.len())
+            .field("planes", &self.planes.len())
+            .field("bvh_nodes", &self.bvh.as_ref().map_or(0, Bvh::node_count))
+            .finish()
+    }
+}
+
+/// pbrt-v4's OffsetRayOrigin: moves `p` along ±`n` (the side `dir` leaves to) just past its error
+/// box, then one more ulp away, so a ray from there cannot re-hit the surface `p` came from.
+fn offset_ray_origin(p: Vec3, error: Vec3, n: Vec3, dir: Vec3) -> Vec3 {
+    let d = n.abs().dot(error);
+    let mut offset = d * n;
+    if dir.dot(n) < 0.0 {
+        offset = -offset;
+    }
+    let mut po = p + offset;
+    for i in 0..3 {
+        if offset[i] > 0.0 {
+            po[i] = next_float_up(po[i]);
+        } else if offset[i] < 0.0 {
+            po[i] = next_float_down(po[i]);
+        }
+    }
+    po
+}
+
+/// A shadow ray ready to test: prepared ray, shortened t_max, primitive to ignore.
+struct ShadowRay {
+    r: PreparedRay,
+    t_max: f32,
+    skip: PrimId,
+}
+
+impl Geometry {
+    /// Number of primitives, degenerate ones included (PrimIds are `0..prim_count()`).
+    pub fn prim_count(&self) -> usize {
+        self.prims.len()
+    }
+
+    /// Nearest hit with t > 0 (t in (0, inf)).
+    ///
+    /// Ties in t go to the lowest PrimId, so the result does not depend on traversal order.
+    pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
+        let r = PreparedRay::new(ray.origin, ray.dir)?;
+        let mut best_t = f32::INFINITY;
+        let mut best_id = NO_PRIM;
+        for (p, id) in &self.planes {
+            let t = plane_t(&r, p.point, p.normal);
+            consider(t, *id, &mut best_t, &mut best_id);
+        }
+        let mut best_slot = NO_SLOT;
+        if let Some(bvh) = &self.bvh {
+            bvh.closest(
+                &r,
+                &BoxRay::new(&r),
+                &mut best_t,
+                &mut best_id,
+                &mut best_slot,
+            );
+            if best_slot != NO_SLOT {
+                // Complete the hit from the BVH's copy of the primitive: same data, already cached.
+                let prim = match *bvh.prim(best_slot) {
+                    BvhPrim::Triangle { v, normals, .. } => Prim::Triangle { v, normals },
+                    BvhPrim::Sphere { center, radius, .. } => {
+                        Prim::Sphere(Sphere { center, radius })
+                    }
+                };
+                return Some(self.make_hit(&r, best_t, best_id, &prim));
+            }
+        }
+        (best_id != NO_PRIM)
+            .then(|| self.make_hit(&r, best_t, best_id, &self.prims[best_id as usize]))
+    }
+
+    /// Same as intersect, by testing every primitive (reference for tests).
+    pub fn intersect_brute_force(&self, ray: &Ray) -> Option<Hit> {
+        let r = PreparedRay::new(ray.origin, ray.dir)?;
+        let mut best_t = f32::INFINITY;
+        let mut best_id = NO_PRIM;
+        for (id, prim) in self.prims.iter().enumerate() {
+            consider(prim.t(&r), id as PrimId, &mut best_t, &mut best_id);
+        }
+        (best_id != NO_PRIM)
+            .then(|| self.make_hit(&r, best_t, best_id, &self.prims[best_id as usize]))
+    }
+
+    /// Is any primitive crossing the segment that leaves the surface at `from` in unit direction `dir`, up to distance `t_max` measured from `from.point` (f32::INFINITY for a directional light)? Never reports the surface `from` itself ("shadow acne") at any scale.
+    ///
+    /// How, without any fixed epsilon: the ray starts at `from.point` pushed along
+    /// ±`from.geometric_normal` by the hit's own error bound (`from.error`, pbrt's
+    /// OffsetRayOrigin) plus one ulp, and `t_max` is shortened by that shift so the segment's end is
+    /// not overshot. The bound is relative to the coordinates, so this holds at any scale, and it is
+    /// as small as the arithmetic allows, so small gaps and contact shadows survive. Moreover a plane
+    /// or triangle cannot block a ray leaving its own surface, and a sphere cannot block one leaving
+    /// it outwards (it is convex), so `from.prim` is skipped in those cases; a ray leaving a sphere
+    /// inwards still hits its far side. If the segment ends on a surface (an area light), pass a
+    /// `t_max` slightly short of it.
+    pub fn occluded(&self, from: &Hit, dir: Vec3, t_max: f32) -> bool {
+        let Some(s) = self.shadow_ray(from, dir, t_max, true) else {
+            return false;
+        };
+        self.any_hit(&s)
+    }
+
+    /// Same as occluded, by testing every primitive (reference for tests).
+    pub fn occluded_brute_force(&self, from: &Hit, dir: Vec3, t_max: f32) -> bool {
+        let Some(s) = self.shadow_ray(from, dir, t_max, true) else {
+            return false;
+        };
+        self.any_hit_brute_force(&s)
+    }
+
+    fn any_hit(&self, s: &ShadowRay) -> bool {
+        for (p, id) in &self.planes {
+            if *id != s.skip && plane_t(&s.r, p.point, p.normal) < s.t_max {
+                return true;
+            }
+        }
+        match &self.bvh {
+            Some(bvh) => bvh.any(&s.r, &BoxRay::new(&s.r), s.t_max, s.skip),
+            None => false,
+        }
+    }
+
+    fn any_hit_brute_force(&self, s: &ShadowRay) -> bool {
+        self.prims
+            .iter()
+            .enumerate()
+            .any(|(id, prim)| id as PrimId != s.skip && prim.t(&s.r) < s.t_max)
+    }
+
+    /// Occlusion query without skipping `from.prim`: checks that the offset alone avoids acne.
+    #[cfg(test)]
+    pub(crate) fn occluded_without_self_skip(&self, from: &Hit, dir: Vec3, t_max: f32) -> bool {
+        self.shadow_ray(from, dir, t_max, false)
+            .is_some_and(|s| self.any_hit(&s))
+    }
+
+    fn shadow_ray(&self, from: &Hit, dir: Vec3, t_max: f32, skip_self: bool) -> Option<ShadowRay> {
+        if !(t_max > 0.0) {
+            return None;
+        }
+        let origin = offset_ray_origin(from.point, from.error, from.geometric_normal, dir);
+        let t_max = t_max - (origin - from.point).length();
+        if !(t_max > 0.0) {
+            return None;
+        }
+        let r = PreparedRay::new(origin, dir)?;
+        let skip = match self.prims.get(from.prim as usize) {
+            _ if !skip_self => NO_PRIM,
+            Some(Prim::Plane(_) | Prim::Triangle { .. }) => from.prim,
+            Some(Prim::Sphere(s)) if (from.point - s.center).dot(dir) >= 0.0 => from.prim,
+            _ => NO_PRIM,
+        };
+        Some(ShadowRay { r, t_max, skip })
+    }
+
+    fn make_hit(&self, r: &PreparedRay, t: f32, id: PrimId, prim: &Prim) -> Hit {
+        let (point, normal, geometric_normal, error) = match prim {
+            Prim::Sphere(s) => {
+                let (point, n, error) = sphere_hit(r, t, s.center, s.radius);
+                (point, n, n, error)
+            }
+            Prim::Plane(p) => {
+                let (point, error) = plane_hit(r, t, p.point, p.normal);
+                (point, p.normal, p.normal, error)
+            }
+            Prim::Triangle { v, normals } => {
+                // Same test again for the barycentrics: deterministic, so the same t.
+                let bary = triangle_intersect(r, v).map_or([1.0 / 3.0; 3], |(_, b)| b);
+                let n = (*normals != NO_NORMALS).then(|| &self.vertex_normals[*normals as usize]);
+                triangle_hit(bary, v, n)
+            }
+            Prim::Degenerate => unreachable!("degenerate primitives are never hit"),
+        };
+        Hit {
+            t,
+            prim: id,
+            point,
+            normal,
+            geometric_normal,
+            error,
+        }
+    }
+}
+
+/// Keeps the nearest of (t, id), ties to the lowest id.
+#[inline(always)]
+fn consider(t: f32, id: PrimId, best_t: &mut f32, best_id: &mut PrimId) {
+    if t < *best_t || (t == *best_t && t < f32::INFINITY && id < *best_id) {
+        *best_t = t;
+        *best_id = id;
+    }
+}

@@ -1,0 +1,84 @@
+//! Rays, primitives and the acceleration structure of lumen.
+//!
+//! This crate knows rays and hits, never materials or lights: a [`Geometry`]
+//! answers "what is the nearest surface along this ray" and "is anything in
+//! the way on this segment", naming surfaces by [`PrimId`] only.
+//!
+//! * Primitives: [`Sphere`], infinite [`Plane`], [`Triangle`] (optionally with vertex normals)
+//!   and indexed [`TriangleMesh`]es placed by an affine transform.
+//! * [`GeometryBuilder`] collects them (PrimIds in insertion order) and builds a [`Geometry`]:
+//!   an obvhs CWBVH8 over spheres and triangles, planes tested beside it.
+//! * Robustness: watertight triangle test, cancellation-free sphere test, hit points carrying a
+//!   per-axis error bound that [`Geometry::occluded`] uses to leave surfaces without any fixed
+//!   epsilon, so shadows are free of acne at every scale.
+//! * [`PinholeCamera`] makes the primary rays.
+//!
+//! Build and traversal figures for 1M triangles are in [`BuildQuality`]; `examples/bvh.rs`
+//! measures them.
+//!
+//! # Example
+//!
+//! ```
+//! use lumen_geometry::{GeometryBuilder, Ray, Triangle, TriangleMesh, Vec3};
+//! use glam::Affine3A;
+//!
+//! // A unit quad in the z = 0 plane, made of the caller's own triangles.
+//! let quad = TriangleMesh {
+//!     positions: vec![
+//!         Vec3::new(0.0, 0.0, 0.0),
+//!         Vec3::new(1.0, 0.0, 0.0),
+//!         Vec3::new(1.0, 1.0, 0.0),
+//!         Vec3::new(0.0, 1.0, 0.0),
+//!     ],
+//!     normals: None,
+//!     indices: vec![[0, 1, 2], [0, 2, 3]],
+//! };
+//! quad.validate().expect("valid mesh");
+//!
+//! let mut builder = GeometryBuilder::new();
+//! let faces = builder.mesh(&quad, Affine3A::from_translation(Vec3::new(0.0, 0.0, -2.0)));
+//! let lone = builder.triangle(Triangle::new(Vec3::ZERO, Vec3::X, Vec3::Y));
+//! let geometry = builder.build();
+//! assert_eq!(faces, 0..2);
+//! assert_eq!(lone, 2);
+//!
+//! // From z = 1 straight down: the lone triangle at z = 0 is nearer than the quad at z = -2.
+//! let ray = Ray::new(Vec3::new(0.25, 0.25, 1.0), Vec3::new(0.0, 0.0, -1.0));
+//! let hit = geometry.intersect(&ray).expect("hit");
+//! assert_eq!(hit.prim, lone);
+//! assert_eq!(hit.t, 1.0);
+//! assert_eq!(hit.normal, Vec3::Z);
+//!
+//! // Is the quad shadowed from a light straight above? Yes, by the lone triangle.
+//! let below = geometry
+//!     .intersect(&Ray::new(Vec3::new(0.75, 0.75, -1.0), Vec3::new(0.0, 0.0, -1.0)))
+//!     .expect("hit the quad");
+//! assert!(faces.contains(&below.prim));
+//! assert!(!geometry.occluded(&below, Vec3::Z, f32::INFINITY)); // (0.75, 0.75) is outside the triangle
+//! let shaded = geometry
+//!     .intersect(&Ray::new(Vec3::new(0.2, 0.2, -1.0), Vec3::new(0.0, 0.0, -1.0)))
+//!     .expect("hit the quad");
+//! assert!(geometry.occluded(&shaded, Vec3::Z, f32::INFINITY));
+//! ```
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+// `!(x > 0.0)` is deliberate throughout: it also rejects NaN, which `x <= 0.0` would let through.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+mod bvh;
+mod camera;
+mod float;
+mod geometry;
+mod mesh;
+mod ray;
+mod shapes;
+
+#[cfg(test)]
+mod tests;
+
+pub use camera::{CameraError, PinholeCamera};
+pub use geometry::{BuildQuality, Geometry, GeometryBuilder};
+pub use glam::Vec3;
+pub use mesh::{MeshError, TriangleMesh};
+pub use ray::{Hit, PrimId, Ray};
+pub use shapes::{Plane, Sphere, Triangle};

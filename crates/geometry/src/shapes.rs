@@ -1,0 +1,349 @@
+//! Spheres, planes and triangles, and their ray tests.
+//!
+//! The tests are split in two: a cheap `*_t` function that only finds the distance (run for every
+//! candidate during traversal) and a `*_hit` function that works out point, normals and error bound
+//! for the single winner. Both the BVH and the brute-force path call the same `*_t` functions, so
+//! their distances agree bit for bit.
+
+use glam::{DVec3, Vec3};
+
+use crate::float::gamma;
+
+/// A sphere.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sphere {
+    /// Centre.
+    pub center: Vec3,
+    /// Radius, > 0.
+    pub radius: f32,
+}
+
+impl Sphere {
+    /// A sphere of centre `center` and radius `radius`.
+    pub fn new(center: Vec3, radius: f32) -> Sphere {
+        Sphere { center, radius }
+    }
+
+    /// Whether the sphere can be hit at all (finite centre, finite radius > 0).
+    pub fn is_valid(&self) -> bool {
+        self.center.is_finite() && self.radius.is_finite() && self.radius > 0.0
+    }
+}
+
+/// An infinite plane through `point` with unit `normal`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Plane {
+    /// A point on the plane.
+    pub point: Vec3,
+    /// Unit normal.
+    pub normal: Vec3,
+}
+
+impl Plane {
+    /// A plane through `point` with normal `normal` (normalised here).
+    pub fn new(point: Vec3, normal: Vec3) -> Plane {
+        Plane {
+            point,
+            normal: normal.normalize_or_zero(),
+        }
+    }
+}
+
+/// A triangle with optional per-vertex normals (interpolated when present).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Triangle {
+    /// Vertices.
+    pub v: [Vec3; 3],
+    /// Per-vertex unit normals, if the source gave them.
+    pub normals: Option<[Vec3; 3]>,
+}
+
+impl Triangle {
+    /// A flat triangle (no vertex normals).
+    pub fn new(a: Vec3, b: Vec3, c: Vec3) -> Triangle {
+        Triangle {
+            v: [a, b, c],
+            normals: None,
+        }
+    }
+
+    /// A triangle whose shading normal interpolates the vertex normals `n`.
+    pub fn with_normals(v: [Vec3; 3], n: [Vec3; 3]) -> Triangle {
+        Triangle {
+            v,
+            normals: Some(n),
+        }
+    }
+
+    /// Unit face normal `normalize((b-a)×(c-a))`, or None for a degenerate (zero-area or non-finite) triangle.
+    pub fn face_normal(&self) -> Option<Vec3> {
+        face_normal(&self.v)
+    }
+}
+
+/// Face normal computed in f64 so that thin but valid triangles are not mistaken for degenerate
+/// ones by f32 underflow/cancellation in the cross product.
+pub(crate) fn face_normal(v: &[Vec3; 3]) -> Option<Vec3> {
+    if !(v[0].is_finite() && v[1].is_finite() && v[2].is_finite()) {
+        return None;
+    }
+    let a = v[0].as_dvec3();
+    let n: DVec3 = (v[1].as_dvec3() - a).cross(v[2].as_dvec3() - a);
+    let len = n.length();
+    if !(len > 0.0 && len.is_finite()) {
+        return None;
+    }
+    let n = (n / len).as_vec3();
+    // Guards against a cross product of (exactly) collinear points cast down to zero.
+    (n.length_squared() > 0.5).then_some(n)
+}
+
+/// A ray with everything the primitive tests precompute once per ray.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PreparedRay {
+    pub o: Vec3,
+    pub d: Vec3,
+    /// |d|, for the relative parallel test of planes.
+    pub d_len: f32,
+    // Watertight test set-up (Woop et al. 2013): the axis of largest |d| becomes z.
+    kx: usize,
+    ky: usize,
+    kz: usize,
+    sx: f32,
+    sy: f32,
+    sz: f32,
+}
+
+impl PreparedRay {
+    /// None for a ray that cannot hit anything (non-finite, or zero direction).
+    pub fn new(o: Vec3, d: Vec3) -> Option<PreparedRay> {
+        if !(o.is_finite() && d.is_finite()) || d == Vec3::ZERO {
+            return None;
+        }
+        let ad = d.abs();
+        let kz = if ad.x >= ad.y && ad.x >= ad.z {
+            0
+        } else if ad.y >= ad.z {
+            1
+        } else {
+            2
+        };
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        // Keeps the winding of the projected triangle, so a positive determinant means front-facing.
+        if d[kz] < 0.0 {
+            std::mem::swap(&mut kx, &mut ky);
+        }
+        Some(PreparedRay {
+            o,
+            d,
+            d_len: d.length(),
+            kx,
+            ky,
+            kz,
+            sx: d[kx] / d[kz],
+            sy: d[ky] / d[kz],
+            sz: 1.0 / d[kz],
+        })
+    }
+}
+
+/// Watertight ray/triangle test (Woop, Benthin, Wald 2013): the edge functions are evaluated in a
+/// ray-aligned frame where they only depend on the edge's own two vertices, so a ray crossing a
+/// shared edge sees the same sign from both triangles and cannot slip through. Exact zeros are
+/// re-evaluated in f64 as in the paper. The final `t > δt` check is pbrt-v4's conservative bound
+/// that the hit really is in front of the origin.
+///
+/// Returns `(t, [b0, b1, b2])` with `b_i` the barycentric weight of vertex `i`.
+#[inline(always)]
+pub(crate) fn triangle_intersect(r: &PreparedRay, v: &[Vec3; 3]) -> Option<(f32, [f32; 3])> {
+    let a = v[0] - r.o;
+    let b = v[1] - r.o;
+    let c = v[2] - r.o;
+    let (kx, ky, kz) = (r.kx, r.ky, r.kz);
+    let ax = a[kx] - r.sx * a[kz];
+    let ay = a[ky] - r.sy * a[kz];
+    let bx = b[kx] - r.sx * b[kz];
+    let by = b[ky] - r.sy * b[kz];
+    let cx = c[kx] - r.sx * c[kz];
+    let cy = c[ky] - r.sy * c[kz];
+
+    let mut u = cx * by - cy * bx;
+    let mut v_ = ax * cy - ay * cx;
+    let mut w = bx * ay - by * ax;
+    if u == 0.0 || v_ == 0.0 || w == 0.0 {
+        // The products are exact in f64, so the sign of an edge function through a vertex or edge is exact.
+        let (ax, ay, bx, by, cx, cy) = (
+            ax as f64, ay as f64, bx as f64, by as f64, cx as f64, cy as f64,
+        );
+        u = (cx * by - cy * bx) as f32;
+        v_ = (ax * cy - ay * cx) as f32;
+        w = (bx * ay - by * ax) as f32;
+    }
+    if (u < 0.0 || v_ < 0.0 || w < 0.0) && (u > 0.0 || v_ > 0.0 || w > 0.0) {
+        return None;
+    }
+    let det = u + v_ + w;
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let az = r.sz * a[kz];
+    let bz = r.sz * b[kz];
+    let cz = r.sz * c[kz];
+    let t_scaled = u * az + v_ * bz + w * cz;
+    // t = t_scaled / det must be > 0: same sign (NaN-safe comparisons).
+    if det > 0.0 {
+        if !(t_scaled > 0.0) {
+            return None;
+        }
+    } else if !(t_scaled < 0.0) {
+        return None;
+    }
+    let inv_det = 1.0 / det;
+    let t = t_scaled * inv_det;
+
+    // pbrt-v4: reject t within its own rounding error of 0 (sign of t not certain there).
+    let max_zt = az.abs().max(bz.abs()).max(cz.abs());
+    let delta_z = gamma(3) * max_zt;
+    let max_xt = ax.abs().max(bx.abs()).max(cx.abs());
+    let max_yt = ay.abs().max(by.abs()).max(cy.abs());
+    let delta_x = gamma(5) * (max_xt + max_zt);
+    let delta_y = gamma(5) * (max_yt + max_zt);
+    let delta_e = 2.0 * (gamma(2) * max_xt * max_yt + delta_y * max_xt + delta_x * max_yt);
+    let max_e = u.abs().max(v_.abs()).max(w.abs());
+    let delta_t =
+        3.0 * (gamma(3) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_det.abs();
+    if !(t > delta_t) || t == f32::INFINITY {
+        return None;
+    }
+    Some((t, [u * inv_det, v_ * inv_det, w * inv_det]))
+}
+
+/// Distance to a triangle, or +inf on a miss.
+#[inline(always)]
+pub(crate) fn triangle_t(r: &PreparedRay, v: &[Vec3; 3]) -> f32 {
+    match triangle_intersect(r, v) {
+        Some((t, _)) => t,
+        None => f32::INFINITY,
+    }
+}
+
+/// Surface data of a triangle hit: `(point, shading normal, geometric normal, error)`.
+///
+/// The point is the barycentric combination of the vertices (not `o + t d`), whose error bound
+/// (pbrt-v4: γ7 Σ|b_i v_i|) does not grow with the ray length.
+pub(crate) fn triangle_hit(
+    bary: [f32; 3],
+    v: &[Vec3; 3],
+    vertex_normals: Option<&[Vec3; 3]>,
+) -> (Vec3, Vec3, Vec3, Vec3) {
+    let p0 = bary[0] * v[0];
+    let p1 = bary[1] * v[1];
+    let p2 = bary[2] * v[2];
+    let point = p0 + p1 + p2;
+    let error = gamma(7) * (p0.abs() + p1.abs() + p2.abs());
+    // Only non-degenerate triangles reach here, so the face normal exists.
+    let mut ng = face_normal(v).unwrap_or(Vec3::Z);
+    let ns = match vertex_normals {
+        Some(n) => {
+            let ns = (bary[0] * n[0] + bary[1] * n[1] + bary[2] * n[2]).normalize_or_zero();
+            if ns == Vec3::ZERO || !ns.is_finite() {
+                // Opposing or zero vertex normals: fall back to the face normal.
+                ng
+            } else {
+                // pbrt's convention: the geometric normal lies in the shading normal's hemisphere, so
+                // the winding of the source does not matter once normals are given.
+                if ng.dot(ns) < 0.0 {
+                    ng = -ng;
+                }
+                ns
+            }
+        }
+        None => ng,
+    };
+    (point, ns, ng, error)
+}
+
+/// Distance to a sphere, or +inf on a miss; the far root when the origin is inside.
+///
+/// "Precision Improvements for Ray/Sphere Intersection" (Ray Tracing Gems ch. 7): the discriminant
+/// is `r² - |l|²` with `l` the vector from the centre to the closest approach, instead of
+/// `b² - 4ac` which cancels catastrophically for small or distant spheres; the near root comes
+/// from `c/q` so it does not cancel either.
+#[inline(always)]
+pub(crate) fn sphere_t(r: &PreparedRay, center: Vec3, radius: f32) -> f32 {
+    let f = r.o - center;
+    let a = r.d.dot(r.d);
+    let b = f.dot(r.d); // half of the usual b
+    let r2 = radius * radius;
+    let c = f.dot(f) - r2;
+    let l = f - (b / a) * r.d;
+    let disc = a * (r2 - l.dot(l)); // = b² - ac
+    if !(disc >= 0.0) {
+        return f32::INFINITY;
+    }
+    let q = -(b + disc.sqrt().copysign(b));
+    if q == 0.0 {
+        // Tangent at the origin itself: t = 0 is not a hit.
+        return f32::INFINITY;
+    }
+    let t0 = c / q;
+    let t1 = q / a;
+    let (t_near, t_far) = if t0 <= t1 { (t0, t1) } else { (t1, t0) };
+    let t = if t_near > 0.0 { t_near } else { t_far };
+    if t > 0.0 && t < f32::INFINITY {
+        t
+    } else {
+        f32::INFINITY
+    }
+}
+
+/// Surface data of a sphere hit: `(point, normal, error)`.
+///
+/// The point is reprojected onto the sphere (centre + r·n) which removes the error along the normal
+/// that `o + t d` carries; the bound is pbrt's γ5|p - c| for the reprojection plus the rounding of
+/// the final addition of the centre.
+pub(crate) fn sphere_hit(r: &PreparedRay, t: f32, center: Vec3, radius: f32) -> (Vec3, Vec3, Vec3) {
+    let v = r.o + t * r.d - center;
+    let n = {
+        let n = v.normalize_or_zero();
+        if n == Vec3::ZERO {
+            // Unreachable for radius > 0 unless it underflows; any unit vector keeps the output finite.
+            -r.d.normalize_or_zero()
+        } else {
+            n
+        }
+    };
+    let p_rel = n * radius;
+    let point = center + p_rel;
+    let error = gamma(5) * p_rel.abs() + gamma(2) * point.abs();
+    (point, n, error)
+}
+
+/// Distance to a plane, or +inf on a miss (including rays parallel to it within f32 precision).
+#[inline(always)]
+pub(crate) fn plane_t(r: &PreparedRay, point: Vec3, normal: Vec3) -> f32 {
+    let denom = normal.dot(r.d);
+    // Relative test: |cos| below f32 resolution means "parallel"; also rejects NaN.
+    if !(denom.abs() > f32::EPSILON * r.d_len) {
+        return f32::INFINITY;
+    }
+    let t = normal.dot(point - r.o) / denom;
+    if t > 0.0 && t < f32::INFINITY {
+        t
+    } else {
+        f32::INFINITY
+    }
+}
+
+/// Surface data of a plane hit: `(point, error)`.
+///
+/// `o + t d` is projected back onto the plane so that its error along the normal no longer scales
+/// with `t`; the bound covers the projection's dot product and the final rounding.
+pub(crate) fn plane_hit(r: &PreparedRay, t: f32, p0: Vec3, n: Vec3) -> (Vec3, Vec3) {
+    let p = r.o + t * r.d;
+    let p = p - n * n.dot(p - p0);
+    let an = n.abs();
+    let error = gamma(2) * p.abs() + an * (gamma(4) * an.dot((p - p0).abs()));
+    (p, error)
+}
