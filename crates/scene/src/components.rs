@@ -1,0 +1,112 @@
+//! The ECS vocabulary of a lumen scene: components on entities and world resources.
+//!
+//! Objects are entities with a [`Shape`] and a [`SurfaceMaterial`] (and for meshes a
+//! [`Placement`]); lights are entities with one of [`DirectionalLight`], [`PointLight`] or
+//! [`SpotLight`]; the camera, ambient light and background are resources. Any entity may
+//! carry a [`Label`] with its name from the scene file.
+
+use std::sync::Arc;
+
+use bevy_ecs::prelude::{Component, Resource};
+use glam::{Affine3A, EulerRot, Quat, Vec3};
+use lumen_geometry::{Plane, Sphere, Triangle, TriangleMesh};
+use lumen_shading::Material;
+
+/// The name an entity has in the scene file (`name: "..."`), for tools and messages.
+#[derive(Component, Clone, Debug, PartialEq, Eq)]
+pub struct Label(pub String);
+
+/// The geometry of a scene object.
+#[derive(Component, Clone, Debug, PartialEq)]
+pub enum Shape {
+    /// A sphere.
+    Sphere(Sphere),
+    /// An infinite plane.
+    Plane(Plane),
+    /// A single triangle (flat normal).
+    Triangle(Triangle),
+    /// A triangle mesh in its own coordinates, placed by the entity's [`Placement`].
+    Mesh(Arc<TriangleMesh>),
+}
+
+/// Where a mesh's own coordinates sit in the world: `translate + Rz·Ry·Rx·(scale·p)`.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct Placement {
+    /// Offset added last.
+    pub translate: Vec3,
+    /// Rotation about the world x, y and z axes, in degrees, applied x first.
+    pub rotate_degrees: Vec3,
+    /// Uniform scale, applied first.
+    pub scale: f32,
+}
+
+impl Default for Placement {
+    fn default() -> Self {
+        Placement {
+            translate: Vec3::ZERO,
+            rotate_degrees: Vec3::ZERO,
+            scale: 1.0,
+        }
+    }
+}
+
+impl Placement {
+    /// The affine map `p ↦ translate + Rz·Ry·Rx·(scale·p)`.
+    pub fn to_affine(&self) -> Affine3A {
+        let r = self.rotate_degrees;
+        // Extrinsic x-then-y-then-z about world axes is the intrinsic ZYX product Rz·Ry·Rx.
+        let rotation = Quat::from_euler(
+            EulerRot::ZYX,
+            r.z.to_radians(),
+            r.y.to_radians(),
+            r.x.to_radians(),
+        );
+        Affine3A::from_scale_rotation_translation(Vec3::splat(self.scale), rotation, self.translate)
+    }
+}
+
+/// The material of an object, with the name it has in the scene file.
+#[derive(Component, Clone, Debug, PartialEq)]
+pub struct SurfaceMaterial {
+    /// Key of the material in the scene file's `materials`.
+    pub name: String,
+    /// The material's parameters.
+    pub material: Material,
+}
+
+/// A directional light entity.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct DirectionalLight(pub lumen_shading::DirectionalLight);
+
+/// A point light entity.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct PointLight(pub lumen_shading::PointLight);
+
+/// A spot light entity.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct SpotLight(pub lumen_shading::SpotLight);
+
+/// The pinhole camera of the scene, as the scene file gives it.
+#[derive(Resource, Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Where the camera is.
+    pub eye: Vec3,
+    /// The point it looks at.
+    pub look_at: Vec3,
+    /// Which way is up (not parallel to the view direction).
+    pub up: Vec3,
+    /// Vertical field of view in degrees, in (0, 180).
+    pub fov_y: f32,
+    /// Image width in pixels.
+    pub width: u32,
+    /// Image height in pixels.
+    pub height: u32,
+}
+
+/// The ambient light intensity `a` (per channel).
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Ambient(pub Vec3);
+
+/// The colour of rays that hit nothing.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct Background(pub Vec3);

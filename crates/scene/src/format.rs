@@ -1,0 +1,411 @@
+//! The RON scene file as plain serde types, mirroring the file field by field.
+//!
+//! These types say what a scene file *contains*, not whether it makes sense: a value read
+//! with [`from_str`] may still hold a negative radius or an unknown material name. Turn it
+//! into a checked [`SceneDesc`](crate::SceneDesc) with [`crate::parse`] or [`crate::load`].
+//! Tools that write scenes build these values and save them with [`to_string`].
+//!
+//! Fields the contract gives a default for are optional (`#[serde(default)]`) and are left
+//! out when written if they hold the default; every other field is required. Unknown
+//! fields are errors everywhere.
+
+use std::fmt;
+
+use serde::de::{MapAccess, Visitor};
+use serde::ser::SerializeMap;
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+/// A vector or colour as the file writes it: `(x, y, z)` or `(r, g, b)`.
+pub type Triple = (f32, f32, f32);
+
+/// The whole file: `Scene(camera: ..., objects: [...], ...)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// The pinhole camera (required).
+    pub camera: Camera,
+    /// Colour of rays that hit nothing; default black.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub background: Triple,
+    /// Ambient light intensity `(ar, ag, ab)`; default `(0, 0, 0)`.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub ambient: Triple,
+    /// Named materials, in file order; default empty.
+    #[serde(default, skip_serializing_if = "Materials::is_empty")]
+    pub materials: Materials,
+    /// The lights; default none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub lights: Vec<Light>,
+    /// The objects (required, may be empty).
+    pub objects: Vec<Object>,
+}
+
+/// The camera: `(eye: ..., look_at: ..., fov_y: ..., width: ..., height: ...)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Camera {
+    /// Where the camera is.
+    pub eye: Triple,
+    /// The point it looks at.
+    pub look_at: Triple,
+    /// Which way is up; default `(0, 1, 0)`.
+    #[serde(default = "default_up", skip_serializing_if = "is_default_up")]
+    pub up: Triple,
+    /// Vertical field of view in degrees, `0 < fov_y < 180`.
+    pub fov_y: f32,
+    /// Image width in pixels, `1..=16384`.
+    #[serde(deserialize_with = "pixels")]
+    pub width: u32,
+    /// Image height in pixels, `1..=16384`.
+    #[serde(deserialize_with = "pixels")]
+    pub height: u32,
+}
+
+/// A material; every field is optional.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Material {
+    /// `me`: light given off by the surface itself.
+    #[serde(skip_serializing_if = "is_default")]
+    pub emission: Triple,
+    /// `ma`: response to ambient light.
+    #[serde(skip_serializing_if = "is_default")]
+    pub ambient: Triple,
+    /// `md`: diffuse response.
+    #[serde(skip_serializing_if = "is_default")]
+    pub diffuse: Triple,
+    /// `ms`: specular response.
+    #[serde(skip_serializing_if = "is_default")]
+    pub specular: Triple,
+    /// Shininess; the specular exponent is `128 * k_spec`, `>= 0`.
+    #[serde(skip_serializing_if = "is_default")]
+    pub k_spec: f32,
+    /// Transmission coefficient, `0..=1`.
+    #[serde(skip_serializing_if = "is_default")]
+    pub k_trans: f32,
+}
+
+/// The `materials: { "name": (...), ... }` map, keeping the file's order (and any
+/// duplicate keys, which validation rejects).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Materials(pub Vec<(String, Material)>);
+
+impl Materials {
+    /// True when there are no materials.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+}
+
+/// A light: `Directional(...)`, `Point(...)` or `Spot(...)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Light {
+    /// A light at infinity.
+    Directional {
+        /// Optional name for tools and messages.
+        #[serde(default, with = "name", skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// Direction the light falls (any non-zero length).
+        direction: Triple,
+        /// Intensity `(lr, lg, lb)`, each `>= 0`.
+        color: Triple,
+    },
+    /// A light at a point.
+    Point {
+        /// Optional name for tools and messages.
+        #[serde(default, with = "name", skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// Where the light is.
+        position: Triple,
+        /// Intensity `(lr, lg, lb)`, each `>= 0`.
+        color: Triple,
+        /// `(ca, la, ga)`, each `>= 0`, not all 0; default `(1, 0, 0)`.
+        #[serde(
+            default = "default_attenuation",
+            skip_serializing_if = "is_default_attenuation"
+        )]
+        attenuation: Triple,
+    },
+    /// A light at a point, limited to a cone.
+    Spot {
+        /// Optional name for tools and messages.
+        #[serde(default, with = "name", skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// Where the light is.
+        position: Triple,
+        /// The cone's axis `lo` (any non-zero length).
+        direction: Triple,
+        /// Intensity `(lr, lg, lb)`, each `>= 0`.
+        color: Triple,
+        /// `(ca, la, ga)`, each `>= 0`, not all 0; default `(1, 0, 0)`.
+        #[serde(
+            default = "default_attenuation",
+            skip_serializing_if = "is_default_attenuation"
+        )]
+        attenuation: Triple,
+        /// Cutoff angle `CO` in degrees, `0..=90`.
+        cutoff: f32,
+        /// Drop-off `DO >= 0`; the spot exponent is `128 * DO`; default 0.
+        #[serde(default, skip_serializing_if = "is_default")]
+        drop_off: f32,
+    },
+}
+
+/// An object: `Sphere(...)`, `Plane(...)`, `Triangle(...)` or `Mesh(...)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum Object {
+    /// A sphere.
+    Sphere {
+        /// Optional name for tools and messages.
+        #[serde(default, with = "name", skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// Centre.
+        center: Triple,
+        /// Radius, `> 0`.
+        radius: f32,
+        /// Key of `materials`.
+        material: String,
+    },
+    /// An infinite plane.
+    Plane {
+        /// Optional name for tools and messages.
+        #[serde(default, with = "name", skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// A point on the plane.
+        point: Triple,
+        /// Normal (any non-zero length).
+        normal: Triple,
+        /// Key of `materials`.
+        material: String,
+    },
+    /// A single triangle.
+    Triangle {
+        /// Optional name for tools and messages.
+        #[serde(default, with = "name", skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// First vertex.
+        a: Triple,
+        /// Second vertex.
+        b: Triple,
+        /// Third vertex.
+        c: Triple,
+        /// Key of `materials`.
+        material: String,
+    },
+    /// A Wavefront OBJ mesh.
+    Mesh {
+        /// Optional name for tools and messages.
+        #[serde(default, with = "name", skip_serializing_if = "Option::is_none")]
+        name: Option<String>,
+        /// Path of the OBJ file, relative to the scene file's folder.
+        path: String,
+        /// Key of `materials`.
+        material: String,
+        /// Placement of the mesh; default identity.
+        #[serde(default, skip_serializing_if = "is_default")]
+        transform: Transform,
+    },
+}
+
+/// A mesh placement: vertex `p` goes to `translate + Rz·Ry·Rx·(scale·p)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Transform {
+    /// Offset; default `(0, 0, 0)`.
+    #[serde(skip_serializing_if = "is_default")]
+    pub translate: Triple,
+    /// Rotations about the world x, y, z axes in degrees, x first; default `(0, 0, 0)`.
+    #[serde(skip_serializing_if = "is_default")]
+    pub rotate: Triple,
+    /// Uniform scale, `> 0`; default 1.
+    #[serde(skip_serializing_if = "is_one")]
+    pub scale: f32,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Transform {
+            translate: (0.0, 0.0, 0.0),
+            rotate: (0.0, 0.0, 0.0),
+            scale: 1.0,
+        }
+    }
+}
+
+impl Light {
+    /// The light's `name`, if it has one.
+    pub fn name(&self) -> Option<&str> {
+        match self {
+            Light::Directional { name, .. }
+            | Light::Point { name, .. }
+            | Light::Spot { name, .. } => name.as_deref(),
+        }
+    }
+
+    /// The variant name as the file writes it (`"Point"`, ...).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Light::Directional { .. } => "Directional",
+            Light::Point { .. } => "Point",
+            Light::Spot { .. } => "Spot",
+        }
+    }
+}
+
+impl Object {
+    /// The object's `name`, if it has one.
+    pub fn name(&self) -> Option<&str> {
+        match self {
+            Object::Sphere { name, .. }
+            | Object::Plane { name, .. }
+            | Object::Triangle { name, .. }
+            | Object::Mesh { name, .. } => name.as_deref(),
+        }
+    }
+
+    /// The variant name as the file writes it (`"Sphere"`, ...).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Object::Sphere { .. } => "Sphere",
+            Object::Plane { .. } => "Plane",
+            Object::Triangle { .. } => "Triangle",
+            Object::Mesh { .. } => "Mesh",
+        }
+    }
+
+    /// The key of `materials` the object uses.
+    pub fn material(&self) -> &str {
+        match self {
+            Object::Sphere { material, .. }
+            | Object::Plane { material, .. }
+            | Object::Triangle { material, .. }
+            | Object::Mesh { material, .. } => material,
+        }
+    }
+}
+
+/// Reads a scene file's text into the format types (syntax and types only, no validation).
+///
+/// Errors carry ron's line and column; [`crate::parse`] turns them into a [`crate::SceneError`].
+pub fn from_str(text: &str) -> Result<Scene, ron::error::SpannedError> {
+    ron::Options::default().from_str(text)
+}
+
+/// Writes a scene as pretty RON with the struct name `Scene(...)` on top, readable by
+/// [`from_str`] and [`crate::parse`].
+pub fn to_string(scene: &Scene) -> Result<String, ron::Error> {
+    // Struct names make the top value `Scene(...)`, as the contract writes it.
+    let pretty = ron::ser::PrettyConfig::default().struct_names(true);
+    ron::Options::default().to_string_pretty(scene, pretty)
+}
+
+fn is_default<T: Default + PartialEq>(value: &T) -> bool {
+    *value == T::default()
+}
+
+fn is_one(value: &f32) -> bool {
+    *value == 1.0
+}
+
+fn default_up() -> Triple {
+    (0.0, 1.0, 0.0)
+}
+
+fn is_default_up(value: &Triple) -> bool {
+    *value == default_up()
+}
+
+fn default_attenuation() -> Triple {
+    (1.0, 0.0, 0.0)
+}
+
+fn is_default_attenuation(value: &Triple) -> bool {
+    *value == default_attenuation()
+}
+
+/// A pixel count: accepts any number so that `640.0` or `-1` get a clear message.
+fn pixels<'de, D: Deserializer<'de>>(deserializer: D) -> Result<u32, D::Error> {
+    struct Pixels;
+    impl Visitor<'_> for Pixels {
+        type Value = u32;
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("a whole number of pixels")
+        }
+        fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<u32, E> {
+            // Out-of-range counts become u32::MAX, which validation reports as too large.
+            Ok(u32::try_from(v).unwrap_or(u32::MAX))
+        }
+        fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<u32, E> {
+            match u64::try_from(v) {
+                Ok(v) => self.visit_u64(v),
+                Err(_) => Err(E::custom(format!(
+                    "expected a whole number of pixels, got {v}"
+                ))),
+            }
+        }
+        fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<u32, E> {
+            if v.fract() == 0.0 && v >= 0.0 {
+                // Whole and non-negative: `as` saturates at u32::MAX.
+                Ok(v as u32)
+            } else {
+                Err(E::custom(format!(
+                    "expected a whole number of pixels, got {v}"
+                )))
+            }
+        }
+    }
+    deserializer.deserialize_any(Pixels)
+}
+
+impl Serialize for Materials {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+        for (key, material) in &self.0 {
+            map.serialize_entry(key, material)?;
+        }
+        map.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for Materials {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Entries;
+        impl<'de> Visitor<'de> for Entries {
+            type Value = Materials;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a map from material names to materials")
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Materials, A::Error> {
+                let mut entries = Vec::new();
+                while let Some(entry) = map.next_entry::<String, Material>()? {
+                    entries.push(entry);
+                }
+                Ok(Materials(entries))
+            }
+        }
+        deserializer.deserialize_map(Entries)
+    }
+}
+
+/// `name: "..."` written as a plain string, read into an `Option<String>`.
+mod name {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(
+        name: &Option<String>,
+        serializer: S,
+    ) -> Result<S::Ok, S::Error> {
+        match name {
+            Some(name) => serializer.serialize_str(name),
+            None => serializer.serialize_none(),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(
+        deserializer: D,
+    ) -> Result<Option<String>, D::Error> {
+        String::deserialize(deserializer).map(Some)
+    }
+}

@@ -1,0 +1,141 @@
+//! lumen scenes: the RON scene format, its validation, OBJ meshes and the ECS world.
+//!
+//! A scene file (`docs/scene-format.md`) is read in three steps: [`format`](mod@format) mirrors the
+//! file in serde types, validation checks every rule of the contract and loads the meshes
+//! into a [`SceneDesc`], and [`SceneDesc::spawn`] turns that into a `bevy_ecs` `World`
+//! of entities (objects and lights, see [`components`]) and resources (camera, ambient
+//! light, background). [`load`] and [`parse`] do the first two steps; every rejected
+//! scene gets a [`SceneError`] naming the file, the line and column, and the offending
+//! object or field, such as
+//! `scenes/x.ron:12:19: objects[2] (Sphere "ball"): radius must be > 0, got -1`.
+//! No input makes loading panic, and every size is limited before it is allocated
+//! ([`MAX_SCENE_BYTES`], [`obj::MAX_MESH_BYTES`], [`MAX_TRIANGLES`], [`MAX_IMAGE_SIZE`]).
+//!
+//! ```
+//! use std::path::Path;
+//! use lumen_scene::{parse, Label, Camera, Shape, SurfaceMaterial};
+//!
+//! let text = r#"Scene(
+//!     camera: (eye: (0, 1, 5), look_at: (0, 0, 0), fov_y: 40, width: 64, height: 48),
+//!     materials: { "red": (diffuse: (0.8, 0.1, 0.1)) },
+//!     lights: [Point(position: (2, 4, 2), color: (1, 1, 1))],
+//!     objects: [
+//!         Sphere(name: "ball", center: (0, 0.5, 0), radius: 0.5, material: "red"),
+//!         Plane(point: (0, 0, 0), normal: (0, 2, 0), material: "red"),
+//!     ],
+//! )"#;
+//! let scene = parse(text, Path::new("example.ron"))?;
+//! let mut world = scene.to_world();
+//! assert_eq!(world.resource::<Camera>().width, 64);
+//!
+//! let mut objects = world.query::<(&Shape, &SurfaceMaterial, Option<&Label>)>();
+//! let mut found: Vec<_> = objects
+//!     .iter(&world)
+//!     .map(|(shape, material, label)| (shape.clone(), material.name.clone(), label.cloned()))
+//!     .collect();
+//! found.sort_by_key(|(_, _, label)| label.is_none());
+//! assert_eq!(found.len(), 2);
+//! assert!(matches!(&found[0].0, Shape::Sphere(s) if s.radius == 0.5));
+//! assert_eq!(found[0].2, Some(Label("ball".to_string())));
+//! // Plane normals are normalized.
+//! assert!(matches!(&found[1].0, Shape::Plane(p) if p.normal == glam::Vec3::Y));
+//! assert_eq!(found[1].1, "red");
+//!
+//! let bad = text.replace("radius: 0.5", "radius: -1");
+//! let error = parse(&bad, Path::new("example.ron")).unwrap_err();
+//! assert_eq!(
+//!     error.to_string(),
+//!     r#"example.ron:6:59: objects[0] (Sphere "ball"): radius must be > 0, got -1"#
+//! );
+//! # Ok::<(), lumen_scene::SceneError>(())
+//! ```
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+use std::path::Path;
+
+pub mod components;
+mod desc;
+mod error;
+mod files;
+pub mod format;
+mod locate;
+pub mod obj;
+mod validate;
+
+pub use components::*;
+pub use desc::{LightDesc, ObjectDesc, SceneDesc};
+pub use error::{ErrorKind, Location, SceneError};
+
+/// Largest scene file [`load`] reads and [`parse`] accepts, in bytes (64 MiB).
+pub const MAX_SCENE_BYTES: u64 = 64 << 20;
+
+/// Largest image width and height, in pixels.
+pub const MAX_IMAGE_SIZE: u32 = 16384;
+
+/// Most triangles a scene may have, `Triangle` objects and mesh faces together (a mesh
+/// used by several objects counts once per object).
+pub const MAX_TRIANGLES: usize = 50_000_000;
+
+/// Reads, checks and completes the scene file at `path`; meshes are found relative to
+/// the file's folder.
+pub fn load(path: &Path) -> Result<SceneDesc, SceneError> {
+    let bytes = files::read_limited(path, MAX_SCENE_BYTES).map_err(|e| read_error(path, e))?;
+    let text = std::str::from_utf8(&bytes).map_err(|e| {
+        let valid = bytes.get(..e.valid_up_to()).unwrap_or(&[]);
+        let at = locate::location(&String::from_utf8_lossy(valid), valid.len());
+        let message = "the file is not UTF-8 text";
+        SceneError::new(ErrorKind::Syntax, path, Some(at), message)
+    })?;
+    parse(text, path)
+}
+
+/// Checks and completes the scene in `text`; `origin` names the file in messages, and
+/// meshes are found relative to its folder.
+pub fn parse(text: &str, origin: &Path) -> Result<SceneDesc, SceneError> {
+    if text.len() as u64 > MAX_SCENE_BYTES {
+        let message = format!(
+            "the scene has {} bytes, more than the limit of {MAX_SCENE_BYTES}",
+            text.len()
+        );
+        return Err(SceneError::new(ErrorKind::TooLarge, origin, None, message));
+    }
+    let scene = format::from_str(text).map_err(|e| syntax_error(text, origin, &e))?;
+    validate::check(&scene, text, origin)
+}
+
+/// Checks and completes a scene built in memory (errors then carry no line numbers);
+/// meshes are found relative to the folder of `origin`.
+pub fn check(scene: &format::Scene, origin: &Path) -> Result<SceneDesc, SceneError> {
+    validate::check(scene, "", origin)
+}
+
+fn read_error(path: &Path, e: files::ReadError) -> SceneError {
+    let kind = match e {
+        files::ReadError::TooLarge { .. } => ErrorKind::TooLarge,
+        _ => ErrorKind::Io,
+    };
+    SceneError::new(kind, path, None, e.to_string())
+}
+
+/// ron's error, with the path to the value it is in (`objects[2] (Sphere).center`).
+fn syntax_error(text: &str, origin: &Path, e: &ron::error::SpannedError) -> SceneError {
+    let at = Location {
+        line: e.span.start.line,
+        column: e.span.start.col,
+    };
+    let mut message = lowercase_first(&e.code.to_string());
+    let context = locate::path_at(text, at);
+    if !context.is_empty() {
+        message = format!("{context}: {message}");
+    }
+    SceneError::new(ErrorKind::Syntax, origin, Some(at), message)
+}
+
+fn lowercase_first(s: &str) -> String {
+    let mut chars = s.chars();
+    match chars.next() {
+        Some(first) => first.to_lowercase().chain(chars).collect(),
+        None => String::new(),
+    }
+}
