@@ -65,6 +65,12 @@ impl Placement {
     }
 }
 
+/// A general affine transform of an object, applied after its own coordinates (and after
+/// a mesh's [`Placement`]): spheres become ellipsoids under a non-uniform scale, normals
+/// follow by the inverse transpose. Always invertible when it comes from a checked scene.
+#[derive(Component, Clone, Copy, Debug, PartialEq)]
+pub struct Affine(pub Affine3A);
+
 /// The material of an object, with the name it has in the scene file.
 #[derive(Component, Clone, Debug, PartialEq)]
 pub struct SurfaceMaterial {

@@ -6,8 +6,8 @@ use glam::Vec3;
 use lumen_shading::{Light, Material};
 
 use crate::components::{
-    Ambient, Background, Camera, DirectionalLight, Label, Placement, PointLight, Shape, SpotLight,
-    SurfaceMaterial,
+    Affine, Ambient, Background, Camera, DirectionalLight, Label, Placement, PointLight, Shape,
+    SpotLight, SurfaceMaterial,
 };
 
 /// A scene that passed every check: ready to render or to spawn into a [`World`].
@@ -45,6 +45,8 @@ pub struct ObjectDesc {
     pub shape: Shape,
     /// For meshes, where the mesh sits in the world.
     pub placement: Option<Placement>,
+    /// A general affine transform applied after everything else (`matrix:` in the file).
+    pub transform: Option<Affine>,
     /// Its material.
     pub material: SurfaceMaterial,
 }
@@ -73,12 +75,15 @@ impl SceneDesc {
 }
 
 impl ObjectDesc {
-    /// Spawns the object: [`Shape`], [`SurfaceMaterial`], and [`Placement`] and [`Label`]
-    /// when it has them.
+    /// Spawns the object: [`Shape`], [`SurfaceMaterial`], and [`Placement`], [`Affine`]
+    /// and [`Label`] when it has them.
     pub fn spawn(&self, world: &mut World) -> Entity {
         let mut entity = world.spawn((self.shape.clone(), self.material.clone()));
         if let Some(placement) = self.placement {
             entity.insert(placement);
+        }
+        if let Some(transform) = self.transform {
+            entity.insert(transform);
         }
         if let Some(name) = &self.name {
             entity.insert(Label(name.clone()));

@@ -167,6 +167,9 @@ pub enum Object {
         radius: f32,
         /// Key of `materials`.
         material: String,
+        /// General affine placement after everything else (see [`Matrix`]); default none.
+        #[serde(default, with = "plain", skip_serializing_if = "Option::is_none")]
+        matrix: Option<Matrix>,
     },
     /// An infinite plane.
     Plane {
@@ -179,6 +182,9 @@ pub enum Object {
         normal: Triple,
         /// Key of `materials`.
         material: String,
+        /// General affine placement after everything else (see [`Matrix`]); default none.
+        #[serde(default, with = "plain", skip_serializing_if = "Option::is_none")]
+        matrix: Option<Matrix>,
     },
     /// A single triangle.
     Triangle {
@@ -193,6 +199,9 @@ pub enum Object {
         c: Triple,
         /// Key of `materials`.
         material: String,
+        /// General affine placement after everything else (see [`Matrix`]); default none.
+        #[serde(default, with = "plain", skip_serializing_if = "Option::is_none")]
+        matrix: Option<Matrix>,
     },
     /// A Wavefront OBJ mesh.
     Mesh {
@@ -206,7 +215,45 @@ pub enum Object {
         /// Placement of the mesh; default identity.
         #[serde(default, skip_serializing_if = "is_default")]
         transform: Transform,
+        /// General affine placement after everything else (see [`Matrix`]); default none.
+        #[serde(default, with = "plain", skip_serializing_if = "Option::is_none")]
+        matrix: Option<Matrix>,
     },
+}
+
+/// One row of a [`Matrix`]: `(a, b, c, translation)`.
+pub type Row = (f32, f32, f32, f32);
+
+/// A general affine transform, written as the top three rows of a 4x4 matrix (the last
+/// row is `(0, 0, 0, 1)`): `matrix: ((1, 0, 0, 0), (0, 2, 0, 0), (0, 0, 1, -5))` maps
+/// `(x, y, z)` to `(x, 2y, z - 5)`. Normals follow by the inverse transpose; a sphere
+/// under a non-uniform scale is an ellipsoid. It must be finite and invertible.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct Matrix(pub [Row; 3]);
+
+impl Matrix {
+    /// The matrix of `affine`.
+    pub fn from_affine(affine: glam::Affine3A) -> Self {
+        let m = affine.matrix3;
+        let t = affine.translation;
+        Matrix([
+            (m.x_axis.x, m.y_axis.x, m.z_axis.x, t.x),
+            (m.x_axis.y, m.y_axis.y, m.z_axis.y, t.y),
+            (m.x_axis.z, m.y_axis.z, m.z_axis.z, t.z),
+        ])
+    }
+
+    /// The affine map this matrix writes.
+    pub fn to_affine(&self) -> glam::Affine3A {
+        let [r0, r1, r2] = self.0;
+        glam::Affine3A::from_cols(
+            glam::Vec3A::new(r0.0, r1.0, r2.0),
+            glam::Vec3A::new(r0.1, r1.1, r2.1),
+            glam::Vec3A::new(r0.2, r1.2, r2.2),
+            glam::Vec3A::new(r0.3, r1.3, r2.3),
+        )
+    }
 }
 
 /// A mesh placement: vertex `p` goes to `translate + Rz·Ry·Rx·(scale·p)`.
@@ -272,6 +319,36 @@ impl Object {
             Object::Plane { .. } => "Plane",
             Object::Triangle { .. } => "Triangle",
             Object::Mesh { .. } => "Mesh",
+        }
+    }
+
+    /// The object's `name`, to change it.
+    pub fn name_mut(&mut self) -> &mut Option<String> {
+        match self {
+            Object::Sphere { name, .. }
+            | Object::Plane { name, .. }
+            | Object::Triangle { name, .. }
+            | Object::Mesh { name, .. } => name,
+        }
+    }
+
+    /// The object's general affine transform, if it has one.
+    pub fn matrix(&self) -> Option<&Matrix> {
+        match self {
+            Object::Sphere { matrix, .. }
+            | Object::Plane { matrix, .. }
+            | Object::Triangle { matrix, .. }
+            | Object::Mesh { matrix, .. } => matrix.as_ref(),
+        }
+    }
+
+    /// Sets the object's general affine transform.
+    pub fn set_matrix(&mut self, m: Matrix) {
+        match self {
+            Object::Sphere { matrix, .. }
+            | Object::Plane { matrix, .. }
+            | Object::Triangle { matrix, .. }
+            | Object::Mesh { matrix, .. } => *matrix = Some(m),
         }
     }
 
@@ -407,5 +484,26 @@ mod name {
         deserializer: D,
     ) -> Result<Option<String>, D::Error> {
         String::deserialize(deserializer).map(Some)
+    }
+}
+
+/// An optional value written plainly (`matrix: (...)`, not `matrix: Some((...))`).
+mod plain {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer, T: Serialize>(
+        value: &Option<T>,
+        serializer: S,
+    ) -> Result<S::Ok, S::Error> {
+        match value {
+            Some(value) => value.serialize(serializer),
+            None => serializer.serialize_none(),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
+        deserializer: D,
+    ) -> Result<Option<T>, D::Error> {
+        T::deserialize(deserializer).map(Some)
     }
 }

@@ -54,6 +54,7 @@
 
 use std::path::Path;
 
+pub mod builder;
 pub mod components;
 mod desc;
 mod error;
@@ -108,6 +109,31 @@ pub fn parse(text: &str, origin: &Path) -> Result<SceneDesc, SceneError> {
 /// meshes are found relative to the folder of `origin`.
 pub fn check(scene: &format::Scene, origin: &Path) -> Result<SceneDesc, SceneError> {
     validate::check(scene, "", origin)
+}
+
+/// Writes `scene` as pretty RON to `path` (readable by [`load`]).
+pub fn save(scene: &format::Scene, path: &Path) -> Result<(), SaveError> {
+    let text = format::to_string(scene)?;
+    std::fs::write(path, text).map_err(|source| SaveError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+/// Why [`save`] failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SaveError {
+    /// The scene could not be written as RON.
+    #[error("cannot write the scene as RON: {0}")]
+    Ron(#[from] ron::Error),
+    /// The file could not be written.
+    #[error("{}: cannot write the file: {source}", path.display())]
+    Io {
+        /// The file.
+        path: std::path::PathBuf,
+        /// What went wrong.
+        source: std::io::Error,
+    },
 }
 
 fn read_error(path: &Path, e: files::ReadError) -> SceneError {

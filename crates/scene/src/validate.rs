@@ -9,7 +9,7 @@ use glam::Vec3;
 use lumen_geometry::{Plane, Sphere, Triangle, TriangleMesh};
 use lumen_shading::{Attenuation, DirectionalLight, Light, Material, PointLight, SpotLight};
 
-use crate::components::{Camera, Placement, Shape, SurfaceMaterial};
+use crate::components::{Affine, Camera, Placement, Shape, SurfaceMaterial};
 use crate::desc::{LightDesc, ObjectDesc, SceneDesc};
 use crate::error::{ErrorKind, SceneError};
 use crate::format::{self, Triple};
@@ -401,6 +401,7 @@ fn object(
     placeholder: &Arc<TriangleMesh>,
 ) -> Result<ObjectDesc, Problem> {
     let (shape, placement) = shape(o, placeholder)?;
+    let transform = o.matrix().map(affine).transpose()?;
     let name = o.material();
     let material = by_name
         .get(name)
@@ -410,6 +411,7 @@ fn object(
         name: o.name().map(str::to_string),
         shape,
         placement,
+        transform,
         material: SurfaceMaterial {
             name: name.to_string(),
             material,
@@ -449,6 +451,24 @@ fn shape(
             (Shape::Mesh(Arc::clone(placeholder)), Some(placement))
         }
     })
+}
+
+/// A general affine transform: finite, invertible, and with a finite inverse.
+fn affine(m: &format::Matrix) -> Result<Affine, Problem> {
+    let a = m.to_affine();
+    let finite = a.matrix3.is_finite() && a.translation.is_finite();
+    if !finite {
+        return Err(Problem::new("matrix", "must hold finite numbers only"));
+    }
+    let det = a.matrix3.determinant();
+    let inverse = a.inverse();
+    if det == 0.0 || !det.is_finite() || !inverse.matrix3.is_finite() {
+        return Err(Problem::new(
+            "matrix",
+            format!("must be invertible, its 3x3 part has determinant {det}"),
+        ));
+    }
+    Ok(Affine(a))
 }
 
 fn placement(t: &format::Transform) -> Result<Placement, Problem> {

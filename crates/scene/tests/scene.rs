@@ -460,6 +460,7 @@ fn scenes_built_in_memory_are_checked_too() {
         center: (0.0, 0.0, 0.0),
         radius: 1.0,
         material: "nothing".to_string(),
+        matrix: None,
     });
     let e = lumen_scene::check(&file, Path::new("memory.ron")).unwrap_err();
     assert_eq!(
