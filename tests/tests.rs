@@ -3,5 +3,6 @@
 mod util;
 
 mod cli;
+mod debug;
 mod ecs;
 mod scenes;

@@ -6,14 +6,19 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::sync::atomic::Ordering;
-use std::sync::mpsc;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
+mod inspect;
+mod load;
+mod progress;
+
+use bevy_ecs::world::World;
 use clap::{Parser, Subcommand};
+use load::load_scene;
 use lumen_render::output::{self, OutputFormat};
 use lumen_render::{Frame, Progress, RenderSettings};
 use lumen_scene::{Camera, SceneDesc};
+use progress::ProgressBar;
 
 /// Largest image side lumen renders, as the scene format allows.
 const MAX_SIDE: u32 = 16384;
@@ -33,6 +38,10 @@ struct Cli {
 enum Command {
     /// Render a scene to a .png or .exr image.
     Render(RenderArgs),
+    /// Render with the lighting vectors (n, ld, dr) of sample pixels drawn on top.
+    Debug(DebugArgs),
+    /// Print everything about one pixel: ray, hit, and every light's vectors and terms.
+    Probe(ProbeArgs),
     /// Validate a scene and say what is wrong with it, without rendering.
     Check {
         /// The scene file (.ron).
@@ -59,11 +68,70 @@ struct RenderArgs {
     /// Print nothing but errors.
     #[arg(short, long)]
     quiet: bool,
+    /// Also write term images next to the output, e.g. `--aov diffuse,specular,normal`:
+    /// emission, ambient, diffuse, specular, transmission, normal, depth, shadow, object,
+    /// clip (OUT.NAME.exr with the values, OUT.NAME.png to look at).
+    #[arg(long, value_delimiter = ',')]
+    aov: Vec<lumen_render::aov::Aov>,
+    /// With --aov: also one diffuse/specular/transmission image per light (OUT.diffuse.L0.exr, ...).
+    #[arg(long)]
+    aov_per_light: bool,
+}
+
+#[derive(clap::Args)]
+struct DebugArgs {
+    /// The scene file.
+    scene: PathBuf,
+    /// Output image (.png).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Spacing of the grid of sample pixels.
+    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(4..=MAX_SIDE as i64))]
+    spacing: u32,
+    /// Sample these pixels instead of a grid: `X,Y` (repeat the flag for more).
+    #[arg(long = "pixel", value_parser = inspect::parse_pixel)]
+    pixels: Vec<(u32, u32)>,
+    /// Arrow length on screen, in pixels.
+    #[arg(long, default_value_t = 24.0)]
+    length: f32,
+    /// Draw only these lights (indices or names, comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    lights: Vec<String>,
+    /// Do not draw the legend.
+    #[arg(long)]
+    no_legend: bool,
+    /// Do not draw markers for the lights themselves.
+    #[arg(long)]
+    no_light_markers: bool,
+    /// Image width, overriding the scene's camera.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
+    width: Option<u32>,
+    /// Image height, overriding the scene's camera.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
+    height: Option<u32>,
+}
+
+#[derive(clap::Args)]
+struct ProbeArgs {
+    /// The scene file.
+    scene: PathBuf,
+    /// The pixel: `X,Y` (column from the left, row from the top).
+    #[arg(long, value_parser = inspect::parse_pixel)]
+    pixel: (u32, u32),
+    /// Print JSON instead of text.
+    #[arg(long)]
+    json: bool,
+    /// Image width, overriding the scene's camera.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
+    width: Option<u32>,
+    /// Image height, overriding the scene's camera.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
+    height: Option<u32>,
 }
 
 /// Everything that can stop a command, reported once by `main`.
 #[derive(Debug, thiserror::Error)]
-enum CliError {
+pub enum CliError {
     #[error(transparent)]
     Scene(#[from] lumen_scene::SceneError),
     #[error(transparent)]
@@ -76,6 +144,8 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => render(&args),
+        Command::Debug(args) => debug(&args),
+        Command::Probe(args) => probe(&args),
         Command::Check { scene } => check(&scene),
     };
     match result {
@@ -88,7 +158,7 @@ fn main() -> ExitCode {
 }
 
 fn check(scene: &Path) -> Result<(), CliError> {
-    let desc = lumen_scene::load(scene)?;
+    let desc = load_scene(scene)?;
     let c = desc.camera;
     println!(
         "{}: ok: {} objects, {} lights, {} materials, {}x{} pixels",
@@ -106,25 +176,29 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     // Refuse a bad output path before spending time on the render.
     OutputFormat::from_path(&args.output)?;
     let start = Instant::now();
-    let desc = lumen_scene::load(&args.scene)?;
-    let mut world = world_for(&desc, args);
-    let camera = *world.resource::<Camera>();
-    let progress = Progress::default();
-    world.insert_resource(progress.clone());
-    let bar = (!args.quiet).then(|| ProgressBar::start(progress, camera.height));
-    lumen_render::run(&mut world);
-    drop(bar);
-    if let Some(e) = world.get_resource::<lumen_render::RenderError>() {
-        return Err(CliError::Render(format!("{}: {e}", args.scene.display())));
-    }
-    let frame = world
-        .remove_resource::<Frame>()
-        .ok_or_else(|| CliError::Render("the scene produced no image".into()))?;
+    let desc = load_scene(&args.scene)?;
+    let mut world = world_for(&desc, args.width, args.height, args.threads);
+    let frame = render_world(&mut world, &args.scene, !args.quiet)?;
     output::write(&frame, &args.output)?;
+    let mut written = vec![args.output.clone()];
+    if !args.aov.is_empty() {
+        let options = world.resource::<RenderSettings>().options;
+        written.extend(inspect::write_aovs(
+            &world,
+            &args.aov,
+            args.aov_per_light,
+            &options,
+            &args.output,
+        )?);
+    }
     if !args.quiet {
         eprintln!(
             "lumen: wrote {} ({}x{}) in {:.2} s",
-            args.output.display(),
+            written
+                .iter()
+                .map(|p| p.display().to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
             frame.width,
             frame.height,
             start.elapsed().as_secs_f64()
@@ -133,64 +207,84 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// Runs the render schedule on `world`, with a progress bar if `progress`, and takes the frame.
+fn render_world(world: &mut World, scene: &Path, progress: bool) -> Result<Frame, CliError> {
+    let camera = *world.resource::<Camera>();
+    let rows = Progress::default();
+    world.insert_resource(rows.clone());
+    let bar = progress.then(|| ProgressBar::start(rows, camera.height));
+    lumen_render::run(world);
+    drop(bar);
+    if let Some(e) = world.get_resource::<lumen_render::RenderError>() {
+        return Err(CliError::Render(format!("{}: {e}", scene.display())));
+    }
+    world
+        .get_resource::<Frame>()
+        .cloned()
+        .ok_or_else(|| CliError::Render("the scene produced no image".into()))
+}
+
+fn debug(args: &DebugArgs) -> Result<(), CliError> {
+    OutputFormat::from_path(&args.output)?;
+    let desc = load_scene(&args.scene)?;
+    let mut world = world_for(&desc, args.width, args.height, None);
+    let frame = render_world(&mut world, &args.scene, true)?;
+    let lights = if args.lights.is_empty() {
+        None
+    } else {
+        Some(inspect::select_lights(&world, &args.lights)?)
+    };
+    let options = lumen_render::overlay::OverlayOptions {
+        spacing: args.spacing,
+        pixels: args.pixels.clone(),
+        length: args.length,
+        lights,
+        light_markers: !args.no_light_markers,
+        legend: !args.no_legend,
+    };
+    inspect::write_debug(&world, &frame, &options, &args.output)
+}
+
+fn probe(args: &ProbeArgs) -> Result<(), CliError> {
+    let desc = load_scene(&args.scene)?;
+    let mut world = world_for(&desc, args.width, args.height, None);
+    lumen_render::run(&mut world);
+    let view = inspect::view(&world)?;
+    let cam = &view.camera.camera;
+    let (i, j) = args.pixel;
+    if i >= cam.width() || j >= cam.height() {
+        return Err(CliError::Render(format!(
+            "--pixel {i},{j} is outside the {}x{} image",
+            cam.width(),
+            cam.height()
+        )));
+    }
+    let p = lumen_render::probe(&view, i, j);
+    let text = if args.json {
+        inspect::probe_json(&world, view.lights, &p)
+    } else {
+        inspect::probe_text(&world, view.lights, &p)
+    };
+    println!("{text}");
+    Ok(())
+}
+
 /// The scene's world with the command line's overrides applied.
-fn world_for(desc: &SceneDesc, args: &RenderArgs) -> bevy_ecs::world::World {
+fn world_for(
+    desc: &SceneDesc,
+    width: Option<u32>,
+    height: Option<u32>,
+    threads: Option<u32>,
+) -> World {
     let mut world = desc.to_world();
     let mut camera = *world.resource::<Camera>();
-    camera.width = args.width.unwrap_or(camera.width);
-    camera.height = args.height.unwrap_or(camera.height);
+    camera.width = width.unwrap_or(camera.width);
+    camera.height = height.unwrap_or(camera.height);
     world.insert_resource(camera);
-    let threads = args.threads.map(|n| n as usize);
     world.insert_resource(RenderSettings {
-        options: lumen_render::RenderOptions { threads },
+        options: lumen_render::RenderOptions {
+            threads: threads.map(|n| n as usize),
+        },
     });
     world
-}
-
-/// A progress bar on stderr that appears only if the render takes more than a moment.
-struct ProgressBar {
-    stop: Option<mpsc::Sender<()>>,
-    thread: Option<std::thread::JoinHandle<()>>,
-}
-
-impl ProgressBar {
-    fn start(progress: Progress, rows: u32) -> ProgressBar {
-        let (stop, stopped) = mpsc::channel::<()>();
-        let thread = std::thread::spawn(move || {
-            // Quick renders finish before the bar would show: no flicker.
-            let waited = stopped.recv_timeout(Duration::from_millis(400));
-            if !matches!(waited, Err(mpsc::RecvTimeoutError::Timeout)) {
-                return;
-            }
-            let bar = indicatif::ProgressBar::new(rows as u64);
-            bar.set_style(
-                indicatif::ProgressStyle::with_template(
-                    "{spinner} rendering [{bar:40}] {pos}/{len} rows, {eta} left",
-                )
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-                .progress_chars("=> "),
-            );
-            loop {
-                bar.set_position(progress.rows_done.load(Ordering::Relaxed));
-                match stopped.recv_timeout(Duration::from_millis(100)) {
-                    Err(mpsc::RecvTimeoutError::Timeout) => continue,
-                    _ => break,
-                }
-            }
-            bar.finish_and_clear();
-        });
-        ProgressBar {
-            stop: Some(stop),
-            thread: Some(thread),
-        }
-    }
-}
-
-impl Drop for ProgressBar {
-    fn drop(&mut self) {
-        drop(self.stop.take());
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
-    }
 }

@@ -44,7 +44,7 @@ pub struct RenderMaterials {
 /// Every light of the scene, flattened, with the entity each came from.
 #[derive(Resource, Default)]
 pub struct RenderLights {
-    /// The lights, in a stable order (by entity).
+    /// The lights, in scene-file order (by entity index).
     pub lights: Vec<Light>,
     /// The entity of each light.
     pub entities: Vec<Entity>,

@@ -1,10 +1,15 @@
 //! The per-pixel luminance pass: one ray per pixel, the nearest hit, the five terms there.
+//!
+//! There is one shading routine, [`trace_observed`]. The beauty pass, the term images
+//! (AOVs), the probe and the debug overlay all call it; they differ only in what they keep
+//! of each pixel (an observer closure sees every light's evaluation), so they cannot drift
+//! apart.
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::Vec3;
 use lumen_geometry::{Hit, Ray};
-use lumen_shading::{face_forward, light_terms, shade, Terms};
+use lumen_shading::{face_forward, light_terms, reflect, shade, LightSample, LightTerms, Terms};
 use rayon::prelude::*;
 
 use crate::data::SceneView;
@@ -45,23 +50,69 @@ pub struct PixelTrace {
     pub hit: Option<Hit>,
     /// Index of the object hit (into [`crate::RenderGeometry::objects`]).
     pub object: Option<u32>,
+    /// The face-forwarded unit normal `n` used for shading (zero on a miss).
+    pub normal: Vec3,
+    /// Whether the surface's normal was turned to face the ray (its back side is seen).
+    pub flipped: bool,
+    /// How many lights would contribute here but are occluded.
+    pub occluded_lights: u32,
     /// The five luminance terms at the hit (all zero on a miss).
     pub terms: Terms,
     /// The pixel value: the luminance, or the background on a miss.
     pub value: Vec3,
 }
 
-/// Traces one camera ray and computes the luminance where it lands.
-pub fn trace(view: &SceneView<'_>, ray: &Ray) -> PixelTrace {
-    trace_counted(view, ray, &mut RenderStats::default())
+/// One light's evaluation at a hit point, as the observer of [`trace_observed`] sees it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightEval {
+    /// Index of the light in [`SceneView::lights`].
+    pub light: usize,
+    /// `ld`, `d`, `A`, `SP` and the colour; `None` when the light sits exactly at `P`.
+    pub sample: Option<LightSample>,
+    /// `dr = ld + 2(-ld · n) n`.
+    pub dr: Vec3,
+    /// `R_D`, `R_S`, `R_T` as if unoccluded.
+    pub terms: LightTerms,
+    /// Whether a shadow ray was traced (it is not when the light adds nothing here).
+    pub shadow_ray: bool,
+    /// Whether the light is occluded (only tested when `shadow_ray`).
+    pub occluded: bool,
 }
 
-fn trace_counted(view: &SceneView<'_>, ray: &Ray, stats: &mut RenderStats) -> PixelTrace {
+impl LightEval {
+    /// What this light adds to the luminance: its terms, or zero when occluded.
+    pub fn contribution(&self) -> LightTerms {
+        if self.occluded || self.sample.is_none() {
+            LightTerms::default()
+        } else {
+            self.terms
+        }
+    }
+}
+
+/// Traces one camera ray and computes the luminance where it lands.
+pub fn trace(view: &SceneView<'_>, ray: &Ray) -> PixelTrace {
+    trace_observed(view, ray, &mut RenderStats::default(), |_| {})
+}
+
+/// The one shading routine: nearest hit, then every light in order, then the five terms.
+///
+/// `observe` is called once per light with its full evaluation (for probes, AOVs and
+/// overlays); the beauty pass passes a no-op closure, which the compiler removes.
+pub fn trace_observed(
+    view: &SceneView<'_>,
+    ray: &Ray,
+    stats: &mut RenderStats,
+    mut observe: impl FnMut(&LightEval),
+) -> PixelTrace {
     stats.primary_rays += 1;
     let Some(hit) = view.geometry.geometry.intersect(ray) else {
         return PixelTrace {
             hit: None,
             object: None,
+            normal: Vec3::ZERO,
+            flipped: false,
+            occluded_lights: 0,
             terms: Terms::default(),
             value: view.camera.background,
         };
@@ -70,25 +121,42 @@ fn trace_counted(view: &SceneView<'_>, ray: &Ray, stats: &mut RenderStats) -> Pi
     let m = &view.materials[object as usize];
     let v = ray.dir;
     let n = face_forward(hit.normal, v);
-    let lit = view.lights.iter().filter_map(|light| {
-        let sample = light.sample(hit.point)?;
-        let t = light_terms(m, n, v, &sample);
-        // A light that adds nothing here needs no shadow ray.
-        if t.is_zero() {
-            stats.shadow_rays_skipped += 1;
-            return None;
+    let mut occluded_lights = 0;
+    let lit = view.lights.iter().enumerate().filter_map(|(index, light)| {
+        let mut eval = LightEval {
+            light: index,
+            sample: light.sample(hit.point),
+            dr: Vec3::ZERO,
+            terms: LightTerms::default(),
+            shadow_ray: false,
+            occluded: false,
+        };
+        if let Some(sample) = eval.sample {
+            eval.dr = reflect(sample.ld, n);
+            eval.terms = light_terms(m, n, v, &sample);
+            // A light that adds nothing here needs no shadow ray.
+            if eval.terms.is_zero() {
+                stats.shadow_rays_skipped += 1;
+            } else {
+                stats.shadow_rays += 1;
+                eval.shadow_ray = true;
+                eval.occluded = view
+                    .geometry
+                    .geometry
+                    .occluded(&hit, -sample.ld, sample.distance);
+                occluded_lights += eval.occluded as u32;
+            }
         }
-        stats.shadow_rays += 1;
-        let blocked = view
-            .geometry
-            .geometry
-            .occluded(&hit, -sample.ld, sample.distance);
-        (!blocked).then_some(t)
+        observe(&eval);
+        (eval.shadow_ray && !eval.occluded).then_some(eval.terms)
     });
     let terms = shade(m, view.camera.ambient, lit);
     PixelTrace {
         hit: Some(hit),
         object: Some(object),
+        normal: n,
+        flipped: n != hit.normal,
+        occluded_lights,
         terms,
         value: terms.total(),
     }
@@ -99,43 +167,69 @@ pub fn shade_pixel(view: &SceneView<'_>, i: u32, j: u32) -> Vec3 {
     trace(view, &view.camera.camera.pixel_ray(i, j)).value
 }
 
-/// Renders the whole image.
+/// Runs `per_pixel` on the camera ray of every pixel, in parallel, and collects the results
+/// row by row from the top.
 ///
-/// Rows are independent work items, so the image is the same bit for bit whatever the
+/// Rows are independent work items, so the result is the same bit for bit whatever the
 /// number of threads. `rows_done` is incremented after each row, for progress display.
+pub fn render_pass<T, F>(
+    view: &SceneView<'_>,
+    options: &RenderOptions,
+    rows_done: Option<&AtomicU64>,
+    per_pixel: F,
+) -> (Vec<T>, RenderStats)
+where
+    T: Send,
+    F: Fn(&Ray, &mut RenderStats) -> T + Sync,
+{
+    let cam = &view.camera.camera;
+    let (width, height) = (cam.width(), cam.height());
+    let pass = || {
+        let rows: Vec<(Vec<T>, RenderStats)> = (0..height)
+            .into_par_iter()
+            .map(|j| {
+                let mut stats = RenderStats::default();
+                let row = (0..width)
+                    .map(|i| per_pixel(&cam.pixel_ray(i, j), &mut stats))
+                    .collect();
+                if let Some(done) = rows_done {
+                    done.fetch_add(1, Ordering::Relaxed);
+                }
+                (row, stats)
+            })
+            .collect();
+        let mut pixels = Vec::with_capacity(width as usize * height as usize);
+        let mut stats = RenderStats::default();
+        for (row, s) in rows {
+            pixels.extend(row);
+            stats = stats.add(s);
+        }
+        (pixels, stats)
+    };
+    match options.threads {
+        Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
+            Ok(pool) => pool.install(pass),
+            // A pool that cannot be made (no threads left) still renders, on the global pool.
+            Err(_) => pass(),
+        },
+        None => pass(),
+    }
+}
+
+/// Renders the beauty image: the luminance of every pixel.
 pub fn render_frame(
     view: &SceneView<'_>,
     options: &RenderOptions,
     rows_done: Option<&AtomicU64>,
 ) -> (Frame, RenderStats) {
+    let (pixels, stats) = render_pass(view, options, rows_done, |ray, stats| {
+        trace_observed(view, ray, stats, |_| {}).value
+    });
     let cam = &view.camera.camera;
-    let (width, height) = (cam.width(), cam.height());
-    let mut frame = Frame::filled(width, height, Vec3::ZERO);
-    let pass = |frame: &mut Frame| {
-        frame
-            .pixels
-            .par_chunks_mut(width as usize)
-            .enumerate()
-            .map(|(j, row)| {
-                let mut stats = RenderStats::default();
-                for (i, px) in row.iter_mut().enumerate() {
-                    let ray = cam.pixel_ray(i as u32, j as u32);
-                    *px = trace_counted(view, &ray, &mut stats).value;
-                }
-                if let Some(done) = rows_done {
-                    done.fetch_add(1, Ordering::Relaxed);
-                }
-                stats
-            })
-            .reduce(RenderStats::default, RenderStats::add)
-    };
-    let stats = match options.threads {
-        Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
-            Ok(pool) => pool.install(|| pass(&mut frame)),
-            // A pool that cannot be made (no threads left) still renders, on the global pool.
-            Err(_) => pass(&mut frame),
-        },
-        None => pass(&mut frame),
+    let frame = Frame {
+        width: cam.width(),
+        height: cam.height(),
+        pixels,
     };
     (frame, stats)
 }

@@ -32,15 +32,22 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod aov;
 mod data;
 mod frame;
 mod integrator;
 pub mod output;
+pub mod overlay;
+mod probe;
 pub mod systems;
 
 pub use data::{RenderCamera, RenderGeometry, RenderLights, RenderMaterials, SceneView};
 pub use frame::Frame;
-pub use integrator::{render_frame, shade_pixel, trace, PixelTrace, RenderOptions, RenderStats};
+pub use integrator::{
+    render_frame, render_pass, shade_pixel, trace, trace_observed, LightEval, PixelTrace,
+    RenderOptions, RenderStats,
+};
+pub use probe::{probe, LightProbe, Probe};
 pub use systems::{
     run, schedule, Progress, RebuildCounts, RenderError, RenderSchedule, RenderSettings,
 };

@@ -83,6 +83,15 @@ pub fn encode(frame: &Frame, format: OutputFormat) -> Result<Vec<u8>, image::Ima
     Ok(bytes.into_inner())
 }
 
+/// Encodes 8-bit RGB bytes (such as a debug overlay) as PNG, in memory.
+pub fn encode_rgb8(width: u32, height: u32, rgb: Vec<u8>) -> Result<Vec<u8>, image::ImageError> {
+    let img: ImageBuffer<Rgb<u8>, _> =
+        ImageBuffer::from_raw(width, height, rgb).ok_or_else(size_mismatch)?;
+    let mut bytes = Cursor::new(Vec::new());
+    img.write_to(&mut bytes, ImageFormat::Png)?;
+    Ok(bytes.into_inner())
+}
+
 fn size_mismatch() -> image::ImageError {
     use image::error::{ParameterError, ParameterErrorKind};
     image::ImageError::Parameter(ParameterError::from_kind(
@@ -114,11 +123,17 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
         return Err(OutputError::MissingFolder(folder.to_path_buf()));
     }
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned());
-    let mut tmp = tempfile::Builder::new()
-        .prefix(&format!(".{}.", name.unwrap_or_default()))
-        .suffix(".tmp")
-        .tempfile_in(folder)
-        .map_err(io)?;
+    let prefix = format!(".{}.", name.unwrap_or_default());
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".tmp");
+    // Temporary files are private (0600) by default; the image should get the usual
+    // permissions of a new file (0666 less the umask), as a plain create would give it.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let mut tmp = builder.tempfile_in(folder).map_err(io)?;
     tmp.write_all(bytes).map_err(io)?;
     tmp.as_file().sync_all().map_err(io)?;
     // On error the temporary file is removed when `tmp` drops; the destination is untouched.

@@ -131,8 +131,10 @@ pub fn build_geometry(
         return;
     }
     let mut entities: Vec<(Entity, &Shape, Option<&Placement>)> = objects.iter().collect();
-    // Entity order keeps the object numbering stable whatever the archetype layout.
-    entities.sort_by_key(|(e, _, _)| *e);
+    // Entity-index order is spawn order for a fresh world (scene-file order), and keeps the
+    // object numbering stable whatever the archetype layout. (`Entity`'s own `Ord` is not
+    // spawn order.)
+    entities.sort_by_key(|(e, _, _)| e.index_u32());
     let mut builder = GeometryBuilder::new();
     let mut prim_object = Vec::new();
     let mut ids = Vec::with_capacity(entities.len());
@@ -194,6 +196,14 @@ type LightChanged = Or<(
     Changed<SpotLight>,
 )>;
 
+/// Every light component an entity may carry.
+type AnyLight = (
+    Entity,
+    Option<&'static DirectionalLight>,
+    Option<&'static PointLight>,
+    Option<&'static SpotLight>,
+);
+
 /// Rebuilds [`RenderLights`] when a light was added, edited or removed.
 #[allow(clippy::too_many_arguments)]
 pub fn build_lights(
@@ -203,12 +213,7 @@ pub fn build_lights(
     mut removed_d: RemovedComponents<DirectionalLight>,
     mut removed_p: RemovedComponents<PointLight>,
     mut removed_s: RemovedComponents<SpotLight>,
-    lights: Query<(
-        Entity,
-        Option<&DirectionalLight>,
-        Option<&PointLight>,
-        Option<&SpotLight>,
-    )>,
+    lights: Query<AnyLight>,
     mut counts: ResMut<RebuildCounts>,
 ) {
     let removed = removed_d.read().count() + removed_p.read().count() + removed_s.read().count();
@@ -222,7 +227,7 @@ pub fn build_lights(
         found.extend(p.map(|l| (e, Light::Point(l.0))));
         found.extend(s.map(|l| (e, Light::Spot(l.0))));
     }
-    found.sort_by_key(|(e, _)| *e);
+    found.sort_by_key(|(e, _)| e.index_u32());
     commands.insert_resource(RenderLights {
         entities: found.iter().map(|(e, _)| *e).collect(),
         lights: found.into_iter().map(|(_, l)| l).collect(),

@@ -1,0 +1,355 @@
+//! `lumen debug` (vector overlays), `lumen probe` (one pixel in full) and the AOV files of
+//! `lumen render --aov`.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use bevy_ecs::world::World;
+use glam::Vec3;
+use lumen_render::aov::{render_aovs, Aov};
+use lumen_render::output::{self, OutputFormat};
+use lumen_render::overlay::{draw_overlay, OverlayOptions};
+use lumen_render::{
+    Frame, Probe, RenderCamera, RenderGeometry, RenderLights, RenderMaterials, RenderOptions,
+    SceneView,
+};
+use lumen_scene::Label;
+use lumen_shading::Light;
+
+use crate::CliError;
+
+/// The render data of a world the schedule has run on.
+pub fn view(world: &World) -> Result<SceneView<'_>, CliError> {
+    let missing = || CliError::Render("the scene has no render data".into());
+    Ok(SceneView {
+        geometry: world.get_resource::<RenderGeometry>().ok_or_else(missing)?,
+        materials: &world
+            .get_resource::<RenderMaterials>()
+            .ok_or_else(missing)?
+            .materials,
+        lights: &world
+            .get_resource::<RenderLights>()
+            .ok_or_else(missing)?
+            .lights,
+        camera: world.get_resource::<RenderCamera>().ok_or_else(missing)?,
+    })
+}
+
+/// Parses `X,Y` into a pixel.
+pub fn parse_pixel(s: &str) -> Result<(u32, u32), String> {
+    let (x, y) = s
+        .split_once(',')
+        .ok_or_else(|| format!("{s:?}: expected X,Y (column,row)"))?;
+    let n = |t: &str| {
+        t.trim()
+            .parse::<u32>()
+            .map_err(|e| format!("{s:?}: {t:?} is not a pixel index: {e}"))
+    };
+    Ok((n(x)?, n(y)?))
+}
+
+/// The name of light `index` (its `name:` in the scene, or `L<index>`).
+pub fn light_name(world: &World, index: usize) -> String {
+    world
+        .get_resource::<RenderLights>()
+        .and_then(|l| l.entities.get(index).copied())
+        .and_then(|e| world.get::<Label>(e))
+        .map(|l| l.0.clone())
+        .unwrap_or_else(|| format!("L{index}"))
+}
+
+/// The name of object `index` (its `name:` in the scene, or `object <index>`).
+pub fn object_name(world: &World, index: u32) -> String {
+    world
+        .get_resource::<RenderGeometry>()
+        .and_then(|g| g.objects.get(index as usize).copied())
+        .and_then(|e| world.get::<Label>(e))
+        .map(|l| l.0.clone())
+        .unwrap_or_else(|| format!("object {index}"))
+}
+
+/// Resolves `--lights` entries (indices or names) to light indices.
+pub fn select_lights(world: &World, wanted: &[String]) -> Result<Vec<usize>, CliError> {
+    let count = world
+        .get_resource::<RenderLights>()
+        .map_or(0, |l| l.lights.len());
+    wanted
+        .iter()
+        .map(|w| {
+            if let Ok(i) = w.parse::<usize>() {
+                return (i < count).then_some(i).ok_or_else(|| {
+                    CliError::Render(format!(
+                        "--lights: there is no light {i} (the scene has {count})"
+                    ))
+                });
+            }
+            (0..count)
+                .find(|&i| light_name(world, i) == *w)
+                .ok_or_else(|| CliError::Render(format!("--lights: no light is named {w:?}")))
+        })
+        .collect()
+}
+
+/// Writes the debug view of `world` (already rendered into `frame`) to `out`.
+pub fn write_debug(
+    world: &World,
+    frame: &Frame,
+    options: &OverlayOptions,
+    out: &Path,
+) -> Result<(), CliError> {
+    let view = view(world)?;
+    let rgb = draw_overlay(&view, frame, options).map_err(|e| CliError::Render(e.to_string()))?;
+    let format = OutputFormat::from_path(out)?;
+    if format != OutputFormat::Png {
+        return Err(CliError::Render(format!(
+            "{}: the debug view is an 8-bit picture: write it as .png",
+            out.display()
+        )));
+    }
+    let bytes = output::encode_rgb8(frame.width, frame.height, rgb).map_err(|source| {
+        output::OutputError::Encode {
+            path: out.to_path_buf(),
+            source,
+        }
+    })?;
+    output::write_atomically(out, &bytes)?;
+    Ok(())
+}
+
+/// `OUT.png` with an AOV name inserted: `OUT.diffuse.png`, `OUT.diffuse.L1.exr`.
+pub fn aov_path(out: &Path, name: &str, ext: &str) -> PathBuf {
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    out.with_file_name(format!("{stem}.{name}.{ext}"))
+}
+
+/// Renders and writes the requested AOVs next to `out`: EXR values and PNG previews.
+pub fn write_aovs(
+    world: &World,
+    aovs: &[Aov],
+    per_light: bool,
+    options: &RenderOptions,
+    out: &Path,
+) -> Result<Vec<PathBuf>, CliError> {
+    let view = view(world)?;
+    let set = render_aovs(&view, options, per_light);
+    let mut written = Vec::new();
+    for &aov in aovs {
+        let mut images = vec![(aov.name().to_string(), set.values(aov), set.preview(aov))];
+        if per_light && aov.is_light_term() {
+            for light in 0..set.light_count {
+                if let Some(f) = set.light_values(aov, light) {
+                    images.push((format!("{}.L{light}", aov.name()), f.clone(), f));
+                }
+            }
+        }
+        for (name, values, preview) in images {
+            let exr = aov_path(out, &name, "exr");
+            let png = aov_path(out, &name, "png");
+            output::write(&values, &exr)?;
+            output::write(&preview, &png)?;
+            written.extend([exr, png]);
+        }
+    }
+    Ok(written)
+}
+
+fn v3(v: Vec3) -> String {
+    format!("[{}, {}, {}]", num(v.x), num(v.y), num(v.z))
+}
+
+/// A JSON number; non-finite values (which JSON lacks) become strings.
+fn num(x: f32) -> String {
+    if x.is_finite() {
+        format!("{x}")
+    } else {
+        format!("\"{x}\"")
+    }
+}
+
+fn json_str(s: &str) -> String {
+    let mut out = String::from("\"");
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if (c as u32) < 0x20 => {
+                let _ = write!(out, "\\u{:04x}", c as u32);
+            }
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
+fn kind(light: &Light) -> &'static str {
+    match light {
+        Light::Directional(_) => "directional",
+        Light::Point(_) => "point",
+        Light::Spot(_) => "spot",
+    }
+}
+
+/// The probe as JSON (one object; vectors as `[x, y, z]`).
+pub fn probe_json(world: &World, lights: &[Light], p: &Probe) -> String {
+    let t = &p.trace;
+    let mut s = String::from("{\n");
+    let _ = writeln!(s, "  \"pixel\": [{}, {}],", p.pixel.0, p.pixel.1);
+    let _ = writeln!(
+        s,
+        "  \"ray\": {{ \"origin\": {}, \"direction\": {} }},",
+        v3(p.ray.origin),
+        v3(p.ray.dir)
+    );
+    match (t.hit, t.object) {
+        (Some(hit), Some(o)) => {
+            let _ = writeln!(
+                s,
+                "  \"hit\": {{ \"t\": {}, \"object\": {}, \"object_index\": {o}, \"P\": {}, \"n\": {}, \"flipped\": {}, \"v\": {} }},",
+                num(hit.t),
+                json_str(&object_name(world, o)),
+                v3(hit.point),
+                v3(t.normal),
+                t.flipped,
+                v3(p.ray.dir)
+            );
+        }
+        _ => s.push_str("  \"hit\": null,\n"),
+    }
+    if let Some(m) = &p.material {
+        let _ = writeln!(
+            s,
+            "  \"material\": {{ \"emission\": {}, \"ambient\": {}, \"diffuse\": {}, \"specular\": {}, \"k_spec\": {}, \"k_trans\": {} }},",
+            v3(m.emission), v3(m.ambient), v3(m.diffuse), v3(m.specular), num(m.k_spec), num(m.k_trans)
+        );
+    }
+    s.push_str("  \"lights\": [");
+    for (k, l) in p.lights.iter().enumerate() {
+        let e = &l.eval;
+        s.push_str(if k == 0 { "\n" } else { ",\n" });
+        let _ = write!(
+            s,
+            "    {{ \"index\": {}, \"name\": {}, \"kind\": \"{}\"",
+            e.light,
+            json_str(&light_name(world, e.light)),
+            kind(&lights[e.light])
+        );
+        if let Some(smp) = e.sample {
+            let d = if smp.distance.is_finite() {
+                num(smp.distance)
+            } else {
+                "null".into()
+            };
+            let _ = write!(
+                s,
+                ", \"ld\": {}, \"dr\": {}, \"d\": {d}, \"A\": {}, \"SP\": {}, \"shadow_ray\": {}, \"occluded\": {}, \"occluder\": {}, \"R_D\": {}, \"R_S\": {}, \"R_T\": {}",
+                v3(smp.ld),
+                v3(e.dr),
+                num(smp.attenuation),
+                num(smp.spot),
+                e.shadow_ray,
+                e.occluded,
+                l.occluder.map_or("null".into(), |o| json_str(&object_name(world, o))),
+                v3(e.terms.diffuse),
+                v3(e.terms.specular),
+                v3(e.terms.transmission)
+            );
+        } else {
+            s.push_str(", \"at_point\": true");
+        }
+        s.push_str(" }");
+    }
+    s.push_str(if p.lights.is_empty() {
+        "],\n"
+    } else {
+        "\n  ],\n"
+    });
+    let _ = writeln!(
+        s,
+        "  \"terms\": {{ \"emission\": {}, \"ambient\": {}, \"diffuse\": {}, \"specular\": {}, \"transmission\": {} }},",
+        v3(t.terms.emission),
+        v3(t.terms.ambient),
+        v3(t.terms.diffuse),
+        v3(t.terms.specular),
+        v3(t.terms.transmission)
+    );
+    let _ = writeln!(s, "  \"value\": {}", v3(t.value));
+    s.push('}');
+    s
+}
+
+/// The probe as text for people.
+pub fn probe_text(world: &World, lights: &[Light], p: &Probe) -> String {
+    let t = &p.trace;
+    let mut s = String::new();
+    let _ = writeln!(s, "pixel ({}, {})", p.pixel.0, p.pixel.1);
+    let _ = writeln!(
+        s,
+        "ray   origin {}  direction v = {}",
+        p.ray.origin, p.ray.dir
+    );
+    let (Some(hit), Some(o)) = (t.hit, t.object) else {
+        let _ = writeln!(s, "miss: background {}", t.value);
+        return s;
+    };
+    let _ = writeln!(s, "hit   {} at t = {}", object_name(world, o), hit.t);
+    let _ = writeln!(s, "      P = {}", hit.point);
+    let flipped = if t.flipped {
+        " (flipped to face the ray: back side)"
+    } else {
+        ""
+    };
+    let _ = writeln!(s, "      n = {}{flipped}", t.normal);
+    if let Some(m) = &p.material {
+        let _ = writeln!(
+            s,
+            "      material: me {} ma {} md {} ms {} k_spec {} k_trans {}",
+            m.emission, m.ambient, m.diffuse, m.specular, m.k_spec, m.k_trans
+        );
+    }
+    for l in &p.lights {
+        let e = &l.eval;
+        let _ = write!(
+            s,
+            "light {} ({}, {})",
+            e.light,
+            light_name(world, e.light),
+            kind(&lights[e.light])
+        );
+        let Some(smp) = e.sample else {
+            let _ = writeln!(s, ": exactly at P, contributes nothing");
+            continue;
+        };
+        let status = match (e.shadow_ray, e.occluded) {
+            (false, _) => "cannot contribute here: no shadow ray".to_string(),
+            (true, false) => "visible".to_string(),
+            (true, true) => format!(
+                "occluded by {}",
+                l.occluder
+                    .map_or("an object".into(), |o| object_name(world, o))
+            ),
+        };
+        let _ = writeln!(s, ": {status}");
+        let _ = writeln!(
+            s,
+            "      ld = {}  dr = {}  d = {}",
+            smp.ld, e.dr, smp.distance
+        );
+        let _ = writeln!(s, "      A = {}  SP = {}", smp.attenuation, smp.spot);
+        let _ = writeln!(
+            s,
+            "      R_D = {}  R_S = {}  R_T = {}",
+            e.terms.diffuse, e.terms.specular, e.terms.transmission
+        );
+    }
+    let _ = writeln!(s, "terms emission {}", t.terms.emission);
+    let _ = writeln!(s, "      ambient {}", t.terms.ambient);
+    let _ = writeln!(s, "      diffuse {} (after 1 - k_trans)", t.terms.diffuse);
+    let _ = writeln!(s, "      specular {}", t.terms.specular);
+    let _ = writeln!(s, "      transmission {}", t.terms.transmission);
+    let _ = writeln!(s, "value {}", t.value);
+    s
+}
