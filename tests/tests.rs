@@ -5,4 +5,5 @@ mod util;
 mod cli;
 mod debug;
 mod ecs;
+mod sampling;
 mod scenes;

@@ -16,6 +16,7 @@ use bevy_ecs::world::World;
 use clap::{Parser, Subcommand};
 use load::load_scene;
 use lumen_render::output::{self, OutputFormat};
+use lumen_render::sampling::Sampling;
 use lumen_render::{Frame, Progress, RenderSettings};
 use lumen_scene::{Camera, SceneDesc};
 use progress::ProgressBar;
@@ -73,6 +74,14 @@ struct RenderArgs {
     /// clip (OUT.NAME.exr with the values, OUT.NAME.png to look at).
     #[arg(long, value_delimiter = ',')]
     aov: Vec<lumen_render::aov::Aov>,
+    /// Camera rays per pixel, through the centres of a grid of cells (box filter). With
+    /// --adaptive, the count used where the image needs it. Default 1: the pixel centre.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    spp: Option<u32>,
+    /// Adaptive antialiasing: one ray per pixel, then --spp rays (default 16) wherever a
+    /// pixel differs from a neighbour by more than this (in any channel, linear units).
+    #[arg(long, value_parser = parse_threshold)]
+    adaptive: Option<f32>,
     /// With --aov: also one diffuse/specular/transmission image per light (OUT.diffuse.L0.exr, ...).
     #[arg(long)]
     aov_per_light: bool,
@@ -178,6 +187,14 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     let start = Instant::now();
     let desc = load_scene(&args.scene)?;
     let mut world = world_for(&desc, args.width, args.height, args.threads);
+    world.resource_mut::<RenderSettings>().options.sampling = match (args.adaptive, args.spp) {
+        (Some(threshold), spp) => Sampling::Adaptive {
+            max_spp: spp.unwrap_or(16),
+            threshold,
+        },
+        (None, Some(n)) if n > 1 => Sampling::Stratified(n),
+        (None, _) => Sampling::Center,
+    };
     let frame = render_world(&mut world, &args.scene, !args.quiet)?;
     output::write(&frame, &args.output)?;
     let mut written = vec![args.output.clone()];
@@ -269,6 +286,14 @@ fn probe(args: &ProbeArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+fn parse_threshold(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(t) if t.is_finite() && t >= 0.0 => Ok(t),
+        Ok(t) => Err(format!("{t} is not a threshold: use a finite number >= 0")),
+        Err(e) => Err(format!("{s:?}: {e}")),
+    }
+}
+
 /// The scene's world with the command line's overrides applied.
 fn world_for(
     desc: &SceneDesc,
@@ -284,6 +309,7 @@ fn world_for(
     world.insert_resource(RenderSettings {
         options: lumen_render::RenderOptions {
             threads: threads.map(|n| n as usize),
+            sampling: Sampling::Center,
         },
     });
     world

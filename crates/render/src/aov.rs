@@ -115,9 +115,9 @@ pub struct AovSet {
 pub fn render_aovs(view: &SceneView<'_>, options: &RenderOptions, per_light: bool) -> AovSet {
     let cam = &view.camera.camera;
     let (traces, per): (Vec<PixelTrace>, Vec<Vec<LightTerms>>) =
-        render_pass(view, options, None, |ray, stats| {
+        render_pass(view, options, None, |i, j, stats| {
             let mut lights = Vec::new();
-            let trace = trace_observed(view, ray, stats, |e| {
+            let trace = trace_observed(view, &cam.pixel_ray(i, j), stats, |e| {
                 if per_light {
                     lights.push(e.contribution());
                 }

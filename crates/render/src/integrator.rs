@@ -14,12 +14,15 @@ use rayon::prelude::*;
 
 use crate::data::SceneView;
 use crate::frame::Frame;
+use crate::sampling::{needs_more, offsets, Sampling};
 
 /// How to run the pass.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RenderOptions {
     /// Worker threads; `None` uses rayon's global pool (all cores).
     pub threads: Option<usize>,
+    /// Camera rays per pixel (antialiasing) for the beauty image.
+    pub sampling: Sampling,
 }
 
 /// Ray counts of one pass.
@@ -167,8 +170,8 @@ pub fn shade_pixel(view: &SceneView<'_>, i: u32, j: u32) -> Vec3 {
     trace(view, &view.camera.camera.pixel_ray(i, j)).value
 }
 
-/// Runs `per_pixel` on the camera ray of every pixel, in parallel, and collects the results
-/// row by row from the top.
+/// Runs `per_pixel(i, j, stats)` for every pixel (column `i`, row `j`), in parallel, and
+/// collects the results row by row from the top.
 ///
 /// Rows are independent work items, so the result is the same bit for bit whatever the
 /// number of threads. `rows_done` is incremented after each row, for progress display.
@@ -180,7 +183,7 @@ pub fn render_pass<T, F>(
 ) -> (Vec<T>, RenderStats)
 where
     T: Send,
-    F: Fn(&Ray, &mut RenderStats) -> T + Sync,
+    F: Fn(u32, u32, &mut RenderStats) -> T + Sync,
 {
     let cam = &view.camera.camera;
     let (width, height) = (cam.width(), cam.height());
@@ -189,9 +192,7 @@ where
             .into_par_iter()
             .map(|j| {
                 let mut stats = RenderStats::default();
-                let row = (0..width)
-                    .map(|i| per_pixel(&cam.pixel_ray(i, j), &mut stats))
-                    .collect();
+                let row = (0..width).map(|i| per_pixel(i, j, &mut stats)).collect();
                 if let Some(done) = rows_done {
                     done.fetch_add(1, Ordering::Relaxed);
                 }
@@ -216,20 +217,67 @@ where
     }
 }
 
-/// Renders the beauty image: the luminance of every pixel.
+/// Renders the beauty image: the luminance of every pixel, sampled as `options.sampling` says.
 pub fn render_frame(
     view: &SceneView<'_>,
     options: &RenderOptions,
     rows_done: Option<&AtomicU64>,
 ) -> (Frame, RenderStats) {
-    let (pixels, stats) = render_pass(view, options, rows_done, |ray, stats| {
-        trace_observed(view, ray, stats, |_| {}).value
-    });
     let cam = &view.camera.camera;
+    let (width, height) = (cam.width(), cam.height());
+    let centre = |i, j, stats: &mut RenderStats| {
+        trace_observed(view, &cam.pixel_ray(i, j), stats, |_| {}).value
+    };
+    let (pixels, stats) = match options.sampling {
+        Sampling::Center => render_pass(view, options, rows_done, centre),
+        Sampling::Stratified(n) if n <= 1 => render_pass(view, options, rows_done, centre),
+        Sampling::Stratified(n) => render_samples(view, options, rows_done, n, None),
+        Sampling::Adaptive { max_spp, threshold } => {
+            let (first, mut stats) = render_pass(view, options, None, centre);
+            let marks = needs_more(&first, width, height, threshold);
+            let (refined, more) =
+                render_samples(view, options, rows_done, max_spp, Some((&marks, &first)));
+            stats = RenderStats {
+                primary_rays: stats.primary_rays + more.primary_rays,
+                shadow_rays: stats.shadow_rays + more.shadow_rays,
+                shadow_rays_skipped: stats.shadow_rays_skipped + more.shadow_rays_skipped,
+            };
+            (refined, stats)
+        }
+    };
     let frame = Frame {
-        width: cam.width(),
-        height: cam.height(),
+        width,
+        height,
         pixels,
     };
     (frame, stats)
+}
+
+/// `n` stratified rays per pixel, averaged; with `only`, just the marked pixels (the others
+/// keep their value from the given image).
+fn render_samples(
+    view: &SceneView<'_>,
+    options: &RenderOptions,
+    rows_done: Option<&AtomicU64>,
+    n: u32,
+    only: Option<(&[bool], &[Vec3])>,
+) -> (Vec<Vec3>, RenderStats) {
+    let cam = &view.camera.camera;
+    let width = cam.width() as usize;
+    let cells = offsets(n);
+    let scale = 1.0 / cells.len() as f32;
+    render_pass(view, options, rows_done, |i, j, stats| {
+        if let Some((marks, image)) = only {
+            let k = j as usize * width + i as usize;
+            if !marks.get(k).copied().unwrap_or(true) {
+                return image.get(k).copied().unwrap_or(Vec3::ZERO);
+            }
+        }
+        let mut sum = Vec3::ZERO;
+        for &(dx, dy) in &cells {
+            let ray = cam.ray_at(i as f32 + dx, j as f32 + dy);
+            sum += trace_observed(view, &ray, stats, |_| {}).value;
+        }
+        sum * scale
+    })
 }

@@ -39,6 +39,7 @@ mod integrator;
 pub mod output;
 pub mod overlay;
 mod probe;
+pub mod sampling;
 pub mod systems;
 
 pub use data::{RenderCamera, RenderGeometry, RenderLights, RenderMaterials, SceneView};

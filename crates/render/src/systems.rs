@@ -35,7 +35,7 @@ pub struct RebuildCounts {
 }
 
 /// Options of the render pass, as a resource.
-#[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
 pub struct RenderSettings {
     /// The pass options.
     pub options: RenderOptions,

@@ -1,0 +1,14 @@
+#!/usr/bin/env bash
+# Regenerates every image the README shows, from the shipped scenes.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo build --release --quiet
+lumen=target/release/lumen
+out=docs/images
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+$lumen render scenes/showcase.ron -o $out/showcase.png -q
+$lumen debug scenes/showcase.ron -o $out/showcase-debug.png --spacing 80 --length 28
+$lumen render scenes/showcase.ron -o "$tmp/t.png" -q --aov diffuse,transmission,normal
+for aov in diffuse transmission normal; do cp "$tmp/t.$aov.png" "$out/showcase-$aov.png"; done
+echo "regenerated $(ls $out | wc -l) images in $out"
