@@ -7,3 +7,4 @@ mod debug;
 mod ecs;
 mod sampling;
 mod scenes;
+mod script;

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod frames;
 mod inspect;
 mod load;
 mod progress;
@@ -85,6 +86,11 @@ struct RenderArgs {
     /// With --aov: also one diffuse/specular/transmission image per light (OUT.diffuse.L0.exr, ...).
     #[arg(long)]
     aov_per_light: bool,
+    /// Render frames A..B (both included), one image each: -o out.png writes out_0001.png, ...
+    #[arg(long, value_parser = frames::parse_frames)]
+    frames: Option<frames::Frames>,
+    #[command(flatten)]
+    input: load::InputArgs,
 }
 
 #[derive(clap::Args)]
@@ -145,6 +151,8 @@ pub enum CliError {
     Scene(#[from] lumen_scene::SceneError),
     #[error(transparent)]
     Output(#[from] output::OutputError),
+    #[error(transparent)]
+    Load(#[from] load::LoadError),
     #[error("{0}")]
     Render(String),
 }
@@ -184,8 +192,11 @@ fn check(scene: &Path) -> Result<(), CliError> {
 fn render(args: &RenderArgs) -> Result<(), CliError> {
     // Refuse a bad output path before spending time on the render.
     OutputFormat::from_path(&args.output)?;
+    if let Some(range) = args.frames {
+        return frames::render_frames(args, range);
+    }
     let start = Instant::now();
-    let desc = load_scene(&args.scene)?;
+    let desc = load::load_scene_with(&args.scene, &args.input, 0)?;
     let mut world = world_for(&desc, args.width, args.height, args.threads);
     world.resource_mut::<RenderSettings>().options.sampling = match (args.adaptive, args.spp) {
         (Some(threshold), spp) => Sampling::Adaptive {
