@@ -228,7 +228,7 @@ pub fn run_with_limits(
         .map_err(|e| ScriptError::new(origin, e.position(), e.err_type().to_string()))?;
     engine
         .run_ast_with_scope(&mut scope, &ast)
-        .map_err(|e| runtime_error(origin, e, limits))?;
+        .map_err(|e| runtime_error(origin, *e, limits))?;
     drop(engine);
     let state = Rc::try_unwrap(state)
         .map(RefCell::into_inner)
@@ -251,8 +251,8 @@ pub fn run_with_limits(
 }
 
 /// The innermost error of a chain of function calls, with its position and the calls.
-fn runtime_error(origin: &Path, e: Box<EvalAltResult>, limits: Limits) -> ScriptError {
-    let mut e = *e;
+fn runtime_error(origin: &Path, e: EvalAltResult, limits: Limits) -> ScriptError {
+    let mut e = e;
     let mut position = e.position();
     let mut calls = Vec::new();
     while let EvalAltResult::ErrorInFunctionCall(name, _, inner, _) = e {

@@ -66,6 +66,10 @@ impl SplitMix {
     }
 }
 
+/// Not TAU: the shipped meshes were generated with this value.
+#[allow(clippy::approx_constant)]
+const PHASE_SCALE: f32 = 6.283;
+
 /// The displaced cube sphere: positions and triangles (shared vertices along cube edges).
 fn blob(n: u32, seed: u64, amplitude: f32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
     let mut rng = SplitMix(seed);
@@ -74,7 +78,7 @@ fn blob(n: u32, seed: u64, amplitude: f32) -> (Vec<Vec3>, Vec<[u32; 3]>) {
             let dir = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - 1.0;
             (
                 dir.normalize_or(Vec3::X) * (2.0 + 3.0 * rng.next_f32()),
-                6.283 * rng.next_f32(),
+                PHASE_SCALE * rng.next_f32(),
             )
         })
         .collect();
