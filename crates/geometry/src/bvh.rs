@@ -1,76 +1,68 @@
-//! The acceleration structure over bounded primitives: an obvhs compressed wide BVH (CWBVH8) with
-//! our own conservative node test.
+//! The acceleration structure over bounded primitives: a 4-wide BVH with plain f32 boxes in
+//! structure-of-arrays nodes, built by collapsing the binary BVH that obvhs' parallel PLOC
+//! builder makes, and traversed by our own conservative 4-box slab test.
 //!
-//! obvhs builds the tree; traversal goes through its `traverse!` macro (the engine of
-//! `CwBvh::ray_traverse` / `ray_traverse_miss`) but with a node test of ours, because obvhs' own
-//! test (a) culls every box closer than a fixed `t = 1e-4`, which breaks small scenes and contact
-//! shadows, (b) turns a zero direction component into `±1/f32::EPSILON` (and takes -0.0 for a
-//! positive direction), which culls rays lying in a box face, and (c) has no rounding slack, so a ray grazing a box edge can miss a triangle whose
-//! edge it crosses. Ours is conservative: boxes are padded by a few ulps of the scene's magnitude
-//! at build time (covering obvhs' quantisation rounding), slab distances use `(plane - o) · (1/d)`
-//! with pbrt's `1 + 2γ3` slack on the far distance, and zero direction components use an exact
-//! containment test instead of infinities.
+//! Why not obvhs' own CWBVH8 and its traversal: its node test (a) culls every box closer than a
+//! fixed `t = 1e-4`, which breaks small scenes and contact shadows, (b) turns a zero direction
+//! component into `±1/f32::EPSILON` (and takes -0.0 for a positive direction), which culls rays
+//! lying in a box face, and (c) has no rounding slack, so a ray grazing a box edge can miss a
+//! triangle whose edge it crosses. With our own test on its quantised nodes it measured 3–4 M
+//! primary rays/s per thread on the 1M-triangle benchmark scene: decoding the 8-bit child boxes
+//! and the octant-ordered hit masks cost more than the slab tests themselves. Plain f32 boxes need
+//! no decoding, four of them fill one SSE register per plane, and no quantisation rounding has to
+//! be covered (see ARCHITECTURE.md for the measurements).
+//!
+//! The test is conservative: boxes are padded by a few ulps of the scene's magnitude at build
+//! time, slab distances use `(plane - o) · (1/d)` with pbrt's `1 + 2γ3` slack on the far distance,
+//! and zero direction components use an exact containment test instead of infinities.
 
 use std::time::Duration;
 
-use glam::{uvec2, BVec4A, UVec2, Vec3, Vec4};
-use obvhs::{
-    aabb::Aabb,
-    cwbvh::{
-        builder::build_cwbvh,
-        node::{extract_byte64, CwBvhNode},
-        CwBvh,
-    },
-    faststack::FastStack,
-    BvhBuildParams,
-};
+use glam::{BVec4A, Vec3, Vec3A, Vec4};
+use obvhs::{aabb::Aabb, bvh2::builder::build_bvh2, bvh2::Bvh2, BvhBuildParams};
+use rayon::prelude::*;
 
 use crate::shapes::{sphere_t, triangle_t, PreparedRay};
 use crate::PrimId;
 
 /// Box padding, in units of f32::EPSILON × the scene's largest coordinate magnitude (per axis).
-/// obvhs' quantisation and our reconstruction of child boxes each round by at most ~2 ulps of the
-/// scene magnitude; 16 leaves ample margin while staying at the f32 resolution of the scene.
-const PAD_ULPS: f32 = 16.0;
+/// Covers the rounding of the slab distances near box corners with a wide margin, while staying
+/// at the f32 resolution of the scene (so no absolute epsilon).
+const PAD_ULPS: f32 = 4.0;
 
-/// Traversal stack capacity; a CWBVH8 of millions of primitives is ~10 levels deep. Checked at build.
-const STACK_SIZE: usize = 64;
+/// pbrt's 1 + 2γ3 (γ3 ≈ 1.5 ε): covers the rounding of (plane - o) * inv on both distances.
+const FAR_SLACK: f32 = 1.0 + 4.0 * f32::EPSILON;
 
-/// A primitive the BVH holds, copied in BVH leaf order so a leaf slot indexes it directly.
+/// Entries of the on-stack traversal stack; deeper trees use a heap stack (checked at build).
+const STACK_SIZE: usize = 96;
+
+/// `Node4::meta` of an inner child (and of an empty slot, whose box can never be hit).
+const INNER: u32 = 0;
+
+/// A primitive the BVH is built over, as the geometry hands it in.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum BvhPrim {
-    /// A non-degenerate triangle; `normals` as in the geometry's own table (so a hit can be
-    /// completed from this copy, already in cache, without touching the PrimId-ordered table).
+    /// A non-degenerate triangle.
     Triangle {
+        /// Vertices.
         v: [Vec3; 3],
+        /// Its PrimId.
         id: PrimId,
+        /// Index of its vertex normals in the table passed to [`Bvh::build`], or `NO_NORMALS`.
         normals: u32,
     },
     /// A valid sphere.
     Sphere {
+        /// Centre.
         center: Vec3,
+        /// Radius.
         radius: f32,
+        /// Its PrimId.
         id: PrimId,
     },
 }
 
 impl BvhPrim {
-    #[inline(always)]
-    pub(crate) fn id(&self) -> PrimId {
-        match *self {
-            BvhPrim::Triangle { id, .. } | BvhPrim::Sphere { id, .. } => id,
-        }
-    }
-
-    /// Distance along `r`, +inf on a miss: the very same tests as the brute-force path.
-    #[inline(always)]
-    pub(crate) fn t(&self, r: &PreparedRay) -> f32 {
-        match self {
-            BvhPrim::Triangle { v, .. } => triangle_t(r, v),
-            BvhPrim::Sphere { center, radius, .. } => sphere_t(r, *center, *radius),
-        }
-    }
-
     fn bounds(&self) -> (Vec3, Vec3) {
         match *self {
             BvhPrim::Triangle { v, .. } => (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2])),
@@ -81,28 +73,70 @@ impl BvhPrim {
     }
 }
 
+/// `BvhPrim::Triangle::normals` of a triangle without vertex normals.
+pub(crate) const NO_NORMALS: u32 = u32::MAX;
+
+/// A primitive in leaf order, 40 bytes: a triangle's vertices, or a sphere as
+/// `v[0]` = centre and `v[1].x` = radius (a leaf says how many of each it holds).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LeafPrim {
+    pub(crate) v: [Vec3; 3],
+    pub(crate) id: PrimId,
+}
+
+/// Four child boxes as structure of arrays (one SSE register per plane): 128 bytes, two
+/// cache lines.
+///
+/// `child[i]` is a node index when `meta[i] == INNER`; otherwise the child is a leaf whose
+/// primitives start at `prims[child[i]]`: `meta[i] & 0xffff` triangles, then `meta[i] >> 16`
+/// spheres. Empty slots have inverted boxes.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+struct Node4 {
+    min: [Vec4; 3],
+    max: [Vec4; 3],
+    child: [u32; 4],
+    meta: [u32; 4],
+}
+
+impl Node4 {
+    const EMPTY: Node4 = Node4 {
+        min: [Vec4::INFINITY; 3],
+        max: [Vec4::NEG_INFINITY; 3],
+        child: [0; 4],
+        meta: [INNER; 4],
+    };
+
+    fn set_box(&mut self, slot: usize, b: &Aabb) {
+        for axis in 0..3 {
+            self.min[axis][slot] = b.min[axis];
+            self.max[axis][slot] = b.max[axis];
+        }
+    }
+}
+
 /// The BVH and its primitives in leaf order.
 #[derive(Clone, Debug)]
 pub(crate) struct Bvh {
-    cw: CwBvh,
-    prims: Vec<BvhPrim>,
+    nodes: Vec<Node4>,
+    prims: Vec<LeafPrim>,
+    /// Vertex normals by leaf slot (zero where a primitive has none, which shades exactly like
+    /// no normals); empty when no triangle has any.
+    normals: Vec<[Vec3; 3]>,
+    /// Largest stack the traversal can need (3 per level + 1).
+    stack_need: usize,
 }
 
-/// Per-ray data of the node test.
+/// Per-ray data of the node test, computed once per ray.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct BoxRay {
-    o: Vec4x3,
-    inv: Vec3,
+    o: [Vec4; 3],
+    inv: [Vec4; 3],
+    /// Per axis: the direction is negative, so the near plane is the box's max.
+    neg: [bool; 3],
     /// Axes whose direction component is zero (or so small its inverse overflows).
     zero: [bool; 3],
-}
-
-/// The origin splatted per axis, ready for 4-wide tests.
-#[derive(Clone, Copy, Debug)]
-struct Vec4x3 {
-    x: Vec4,
-    y: Vec4,
-    z: Vec4,
+    any_zero: bool,
 }
 
 impl BoxRay {
@@ -112,281 +146,435 @@ impl BoxRay {
         // The inverse of a zero axis is never used, but keep it finite anyway.
         let inv = Vec3::select(inv.is_finite_mask(), inv, Vec3::ZERO);
         BoxRay {
-            o: Vec4x3 {
-                x: Vec4::splat(r.o.x),
-                y: Vec4::splat(r.o.y),
-                z: Vec4::splat(r.o.z),
-            },
-            inv,
+            o: [Vec4::splat(r.o.x), Vec4::splat(r.o.y), Vec4::splat(r.o.z)],
+            inv: [Vec4::splat(inv.x), Vec4::splat(inv.y), Vec4::splat(inv.z)],
+            neg: [r.d.x < 0.0, r.d.y < 0.0, r.d.z < 0.0],
             zero,
+            any_zero: zero.iter().any(|&z| z),
         }
     }
-}
 
-/// Fixed-capacity traversal stack with checked indexing (obvhs' `StackStack` silently overwrites
-/// its top entry when full, which would drop subtrees).
-struct Stack {
-    data: [UVec2; STACK_SIZE],
-    len: usize,
-}
-
-impl FastStack<UVec2> for Stack {
+    /// Conservative ray/child-boxes test: bit i of the mask is set when child i may be crossed
+    /// within `[0, t_max]`; also returns the (lower-bound) entry distances.
     #[inline(always)]
-    fn push(&mut self, v: UVec2) {
-        self.data[self.len] = v;
-        self.len += 1;
-    }
-    #[inline(always)]
-    fn pop_fast(&mut self) -> UVec2 {
-        self.len -= 1;
-        self.data[self.len]
-    }
-    #[inline(always)]
-    fn pop(&mut self) -> Option<UVec2> {
-        if self.len == 0 {
-            None
-        } else {
-            Some(self.pop_fast())
-        }
-    }
-    #[inline(always)]
-    fn len(&self) -> usize {
-        self.len
-    }
-    #[inline(always)]
-    fn is_empty(&self) -> bool {
-        self.len == 0
-    }
-    #[inline(always)]
-    fn clear(&mut self) {
-        self.len = 0;
-    }
-}
-
-/// Traversal state with the fields obvhs' `traverse!` macro expects.
-struct State {
-    stack: Stack,
-    current_group: UVec2,
-    primitive_group: UVec2,
-    oct_inv4: u32,
-    primitive_id: u32,
-    hitmask: u32,
-}
-
-impl State {
-    #[inline(always)]
-    fn new(bvh: &CwBvh, dir: Vec3) -> State {
-        State {
-            stack: Stack {
-                data: [UVec2::ZERO; STACK_SIZE],
-                len: 0,
-            },
-            current_group: if bvh.nodes.is_empty() {
-                UVec2::ZERO
-            } else {
-                uvec2(0, 0x8000_0000)
-            },
-            primitive_group: UVec2::ZERO,
-            // Same octant code as obvhs (it orders children front to back).
-            oct_inv4: (if dir.x < 0.0 { 0 } else { 0x0404_0404 })
-                | (if dir.y < 0.0 { 0 } else { 0x0202_0202 })
-                | (if dir.z < 0.0 { 0 } else { 0x0101_0101 }),
-            primitive_id: 0,
-            hitmask: 0,
-        }
-    }
-}
-
-#[inline(always)]
-fn q4(q: &[u8; 8], half: usize) -> Vec4 {
-    let i = half * 4;
-    Vec4::new(
-        q[i] as f32,
-        q[i + 1] as f32,
-        q[i + 2] as f32,
-        q[i + 3] as f32,
-    )
-}
-
-/// Conservative ray/child-boxes test of one node: the hit mask obvhs' traversal expects.
-#[inline(always)]
-fn intersect_node(node: &CwBvhNode, r: &BoxRay, t_max: f32, oct_inv4: u32) -> u32 {
-    // pbrt's 1 + 2γ3 (γ3 ≈ 1.5 ε): covers the rounding of (plane - o) * inv on both distances.
-    const FAR_SLACK: f32 = 1.0 + 4.0 * f32::EPSILON;
-    let e = node.compute_extent();
-    let p = node.p;
-    let (child_bits8, bit_index8) = node.get_child_and_index_bits(oct_inv4);
-    let far_cap = Vec4::splat(t_max * FAR_SLACK);
-    let axes = [
-        (
-            &node.child_min_x,
-            &node.child_max_x,
-            e.x,
-            p.x,
-            r.o.x,
-            r.inv.x,
-            r.zero[0],
-        ),
-        (
-            &node.child_min_y,
-            &node.child_max_y,
-            e.y,
-            p.y,
-            r.o.y,
-            r.inv.y,
-            r.zero[1],
-        ),
-        (
-            &node.child_min_z,
-            &node.child_max_z,
-            e.z,
-            p.z,
-            r.o.z,
-            r.inv.z,
-            r.zero[2],
-        ),
-    ];
-    let mut hit_mask = 0u32;
-    for half in 0..2 {
+    fn test(&self, n: &Node4, t_max: f32) -> (u32, Vec4) {
         let mut t_near = Vec4::ZERO;
-        let mut t_far = far_cap;
+        let mut t_far = Vec4::splat(t_max);
+        if !self.any_zero {
+            for axis in 0..3 {
+                // Direction-dependent planes (not min/max of both): an empty slot's inverted
+                // box then gives t_near = +inf > t_far = -inf and is never entered.
+                let (near, far) = if self.neg[axis] {
+                    (n.max[axis], n.min[axis])
+                } else {
+                    (n.min[axis], n.max[axis])
+                };
+                t_near = t_near.max((near - self.o[axis]) * self.inv[axis]);
+                t_far = t_far.min((far - self.o[axis]) * self.inv[axis]);
+            }
+            return ((t_near.cmple(t_far * FAR_SLACK)).bitmask(), t_near);
+        }
         let mut inside = BVec4A::splat(true);
-        for &(q_lo, q_hi, e, p, o, inv, zero) in &axes {
-            // q * e is exact (e is a power of two); + p rounds by half an ulp, covered by the padding.
-            let lo = q4(q_lo, half) * e + p;
-            let hi = q4(q_hi, half) * e + p;
-            if zero {
+        for axis in 0..3 {
+            if self.zero[axis] {
                 // The ray never moves along this axis: the slab is all or nothing.
-                inside &= lo.cmple(o) & hi.cmpge(o);
+                inside &= n.min[axis].cmple(self.o[axis]) & n.max[axis].cmpge(self.o[axis]);
             } else {
-                let t0 = (lo - o) * inv;
-                let t1 = (hi - o) * inv;
-                t_near = t_near.max(t0.min(t1));
-                t_far = t_far.min(t0.max(t1) * FAR_SLACK);
+                let (near, far) = if self.neg[axis] {
+                    (n.max[axis], n.min[axis])
+                } else {
+                    (n.min[axis], n.max[axis])
+                };
+                t_near = t_near.max((near - self.o[axis]) * self.inv[axis]);
+                t_far = t_far.min((far - self.o[axis]) * self.inv[axis]);
             }
         }
-        let mask = (t_near.cmple(t_far) & inside).bitmask();
-        for j in 0..4 {
-            if mask & (1 << j) != 0 {
-                let child = half * 4 + j;
-                hit_mask |= extract_byte64(child_bits8, child) << extract_byte64(bit_index8, child);
-            }
-        }
+        ((t_near.cmple(t_far * FAR_SLACK) & inside).bitmask(), t_near)
     }
-    hit_mask
 }
 
-fn max_depth(cw: &CwBvh, node: usize, depth: usize) -> usize {
-    let n = &cw.nodes[node];
-    let mut deepest = depth;
-    let mut k = 0;
-    for slot in 0..8 {
-        if n.imask & (1 << slot) != 0 {
-            deepest = deepest.max(max_depth(cw, n.child_base_idx as usize + k, depth + 1));
-            k += 1;
-        }
+/// Collapses the binary `bvh` below `b2` into 4-wide nodes; returns the index of the node made.
+struct Collapser<'a> {
+    bvh: &'a Bvh2,
+    prims: &'a [BvhPrim],
+    /// obvhs' leaf order of the primitives (leaves are contiguous ranges), which becomes ours.
+    order: Vec<u32>,
+    /// What kinds `prims` holds: when only one, leaves need no sorting by kind.
+    has_tris: bool,
+    has_spheres: bool,
+    pad: Vec3A,
+    nodes: Vec<Node4>,
+    max_depth: usize,
+}
+
+impl Collapser<'_> {
+    /// A leaf's (child, meta): its range of `order`, triangles put first.
+    fn leaf(&mut self, b2: usize) -> (u32, u32) {
+        let node = &self.bvh.nodes[b2];
+        let first = node.first_index;
+        let count = node.prim_count;
+        let (n_tri, n_sph) = match (self.has_tris, self.has_spheres) {
+            (true, false) => (count, 0),
+            (false, true) => (0, count),
+            _ => {
+                let prims = self.prims;
+                let range = &mut self.order[first as usize..(first + count) as usize];
+                range.sort_by_key(|&i| matches!(prims[i as usize], BvhPrim::Sphere { .. }));
+                let n_tri = range
+                    .iter()
+                    .filter(|&&i| matches!(prims[i as usize], BvhPrim::Triangle { .. }))
+                    .count() as u32;
+                (n_tri, count - n_tri)
+            }
+        };
+        // Leaves hold at most 255 primitives (obvhs' limit), so both counts fit 16 bits.
+        (first, n_tri | (n_sph << 16))
     }
-    deepest
+
+    fn padded(&self, b2: usize) -> Aabb {
+        let b = self.bvh.nodes[b2].aabb;
+        Aabb::new(b.min - self.pad, b.max + self.pad)
+    }
+
+    fn node(&mut self, b2: usize, depth: usize) -> u32 {
+        self.max_depth = self.max_depth.max(depth);
+        let index = self.nodes.len();
+        self.nodes.push(Node4::EMPTY);
+        // Open the largest inner child until there are four (the usual BVH2 -> BVH4 collapse).
+        let nodes = &self.bvh.nodes;
+        let mut kids = [0usize; 4];
+        let mut n_kids = if nodes[b2].prim_count > 0 {
+            kids[0] = b2;
+            1
+        } else {
+            let f = nodes[b2].first_index as usize;
+            kids[0] = f;
+            kids[1] = f + 1;
+            2
+        };
+        while n_kids < 4 {
+            let mut best = None;
+            let mut best_area = f32::NEG_INFINITY;
+            for (i, &k) in kids[..n_kids].iter().enumerate() {
+                if nodes[k].prim_count == 0 && nodes[k].aabb.half_area() > best_area {
+                    best_area = nodes[k].aabb.half_area();
+                    best = Some(i);
+                }
+            }
+            let Some(i) = best else { break };
+            let f = nodes[kids[i]].first_index as usize;
+            kids[i] = f;
+            kids[n_kids] = f + 1;
+            n_kids += 1;
+        }
+        for (slot, &k) in kids[..n_kids].iter().enumerate() {
+            let b = self.padded(k);
+            self.nodes[index].set_box(slot, &b);
+            if self.bvh.nodes[k].prim_count > 0 {
+                let (child, meta) = self.leaf(k);
+                let n = &mut self.nodes[index];
+                n.child[slot] = child;
+                n.meta[slot] = meta;
+            } else {
+                let child = self.node(k, depth + 1);
+                self.nodes[index].child[slot] = child;
+            }
+        }
+        index as u32
+    }
 }
 
 impl Bvh {
-    /// Builds over `prims`; None when there is nothing to bound.
-    pub(crate) fn build(prims: Vec<BvhPrim>, params: BvhBuildParams) -> Option<Bvh> {
+    /// Builds over `prims` (whose triangles index `normals`); None when there is nothing to bound.
+    pub(crate) fn build(
+        prims: &[BvhPrim],
+        normals: &[[Vec3; 3]],
+        params: BvhBuildParams,
+    ) -> Option<Bvh> {
         if prims.is_empty() {
             return None;
         }
-        let bounds: Vec<(Vec3, Vec3)> = prims.iter().map(BvhPrim::bounds).collect();
+        let bounds: Vec<(Vec3, Vec3)> = prims.par_iter().map(BvhPrim::bounds).collect();
         let magnitude = bounds
-            .iter()
-            .fold(Vec3::ZERO, |m, (lo, hi)| m.max(lo.abs()).max(hi.abs()));
-        // Relative to the scene, so no absolute epsilon; see PAD_ULPS.
-        let pad = magnitude * (PAD_ULPS * f32::EPSILON);
+            .par_iter()
+            .fold(|| Vec3::ZERO, |m, (lo, hi)| m.max(lo.abs()).max(hi.abs()))
+            .reduce(|| Vec3::ZERO, Vec3::max);
+        // Relative to the scene, so no absolute epsilon; see PAD_ULPS. The leaf boxes are padded
+        // when the 4-wide nodes are written, so the build sees the exact boxes.
+        let pad = Vec3A::from(magnitude * (PAD_ULPS * f32::EPSILON));
         let boxes: Vec<Aabb> = bounds
-            .iter()
-            .map(|(lo, hi)| Aabb::new((*lo - pad).into(), (*hi + pad).into()))
+            .par_iter()
+            .map(|(lo, hi)| Aabb::new((*lo).into(), (*hi).into()))
             .collect();
-        let cw = build_cwbvh(&boxes, params, &mut Duration::default());
-        let prims = cw
-            .primitive_indices
-            .iter()
-            .map(|&i| prims[i as usize])
-            .collect();
-        let depth = if cw.nodes.is_empty() {
-            0
-        } else {
-            max_depth(&cw, 0, 1)
+        drop(bounds);
+        let mut bvh2 = build_bvh2(&boxes, params, &mut Duration::default());
+        drop(boxes);
+        let order = std::mem::take(&mut bvh2.primitive_indices);
+        let mut c = Collapser {
+            bvh: &bvh2,
+            prims,
+            order,
+            has_tris: prims.iter().any(|p| matches!(p, BvhPrim::Triangle { .. })),
+            has_spheres: prims.iter().any(|p| matches!(p, BvhPrim::Sphere { .. })),
+            pad,
+            nodes: Vec::with_capacity(bvh2.nodes.len() / 3 + 1),
+            max_depth: 0,
         };
-        assert!(
-            depth < STACK_SIZE,
-            "BVH depth {depth} exceeds the traversal stack ({STACK_SIZE})"
-        );
-        Some(Bvh { cw, prims })
+        c.node(0, 1);
+        let (mut nodes, order, depth) = (c.nodes, c.order, c.max_depth);
+        drop(bvh2);
+        nodes.shrink_to_fit();
+        // The gather into leaf order is random access into `prims`: done in parallel.
+        let leaf_prims: Vec<LeafPrim> = order
+            .par_iter()
+            .map(|&i| match prims[i as usize] {
+                BvhPrim::Triangle { v, id, .. } => LeafPrim { v, id },
+                BvhPrim::Sphere { center, radius, id } => LeafPrim {
+                    v: [center, Vec3::new(radius, 0.0, 0.0), Vec3::ZERO],
+                    id,
+                },
+            })
+            .collect();
+        let leaf_normals: Vec<[Vec3; 3]> = if normals.is_empty() {
+            Vec::new()
+        } else {
+            order
+                .par_iter()
+                .map(|&i| match prims[i as usize] {
+                    BvhPrim::Triangle { normals: n, .. } if n != NO_NORMALS => normals[n as usize],
+                    _ => [Vec3::ZERO; 3],
+                })
+                .collect()
+        };
+        Some(Bvh {
+            nodes,
+            prims: leaf_prims,
+            normals: leaf_normals,
+            stack_need: 3 * depth + 1,
+        })
     }
 
-    /// The primitive in leaf slot `slot`.
-    pub(crate) fn prim(&self, slot: u32) -> &BvhPrim {
-        &self.prims[slot as usize]
+    /// Runs `f` with a traversal stack big enough for this tree: on the stack when it fits.
+    #[inline(always)]
+    fn with_stack<R>(&self, f: impl FnOnce(&mut [(u32, f32)]) -> R) -> R {
+        if self.stack_need <= STACK_SIZE {
+            f(&mut [(0, 0.0); STACK_SIZE])
+        } else {
+            f(&mut vec![(0, 0.0); self.stack_need])
+        }
     }
 
     /// Lowers `(best_t, best_id)` to the nearest hit (ties: lowest PrimId, as brute force),
     /// setting `best_slot` to its leaf slot when it comes from here.
     #[inline]
-    pub(crate) fn closest(
-        &self,
-        r: &PreparedRay,
-        br: &BoxRay,
-        best_t: &mut f32,
-        best_id: &mut PrimId,
-        best_slot: &mut u32,
-    ) {
-        let mut state = State::new(&self.cw, r.d);
-        let mut node: &CwBvhNode;
-        obvhs::traverse!(
-            self.cw,
-            node,
-            state,
-            intersect_node(node, br, *best_t, state.oct_inv4),
-            {
-                let prim = &self.prims[state.primitive_id as usize];
-                let t = prim.t(r);
-                if t <= *best_t && t < f32::INFINITY {
-                    let id = prim.id();
-                    if t < *best_t || id < *best_id {
-                        *best_t = t;
-                        *best_id = id;
-                        *best_slot = state.primitive_id;
-                    }
+    pub(crate) fn closest(&self, r: &PreparedRay, br: &BoxRay, best: &mut Best) {
+        self.with_stack(|stack| self.closest_in(r, br, best, stack));
+    }
+
+    #[inline(always)]
+    fn closest_in(&self, r: &PreparedRay, br: &BoxRay, best: &mut Best, stack: &mut [(u32, f32)]) {
+        let mut len = 0;
+        let mut current = 0u32;
+        loop {
+            let node = &self.nodes[current as usize];
+            let (mut mask, t_near) = br.test(node, best.t);
+            // Inner children hit, to visit nearest first; leaves are tested right away.
+            let mut inner = [(0u32, 0f32); 4];
+            let mut n_inner = 0;
+            while mask != 0 {
+                let slot = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let meta = node.meta[slot];
+                if meta == INNER {
+                    inner[n_inner] = (node.child[slot], t_near[slot]);
+                    n_inner += 1;
+                } else {
+                    self.leaf_closest(node.child[slot], meta, r, best);
                 }
             }
-        );
+            // A leaf may have lowered best.t: drop children now known to be too far.
+            let cap = best.t * FAR_SLACK;
+            let mut kept = 0;
+            for i in 0..n_inner {
+                if inner[i].1 <= cap {
+                    inner[kept] = inner[i];
+                    kept += 1;
+                }
+            }
+            if kept > 0 {
+                sort_far_first(&mut inner[..kept]);
+                for &e in &inner[..kept - 1] {
+                    stack[len] = e;
+                    len += 1;
+                }
+                current = inner[kept - 1].0;
+                continue;
+            }
+            // Pop the nearest pending node still in range.
+            loop {
+                if len == 0 {
+                    return;
+                }
+                len -= 1;
+                let (n, t) = stack[len];
+                if t <= best.t * FAR_SLACK {
+                    current = n;
+                    break;
+                }
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn leaf_closest(&self, first: u32, meta: u32, r: &PreparedRay, best: &mut Best) {
+        let first = first as usize;
+        let n_tri = (meta & 0xffff) as usize;
+        let n_sph = (meta >> 16) as usize;
+        for (k, p) in self.prims[first..first + n_tri].iter().enumerate() {
+            best.consider(triangle_t(r, &p.v), p.id, (first + k) as u32);
+        }
+        if n_sph > 0 {
+            let spheres = &self.prims[first + n_tri..first + n_tri + n_sph];
+            for (k, p) in spheres.iter().enumerate() {
+                let t = sphere_t(r, p.v[0], p.v[1].x);
+                best.consider(t, p.id, (first + n_tri + k) as u32 | SPHERE_SLOT);
+            }
+        }
     }
 
     /// Whether any primitive other than `skip` is hit with t < t_max; stops at the first one.
     #[inline]
     pub(crate) fn any(&self, r: &PreparedRay, br: &BoxRay, t_max: f32, skip: PrimId) -> bool {
-        let mut state = State::new(&self.cw, r.d);
-        let mut node: &CwBvhNode;
-        let mut hit = false;
-        'search: {
-            obvhs::traverse!(
-                self.cw,
-                node,
-                state,
-                intersect_node(node, br, t_max, state.oct_inv4),
-                {
-                    let prim = &self.prims[state.primitive_id as usize];
-                    if prim.id() != skip && prim.t(r) < t_max {
-                        hit = true;
-                        break 'search;
+        self.with_stack(|stack| self.any_in(r, br, t_max, skip, stack))
+    }
+
+    #[inline(always)]
+    fn any_in(
+        &self,
+        r: &PreparedRay,
+        br: &BoxRay,
+        t_max: f32,
+        skip: PrimId,
+        stack: &mut [(u32, f32)],
+    ) -> bool {
+        let mut len = 0;
+        let mut current = 0u32;
+        loop {
+            let node = &self.nodes[current as usize];
+            let (mut mask, t_near) = br.test(node, t_max);
+            let mut inner = [(0u32, 0f32); 4];
+            let mut n_inner = 0;
+            while mask != 0 {
+                let slot = mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let meta = node.meta[slot];
+                if meta == INNER {
+                    inner[n_inner] = (node.child[slot], t_near[slot]);
+                    n_inner += 1;
+                    continue;
+                }
+                let first = node.child[slot] as usize;
+                let n_tri = (meta & 0xffff) as usize;
+                let n_sph = (meta >> 16) as usize;
+                for p in &self.prims[first..first + n_tri] {
+                    if p.id != skip && triangle_t(r, &p.v) < t_max {
+                        return true;
                     }
                 }
-            );
+                if n_sph > 0 {
+                    for p in &self.prims[first + n_tri..first + n_tri + n_sph] {
+                        if p.id != skip && sphere_t(r, p.v[0], p.v[1].x) < t_max {
+                            return true;
+                        }
+                    }
+                }
+            }
+            // Nearest first here too: an occluder near the origin (the usual case for a
+            // shadowed point) is then found before the far side of the scene is searched.
+            if n_inner > 0 {
+                sort_far_first(&mut inner[..n_inner]);
+                for &e in &inner[..n_inner - 1] {
+                    stack[len] = e;
+                    len += 1;
+                }
+                current = inner[n_inner - 1].0;
+                continue;
+            }
+            if len == 0 {
+                return false;
+            }
+            len -= 1;
+            current = stack[len].0;
         }
-        hit
+    }
+
+    /// The primitive in leaf slot `slot`.
+    #[inline]
+    pub(crate) fn prim(&self, slot: u32) -> &LeafPrim {
+        &self.prims[slot as usize]
+    }
+
+    /// Vertex normals of the triangle in leaf slot `slot`, if it has any.
+    #[inline]
+    pub(crate) fn normals(&self, slot: u32) -> Option<&[Vec3; 3]> {
+        self.normals
+            .get(slot as usize)
+            .filter(|n| n[0] != Vec3::ZERO || n[1] != Vec3::ZERO || n[2] != Vec3::ZERO)
+    }
+
+    /// Number of primitives in leaf order (slots are `0..prim_count()`).
+    pub(crate) fn prim_count(&self) -> usize {
+        self.prims.len()
     }
 
     /// Number of BVH nodes (for diagnostics).
     pub(crate) fn node_count(&self) -> usize {
-        self.cw.nodes.len()
+        self.nodes.len()
+    }
+
+    /// Bytes held by the tree, its leaf-ordered primitives and their normals.
+    pub(crate) fn memory_bytes(&self) -> usize {
+        self.nodes.capacity() * std::mem::size_of::<Node4>()
+            + self.prims.capacity() * std::mem::size_of::<LeafPrim>()
+            + self.normals.capacity() * std::mem::size_of::<[Vec3; 3]>()
+    }
+}
+
+/// Sorts by entry distance, farthest first (the last one is visited next, the rest pushed).
+#[inline(always)]
+fn sort_far_first(e: &mut [(u32, f32)]) {
+    for i in 1..e.len() {
+        let mut j = i;
+        while j > 0 && e[j - 1].1 < e[j].1 {
+            e.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+}
+
+/// The nearest hit so far: distance, PrimId and (when it is in the BVH) leaf slot.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Best {
+    pub(crate) t: f32,
+    pub(crate) id: PrimId,
+    pub(crate) slot: u32,
+}
+
+/// `Best::slot` of a hit that is not in the BVH (a plane), or of no hit.
+pub(crate) const NO_SLOT: u32 = u32::MAX;
+
+/// Set in `Best::slot` when the slot holds a sphere (slots stay below 2^31: one per primitive,
+/// and a leaf-ordered primitive takes 40 bytes).
+pub(crate) const SPHERE_SLOT: u32 = 1 << 31;
+
+impl Best {
+    /// Keeps the nearest of (t, id), ties to the lowest id (the order brute force would give).
+    #[inline(always)]
+    pub(crate) fn consider(&mut self, t: f32, id: PrimId, slot: u32) {
+        if t < self.t || (t == self.t && t < f32::INFINITY && id < self.id) {
+            self.t = t;
+            self.id = id;
+            self.slot = slot;
+        }
     }
 }

@@ -4,7 +4,9 @@ use std::ops::Range;
 
 use glam::{Affine3A, Mat3A, Vec3};
 
-use crate::bvh::{BoxRay, Bvh, BvhPrim};
+use rayon::prelude::*;
+
+use crate::bvh::{Best, BoxRay, Bvh, BvhPrim, NO_NORMALS, NO_SLOT, SPHERE_SLOT};
 use crate::float::{next_float_down, next_float_up};
 use crate::shapes::{
     face_normal, plane_hit, plane_t, sphere_hit, sphere_t, triangle_hit, triangle_intersect,
@@ -14,9 +16,6 @@ use crate::{Hit, Plane, PrimId, Ray, Sphere, Triangle, TriangleMesh};
 
 /// No primitive (never a valid PrimId of a hit).
 const NO_PRIM: PrimId = PrimId::MAX;
-
-/// No BVH leaf slot.
-const NO_SLOT: u32 = u32::MAX;
 
 /// What a builder was given, in PrimId order.
 #[derive(Clone, Copy, Debug)]
@@ -28,24 +27,24 @@ enum Input {
     Invalid,
 }
 
-/// How much time the BVH build spends to make traversal faster (obvhs' presets).
+/// How much time the BVH build spends to make traversal faster (obvhs' PLOC presets; the binary
+/// tree is then collapsed into our 4-wide one).
 ///
-/// Measured with `examples/bvh.rs` (release; 1M triangles, 1M random rays, one thread of a shared
-/// 2-vCPU AMD EPYC VM, run-to-run noise about ±30%): the build takes 0.8–1.3 s for `Fastest`,
-/// `Fast` and `Medium` and 1.6–2.1 s for `High`; closest-hit queries run at 1.1–1.8 M rays/s on
-/// a height field and 0.15–0.3 M rays/s on a random triangle soup with every preset, the
-/// presets' traversal differences staying within the noise. The default is therefore obvhs'
-/// recommended `Medium`.
+/// Measured with `examples/scene_rays.rs` on the 1M-triangle displaced sphere (release, shared
+/// 2-vCPU VM under a load of 4–7 from other jobs, so ±40%): `Fastest` builds in 0.6–1.1 s,
+/// `Fast` 0.65–1.5 s, `Medium` 1.4–2.0 s (obvhs' PLOC alone is 0.36–0.54 s of `Fastest`).
+/// Primary rays run at about the same rate on all three; shadow rays ran 0.9 M/s per thread on
+/// `Fastest`'s tree against 1.1–1.5 M/s on `Fast` and 1.7 M/s on `Medium`. The default is `Fast`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BuildQuality {
-    /// obvhs `fastest_build`: for geometry rebuilt every frame.
+    /// obvhs `fastest_build` with leaves of up to 4 primitives.
     Fastest,
-    /// obvhs `fast_build`.
-    Fast,
-    /// obvhs `medium_build`: the default.
+    /// obvhs `very_fast_build`: the default.
     #[default]
+    Fast,
+    /// obvhs `fast_build`.
     Medium,
-    /// obvhs `slow_build` (spatial pre-splits are not used by the generic builder).
+    /// obvhs `medium_build`.
     High,
 }
 
@@ -53,10 +52,17 @@ impl BuildQuality {
     fn params(self) -> obvhs::BvhBuildParams {
         use obvhs::BvhBuildParams as P;
         match self {
-            BuildQuality::Fastest => P::fastest_build(),
-            BuildQuality::Fast => P::fast_build(),
-            BuildQuality::Medium => P::medium_build(),
-            BuildQuality::High => P::slow_build(),
+            // PLOC with the smallest search radius and no reinsertion pass, leaves of up to 4
+            // (obvhs' own fastest preset keeps one primitive per leaf, which quadruples the
+            // nodes the 4-wide collapse has to write).
+            BuildQuality::Fastest => P {
+                max_prims_per_leaf: 4,
+                collapse_traversal_cost: 3.0,
+                ..P::fastest_build()
+            },
+            BuildQuality::Fast => P::very_fast_build(),
+            BuildQuality::Medium => P::fast_build(),
+            BuildQuality::High => P::medium_build(),
         }
     }
 }
@@ -144,21 +150,31 @@ impl GeometryBuilder {
         start..end
     }
 
-    /// Builds the acceleration structure with the default [`BuildQuality::Medium`].
+    /// Builds the acceleration structure with the default [`BuildQuality::Fast`].
     pub fn build(self) -> Geometry {
         self.build_with_quality(BuildQuality::default())
     }
 
     /// Builds the acceleration structure with the given build-time/traversal-speed trade-off.
     pub fn build_with_quality(self, quality: BuildQuality) -> Geometry {
+        // The f64 degeneracy test is the costly part of sorting the inputs: run it in parallel.
+        let keep: Vec<bool> = self
+            .inputs
+            .par_iter()
+            .map(|input| match input {
+                Input::Sphere(s) => s.is_valid(),
+                Input::Triangle(t) => face_normal(&t.v).is_some(),
+                Input::Plane(_) | Input::Invalid => true,
+            })
+            .collect();
         let mut prims = Vec::with_capacity(self.inputs.len());
         let mut vertex_normals = Vec::new();
         let mut planes = Vec::new();
-        let mut bounded = Vec::new();
-        for (id, input) in self.inputs.into_iter().enumerate() {
+        let mut bounded = Vec::with_capacity(self.inputs.len());
+        for (id, (input, keep)) in self.inputs.into_iter().zip(keep).enumerate() {
             let id = id as PrimId;
             let prim = match input {
-                Input::Sphere(s) if s.is_valid() => {
+                Input::Sphere(s) if keep => {
                     bounded.push(BvhPrim::Sphere {
                         center: s.center,
                         radius: s.radius,
@@ -178,7 +194,7 @@ impl GeometryBuilder {
                     _ => Prim::Degenerate,
                 },
                 // Degenerate triangles are skipped here, so no test ever sees them.
-                Input::Triangle(t) if face_normal(&t.v).is_some() => {
+                Input::Triangle(t) if keep => {
                     let normals = match t.normals {
                         Some(n) => {
                             vertex_normals.push(n);
@@ -191,55 +207,52 @@ impl GeometryBuilder {
                         id,
                         normals,
                     });
-                    Prim::Triangle { v: t.v, normals }
+                    // The slot is filled in once the BVH has put the triangle in leaf order.
+                    Prim::Triangle { slot: NO_SLOT }
                 }
                 _ => Prim::Degenerate,
             };
             prims.push(prim);
         }
-        Geometry {
-            bvh: Bvh::build(bounded, quality.params()),
-            prims,
-            vertex_normals,
-            planes,
+        let bvh = Bvh::build(&bounded, &vertex_normals, quality.params());
+        drop((bounded, vertex_normals));
+        if let Some(bvh) = &bvh {
+            // Triangles are stored once, in the BVH's leaf order; the PrimId table points there.
+            for slot in 0..bvh.prim_count() as u32 {
+                let p = bvh.prim(slot);
+                if let Prim::Triangle { slot: s } = &mut prims[p.id as usize] {
+                    *s = slot;
+                }
+            }
         }
+        Geometry { bvh, prims, planes }
     }
 }
-
-/// `Prim::Triangle::normals` when the triangle has no vertex normals.
-const NO_NORMALS: u32 = u32::MAX;
 
 /// A primitive as stored, by PrimId.
 #[derive(Clone, Copy, Debug)]
 enum Prim {
     Sphere(Sphere),
     Plane(Plane),
-    /// `normals` indexes `Geometry::vertex_normals`, or is NO_NORMALS.
+    /// Vertices and normals are in the BVH, at this leaf slot.
     Triangle {
-        v: [Vec3; 3],
-        normals: u32,
+        slot: u32,
     },
     /// Never hit.
     Degenerate,
 }
 
-impl Prim {
-    #[inline(always)]
-    fn t(&self, r: &PreparedRay) -> f32 {
-        match self {
-            Prim::Sphere(s) => sphere_t(r, s.center, s.radius),
-            Prim::Plane(p) => plane_t(r, p.point, p.normal),
-            Prim::Triangle { v, .. } => triangle_t(r, v),
-            Prim::Degenerate => f32::INFINITY,
-        }
-    }
+/// What `make_hit` needs of the primitive hit.
+enum Surface<'a> {
+    Sphere(Vec3, f32),
+    Plane(Plane),
+    Triangle(&'a [Vec3; 3], Option<&'a [Vec3; 3]>),
 }
 
 /// Spheres, planes and triangles with a BVH over the bounded ones; immutable, `Send + Sync`.
 #[derive(Clone)]
 pub struct Geometry {
     prims: Vec<Prim>,
-    vertex_normals: Vec<[Vec3; 3]>,
     /// Infinite planes cannot be bounded, so they are tested in a loop beside the BVH.
     planes: Vec<(Plane, PrimId)>,
     bvh: Option<Bvh>,
@@ -282,6 +295,13 @@ struct ShadowRay {
 }
 
 impl Geometry {
+    /// Heap bytes held by the primitive tables and the BVH (for memory reports).
+    pub fn memory_bytes(&self) -> usize {
+        self.prims.capacity() * std::mem::size_of::<Prim>()
+            + self.planes.capacity() * std::mem::size_of::<(Plane, PrimId)>()
+            + self.bvh.as_ref().map_or(0, Bvh::memory_bytes)
+    }
+
     /// Number of primitives, degenerate ones included (PrimIds are `0..prim_count()`).
     pub fn prim_count(&self) -> usize {
         self.prims.len()
@@ -292,46 +312,78 @@ impl Geometry {
     /// Ties in t go to the lowest PrimId, so the result does not depend on traversal order.
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         let r = PreparedRay::new(ray.origin, ray.dir)?;
-        let mut best_t = f32::INFINITY;
-        let mut best_id = NO_PRIM;
+        let mut best = Best {
+            t: f32::INFINITY,
+            id: NO_PRIM,
+            slot: NO_SLOT,
+        };
         for (p, id) in &self.planes {
-            let t = plane_t(&r, p.point, p.normal);
-            consider(t, *id, &mut best_t, &mut best_id);
+            best.consider(plane_t(&r, p.point, p.normal), *id, NO_SLOT);
         }
-        let mut best_slot = NO_SLOT;
         if let Some(bvh) = &self.bvh {
-            bvh.closest(
-                &r,
-                &BoxRay::new(&r),
-                &mut best_t,
-                &mut best_id,
-                &mut best_slot,
-            );
-            if best_slot != NO_SLOT {
-                // Complete the hit from the BVH's copy of the primitive: same data, already cached.
-                let prim = match *bvh.prim(best_slot) {
-                    BvhPrim::Triangle { v, normals, .. } => Prim::Triangle { v, normals },
-                    BvhPrim::Sphere { center, radius, .. } => {
-                        Prim::Sphere(Sphere { center, radius })
-                    }
-                };
-                return Some(self.make_hit(&r, best_t, best_id, &prim));
-            }
+            bvh.closest(&r, &BoxRay::new(&r), &mut best);
         }
-        (best_id != NO_PRIM)
-            .then(|| self.make_hit(&r, best_t, best_id, &self.prims[best_id as usize]))
+        self.finish(&r, best)
     }
 
     /// Same as intersect, by testing every primitive (reference for tests).
     pub fn intersect_brute_force(&self, ray: &Ray) -> Option<Hit> {
         let r = PreparedRay::new(ray.origin, ray.dir)?;
-        let mut best_t = f32::INFINITY;
-        let mut best_id = NO_PRIM;
+        let mut best = Best {
+            t: f32::INFINITY,
+            id: NO_PRIM,
+            slot: NO_SLOT,
+        };
         for (id, prim) in self.prims.iter().enumerate() {
-            consider(prim.t(&r), id as PrimId, &mut best_t, &mut best_id);
+            let slot = match prim {
+                Prim::Triangle { slot } => *slot,
+                _ => NO_SLOT,
+            };
+            best.consider(self.prim_t(prim, &r), id as PrimId, slot);
         }
-        (best_id != NO_PRIM)
-            .then(|| self.make_hit(&r, best_t, best_id, &self.prims[best_id as usize]))
+        self.finish(&r, best)
+    }
+
+    /// Distance to a primitive by PrimId order (brute force), +inf on a miss.
+    #[inline(always)]
+    fn prim_t(&self, prim: &Prim, r: &PreparedRay) -> f32 {
+        match prim {
+            Prim::Sphere(s) => sphere_t(r, s.center, s.radius),
+            Prim::Plane(p) => plane_t(r, p.point, p.normal),
+            Prim::Triangle { slot } => match &self.bvh {
+                Some(bvh) => triangle_t(r, &bvh.prim(*slot).v),
+                None => f32::INFINITY,
+            },
+            Prim::Degenerate => f32::INFINITY,
+        }
+    }
+
+    /// The hit record of the winner, if any.
+    fn finish(&self, r: &PreparedRay, best: Best) -> Option<Hit> {
+        if best.id == NO_PRIM {
+            return None;
+        }
+        // A BVH hit is completed from its leaf slot (just read, so in cache) rather than from
+        // the PrimId-ordered table, whose entry is a cache miss for most mesh hits.
+        let surface = match &self.bvh {
+            Some(bvh) if best.slot != NO_SLOT => {
+                let slot = best.slot & !SPHERE_SLOT;
+                let p = bvh.prim(slot);
+                if best.slot & SPHERE_SLOT != 0 {
+                    Surface::Sphere(p.v[0], p.v[1].x)
+                } else {
+                    Surface::Triangle(&p.v, bvh.normals(slot))
+                }
+            }
+            _ => match &self.prims[best.id as usize] {
+                Prim::Sphere(s) => Surface::Sphere(s.center, s.radius),
+                Prim::Plane(p) => Surface::Plane(*p),
+                Prim::Triangle { .. } | Prim::Degenerate => {
+                    unreachable!("triangles have slots; degenerate primitives are never hit")
+                }
+            },
+        };
+        Some(self.make_hit(r, best.t, best.id, surface))
     }
 
     /// Is any primitive crossing the segment that leaves the surface at `from` in unit direction `dir`, up to distance `t_max` measured from `from.point` (f32::INFINITY for a directional light)? Never reports the surface `from` itself ("shadow acne") at any scale.
@@ -376,7 +428,7 @@ impl Geometry {
         self.prims
             .iter()
             .enumerate()
-            .any(|(id, prim)| id as PrimId != s.skip && prim.t(&s.r) < s.t_max)
+            .any(|(id, prim)| id as PrimId != s.skip && self.prim_t(prim, &s.r) < s.t_max)
     }
 
     /// Occlusion query without skipping `from.prim`: checks that the offset alone avoids acne.
@@ -405,23 +457,21 @@ impl Geometry {
         Some(ShadowRay { r, t_max, skip })
     }
 
-    fn make_hit(&self, r: &PreparedRay, t: f32, id: PrimId, prim: &Prim) -> Hit {
-        let (point, normal, geometric_normal, error) = match prim {
-            Prim::Sphere(s) => {
-                let (point, n, error) = sphere_hit(r, t, s.center, s.radius);
+    fn make_hit(&self, r: &PreparedRay, t: f32, id: PrimId, surface: Surface<'_>) -> Hit {
+        let (point, normal, geometric_normal, error) = match surface {
+            Surface::Sphere(center, radius) => {
+                let (point, n, error) = sphere_hit(r, t, center, radius);
                 (point, n, n, error)
             }
-            Prim::Plane(p) => {
+            Surface::Plane(p) => {
                 let (point, error) = plane_hit(r, t, p.point, p.normal);
                 (point, p.normal, p.normal, error)
             }
-            Prim::Triangle { v, normals } => {
+            Surface::Triangle(v, normals) => {
                 // Same test again for the barycentrics: deterministic, so the same t.
                 let bary = triangle_intersect(r, v).map_or([1.0 / 3.0; 3], |(_, b)| b);
-                let n = (*normals != NO_NORMALS).then(|| &self.vertex_normals[*normals as usize]);
-                triangle_hit(bary, v, n)
+                triangle_hit(bary, v, normals)
             }
-            Prim::Degenerate => unreachable!("degenerate primitives are never hit"),
         };
         Hit {
             t,
@@ -431,14 +481,5 @@ impl Geometry {
             geometric_normal,
             error,
         }
-    }
-}
-
-/// Keeps the nearest of (t, id), ties to the lowest id.
-#[inline(always)]
-fn consider(t: f32, id: PrimId, best_t: &mut f32, best_id: &mut PrimId) {
-    if t < *best_t || (t == *best_t && t < f32::INFINITY && id < *best_id) {
-        *best_t = t;
-        *best_id = id;
     }
 }

@@ -7,14 +7,16 @@
 //! * Primitives: [`Sphere`], infinite [`Plane`], [`Triangle`] (optionally with vertex normals)
 //!   and indexed [`TriangleMesh`]es placed by an affine transform.
 //! * [`GeometryBuilder`] collects them (PrimIds in insertion order) and builds a [`Geometry`]:
-//!   an obvhs CWBVH8 over spheres and triangles, planes tested beside it.
+//!   a 4-wide BVH (built from obvhs' parallel PLOC binary tree) over spheres and triangles, planes
+//!   tested beside it.
 //! * Robustness: watertight triangle test, cancellation-free sphere test, hit points carrying a
 //!   per-axis error bound that [`Geometry::occluded`] uses to leave surfaces without any fixed
 //!   epsilon, so shadows are free of acne at every scale.
 //! * [`PinholeCamera`] makes the primary rays.
 //!
-//! Build and traversal figures for 1M triangles are in [`BuildQuality`]; `examples/bvh.rs`
-//! measures them.
+//! Build and traversal figures for 1M triangles are in [`BuildQuality`] and ARCHITECTURE.md;
+//! `examples/bvh.rs` (random rays) and `examples/scene_rays.rs` (the peers' benchmark scene)
+//! measure them.
 //!
 //! # Example
 //!

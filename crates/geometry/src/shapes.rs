@@ -157,10 +157,28 @@ impl PreparedRay {
 /// Returns `(t, [b0, b1, b2])` with `b_i` the barycentric weight of vertex `i`.
 #[inline(always)]
 pub(crate) fn triangle_intersect(r: &PreparedRay, v: &[Vec3; 3]) -> Option<(f32, [f32; 3])> {
+    // Constant axes let every `a[kx]` compile to a plain field access instead of a run-time
+    // indexed one (the permutation is fixed per ray, so the branch is predicted).
+    match (r.kx, r.ky, r.kz) {
+        (1, 2, 0) => triangle_intersect_k::<1, 2, 0>(r, v),
+        (2, 1, 0) => triangle_intersect_k::<2, 1, 0>(r, v),
+        (2, 0, 1) => triangle_intersect_k::<2, 0, 1>(r, v),
+        (0, 2, 1) => triangle_intersect_k::<0, 2, 1>(r, v),
+        (0, 1, 2) => triangle_intersect_k::<0, 1, 2>(r, v),
+        _ => triangle_intersect_k::<1, 0, 2>(r, v),
+    }
+}
+
+/// [`triangle_intersect`] for the ray-frame axes `KX`, `KY`, `KZ` (`r.kx`, `r.ky`, `r.kz`).
+#[inline(always)]
+fn triangle_intersect_k<const KX: usize, const KY: usize, const KZ: usize>(
+    r: &PreparedRay,
+    v: &[Vec3; 3],
+) -> Option<(f32, [f32; 3])> {
     let a = v[0] - r.o;
     let b = v[1] - r.o;
     let c = v[2] - r.o;
-    let (kx, ky, kz) = (r.kx, r.ky, r.kz);
+    let (kx, ky, kz) = (KX, KY, KZ);
     let ax = a[kx] - r.sx * a[kz];
     let ay = a[ky] - r.sy * a[kz];
     let bx = b[kx] - r.sx * b[kz];
