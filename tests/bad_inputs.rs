@@ -1,0 +1,330 @@
+//! The bad-input corpus (`tests/bad/`): every file is refused by the real binary, by both
+//! `check` and `render -o`, with its expected message and nothing written.
+//!
+//! Each `tests/bad/NAME.ron` has a sidecar `NAME.expect`: every non-empty line is a
+//! fragment the error message must contain (usually `NAME.ron:LINE:` and the problem).
+//! OBJ files the scenes refer to are in `tests/bad/meshes/`. Inputs too big to commit
+//! (a mesh or scene over the size limit, a scene over the triangle limit) are generated
+//! in a temporary folder by the tests at the end of this file.
+
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+use crate::util::{lumen, root, tmp};
+
+/// Text that must never reach the user: panics and `Debug` dumps of Rust values.
+const FORBIDDEN: &[&str] = &[
+    "panicked",
+    "RUST_BACKTRACE",
+    "Some(",
+    "None",
+    "Ok(",
+    "Err(",
+    "Os {",
+    "kind: ",
+    "Error {",
+    " { ",
+];
+
+fn bad_dir() -> PathBuf {
+    root().join("tests").join("bad")
+}
+
+/// The corpus: `(scene, expected fragments)`, sorted by name.
+fn corpus() -> Vec<(PathBuf, Vec<String>)> {
+    let mut cases = Vec::new();
+    for entry in std::fs::read_dir(bad_dir()).expect("tests/bad exists") {
+        let path = entry.expect("a directory entry").path();
+        if path.extension().is_some_and(|e| e == "ron") {
+            let expect = path.with_extension("expect");
+            let text = std::fs::read_to_string(&expect)
+                .unwrap_or_else(|e| panic!("{}: {e}", expect.display()));
+            let fragments: Vec<String> = text
+                .lines()
+                .filter(|l| !l.trim().is_empty())
+                .map(str::to_string)
+                .collect();
+            assert!(!fragments.is_empty(), "{} is empty", expect.display());
+            cases.push((path, fragments));
+        }
+    }
+    cases.sort();
+    cases
+}
+
+/// What is wrong with the way `lumen` refused `scene` (empty when it refused it properly).
+fn problems(r: &Output, scene: &Path, fragments: &[String], out: Option<&Path>) -> Vec<String> {
+    let err = String::from_utf8_lossy(&r.stderr);
+    let mut problems = Vec::new();
+    if r.status.code() != Some(1) {
+        problems.push(format!("exit status {:?}, want 1", r.status.code()));
+    }
+    if !err.starts_with("lumen: error: ") {
+        problems.push("the message does not start with `lumen: error: `".into());
+    }
+    if err.lines().count() != 1 {
+        problems.push(format!("{} lines of message, want 1", err.lines().count()));
+    }
+    let name = scene.file_name().unwrap().to_string_lossy();
+    if !err.contains(&*name) {
+        problems.push("no file name".into());
+    }
+    for f in fragments {
+        if !err.contains(f.as_str()) {
+            problems.push(format!("no {f:?}"));
+        }
+    }
+    for f in FORBIDDEN {
+        if err.contains(f) {
+            problems.push(format!("{f:?} in the message"));
+        }
+    }
+    if !r.stdout.is_empty() {
+        problems.push("output on stdout".into());
+    }
+    if let Some(out) = out {
+        if out.exists() {
+            problems.push("an output file".into());
+        }
+        let folder = out.parent().unwrap();
+        let left: Vec<_> = std::fs::read_dir(folder).unwrap().collect();
+        if !left.is_empty() {
+            problems.push(format!("{} files left in the output folder", left.len()));
+        }
+    }
+    problems
+}
+
+/// Runs `check` and `render -o` on `scene` and collects every problem.
+fn refuse(scene: &Path, fragments: &[String], failures: &mut Vec<String>) {
+    let out_dir = tmp();
+    let out = out_dir.path().join("out.png");
+    let s = scene.to_str().unwrap();
+    let runs = [
+        ("check", lumen(&["check", s]), None),
+        (
+            "render",
+            lumen(&["render", s, "-o", out.to_str().unwrap(), "--quiet"]),
+            Some(out.as_path()),
+        ),
+    ];
+    for (command, r, out) in runs {
+        let p = problems(&r, scene, fragments, out);
+        if !p.is_empty() {
+            failures.push(format!(
+                "{} ({command}): {}\n    {}",
+                scene.display(),
+                p.join(", "),
+                String::from_utf8_lossy(&r.stderr).trim_end()
+            ));
+        }
+    }
+}
+
+#[test]
+fn the_corpus_has_every_kind_of_bad_input() {
+    let cases = corpus();
+    assert!(cases.len() >= 40, "only {} bad inputs", cases.len());
+    // Every sidecar belongs to a scene, so none is silently skipped.
+    for entry in std::fs::read_dir(bad_dir()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "expect") {
+            assert!(
+                path.with_extension("ron").exists(),
+                "{} has no scene",
+                path.display()
+            );
+        }
+    }
+    let names: Vec<String> = cases
+        .iter()
+        .map(|(p, _)| p.file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    for needed in [
+        "empty",
+        "binary",
+        "unclosed_scene",
+        "width_is_a_string",
+        "unknown_sphere_field",
+        "missing_radius",
+        "nan_radius",
+        "inf_eye",
+        "huge_radius",
+        "zero_plane_normal",
+        "negative_radius",
+        "negative_k_spec",
+        "cutoff_above_90",
+        "unknown_material",
+        "mesh_truncated",
+        "mesh_index_out_of_range",
+        "mesh_nan_vertex",
+        "mesh_missing",
+        "mesh_is_a_directory",
+    ] {
+        assert!(names.iter().any(|n| n == needed), "no {needed}.ron");
+    }
+}
+
+#[test]
+fn every_bad_input_file_is_refused_with_its_message_and_nothing_written() {
+    let cases = corpus();
+    // Two workers: each case runs the binary twice, and the corpus is large.
+    let (a, b) = cases.split_at(cases.len() / 2);
+    fn run(part: &[(PathBuf, Vec<String>)]) -> Vec<String> {
+        let mut failures = Vec::new();
+        for (scene, fragments) in part {
+            refuse(scene, fragments, &mut failures);
+        }
+        failures
+    }
+    let failures = std::thread::scope(|s| {
+        let first = s.spawn(|| run(a));
+        let mut failures = run(b);
+        failures.extend(first.join().unwrap());
+        failures
+    });
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
+/// A scene in `dir` whose objects are `objects` (RON text).
+fn scene_with(dir: &Path, objects: &str) -> PathBuf {
+    let text = format!(
+        r#"Scene(
+    camera: (eye: (0, 1, 5), look_at: (0, 0, 0), fov_y: 40, width: 8, height: 6),
+    materials: {{ "red": (diffuse: (0.8, 0.1, 0.1)) }},
+    objects: [
+{objects}
+    ],
+)
+"#
+    );
+    let path = dir.join("generated.ron");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn fragments(list: &[&str]) -> Vec<String> {
+    list.iter().map(|s| s.to_string()).collect()
+}
+
+fn refuse_all(scene: &Path, list: &[&str]) {
+    let mut failures = Vec::new();
+    refuse(scene, &fragments(list), &mut failures);
+    assert!(failures.is_empty(), "\n{}", failures.join("\n"));
+}
+
+#[test]
+fn a_mesh_over_the_size_limit_is_refused_without_reading_it() {
+    let dir = tmp();
+    // A sparse file: one byte over the limit, no disk space used.
+    let huge = std::fs::File::create(dir.path().join("huge.obj")).unwrap();
+    huge.set_len(lumen_scene::obj::MAX_MESH_BYTES + 1).unwrap();
+    drop(huge);
+    let scene = scene_with(
+        dir.path(),
+        r#"        Mesh(path: "huge.obj", material: "red"),"#,
+    );
+    refuse_all(
+        &scene,
+        &[
+            "generated.ron:5:",
+            "objects[0] (Mesh): path \"huge.obj\" cannot be loaded",
+            &format!(
+                "the file has {} bytes, more than the limit of {}",
+                lumen_scene::obj::MAX_MESH_BYTES + 1,
+                lumen_scene::obj::MAX_MESH_BYTES
+            ),
+        ],
+    );
+}
+
+#[test]
+fn a_scene_over_the_size_limit_is_refused_without_reading_it() {
+    let dir = tmp();
+    let path = dir.path().join("huge.ron");
+    let huge = std::fs::File::create(&path).unwrap();
+    huge.set_len(lumen_scene::MAX_SCENE_BYTES + 1).unwrap();
+    drop(huge);
+    refuse_all(
+        &path,
+        &[&format!(
+            "huge.ron: the file has {} bytes, more than the limit of {}",
+            lumen_scene::MAX_SCENE_BYTES + 1,
+            lumen_scene::MAX_SCENE_BYTES
+        )],
+    );
+}
+
+#[test]
+fn a_scene_over_the_triangle_limit_is_refused() {
+    // One mesh of 100 000 triangles placed 501 times: 50.1 million triangles, over the
+    // limit of 50 million, from a mesh file of under a megabyte.
+    let dir = tmp();
+    let per_mesh = 100_000;
+    let copies = lumen_scene::MAX_TRIANGLES / per_mesh + 1;
+    let mut obj = String::from("v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+    obj.push_str(&"f 1 2 3\n".repeat(per_mesh));
+    std::fs::write(dir.path().join("many.obj"), obj).unwrap();
+    let objects: String = (0..copies)
+        .map(|_| "        Mesh(path: \"many.obj\", material: \"red\"),\n")
+        .collect();
+    let scene = scene_with(dir.path(), &objects);
+    refuse_all(
+        &scene,
+        &[
+            &format!("generated.ron:{}:", 5 + copies - 1),
+            &format!("objects[{}] (Mesh)", copies - 1),
+            &format!(
+                "brings the scene over the limit of {} triangles",
+                lumen_scene::MAX_TRIANGLES
+            ),
+        ],
+    );
+}
+
+#[test]
+fn a_missing_scene_and_a_scene_that_is_a_directory_are_refused() {
+    let dir = tmp();
+    let missing = dir.path().join("missing.ron");
+    refuse_all(&missing, &["missing.ron: cannot read the file"]);
+    let folder = dir.path().join("folder.ron");
+    std::fs::create_dir(&folder).unwrap();
+    refuse_all(&folder, &["folder.ron: is a directory, not a file"]);
+}
+
+#[test]
+fn image_sizes_over_the_limit_on_the_command_line_are_refused_clearly() {
+    let dir = tmp();
+    let out = dir.path().join("x.png");
+    let scene = root().join("scenes").join("spot.ron");
+    for (flag, value, message) in [
+        (
+            "--width",
+            "20000",
+            "'--width <WIDTH>': 20000 is not in 1..=16384",
+        ),
+        (
+            "--height",
+            "16385",
+            "'--height <HEIGHT>': 16385 is not in 1..=16384",
+        ),
+        ("--width", "0", "'--width <WIDTH>': 0 is not in 1..=16384"),
+        ("--height", "big", "'--height <HEIGHT>': invalid digit"),
+        ("--width", "-3", "unexpected argument '-3'"),
+    ] {
+        let r = lumen(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            flag,
+            value,
+        ]);
+        let err = String::from_utf8_lossy(&r.stderr);
+        // clap's usage error: status 2, the flag and the value it refused, and why.
+        assert_eq!(r.status.code(), Some(2), "{flag} {value}: {err}");
+        assert!(err.contains(message), "{flag} {value}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(!out.exists());
+    }
+}
