@@ -6,6 +6,7 @@ mod bad_inputs;
 mod cli;
 mod debug;
 mod ecs;
+mod reliability;
 mod sampling;
 mod scenes;
 mod script;

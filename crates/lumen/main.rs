@@ -12,6 +12,7 @@ mod frames;
 mod inspect;
 mod load;
 mod progress;
+mod signals;
 
 use bevy_ecs::world::World;
 use clap::{Parser, Subcommand};
@@ -192,6 +193,7 @@ fn check(scene: &Path) -> Result<(), CliError> {
 fn render(args: &RenderArgs) -> Result<(), CliError> {
     // Refuse a bad output path before spending time on the render.
     OutputFormat::from_path(&args.output)?;
+    signals::clean_up_on_interrupt(&args.output);
     if let Some(range) = args.frames {
         return frames::render_frames(args, range);
     }
