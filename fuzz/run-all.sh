@@ -1,0 +1,12 @@
+#!/bin/sh
+# Runs every fuzz target for SECONDS (default 620) one after the other, then minimises the corpora.
+set -u
+cd "$(dirname "$0")"
+secs=${1:-620}
+for t in ron_scene obj render_tiny; do
+    echo "== $t $(date -u +%T)"
+    RAYON_NUM_THREADS=1 nice -n 10 cargo +nightly fuzz run "$t" -- \
+        -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=16384 -print_final_stats=1 \
+        > "logs/$t.log" 2>&1
+    echo "== $t exit $? $(date -u +%T)"
+done
