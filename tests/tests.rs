@@ -7,6 +7,7 @@ mod cli;
 mod debug;
 mod ecs;
 mod reliability;
+mod rayfile;
 mod sampling;
 mod scenes;
 mod script;

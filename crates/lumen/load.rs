@@ -27,6 +27,12 @@ pub enum LoadError {
     /// A script failed.
     #[error(transparent)]
     Script(#[from] lumen_script::ScriptError),
+    /// A `.ray` file could not be read.
+    #[error(transparent)]
+    Ray(#[from] lumen_rayfile::RayError),
+    /// A file could not be read.
+    #[error("{0}: cannot read the file: {1}")]
+    Read(String, std::io::Error),
     /// A `-D` parameter is malformed.
     #[error("-D: {0}")]
     Param(#[from] lumen_script::ParamError),
@@ -46,17 +52,56 @@ pub fn load_scene_with(path: &Path, input: &InputArgs, frame: i64) -> Result<Sce
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
-    let is_script = ext.as_deref() == Some("rhai");
-    if !is_script && !input.defines.is_empty() {
+    if ext.as_deref() != Some("rhai") && !input.defines.is_empty() {
+        return Err(LoadError::NotAScript(path.display().to_string()).into());
+    }
+    match ext.as_deref() {
+        Some("rhai") | Some("ray") => {
+            let scene = load_format(path, input, frame)?;
+            Ok(lumen_scene::check(&scene, path)?)
+        }
+        // Any other file is read as RON, which says what is wrong with it if it is not.
+        _ => Ok(lumen_scene::load(path)?),
+    }
+}
+
+/// The scene at `path` as the RON format's types (unchecked), from any of the formats:
+/// what `lumen convert` writes. A `.ray` file's unsupported features are reported on
+/// standard error (or refused with `--strict`).
+pub fn load_format(
+    path: &Path,
+    input: &InputArgs,
+    frame: i64,
+) -> Result<lumen_scene::format::Scene, CliError> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if ext.as_deref() != Some("rhai") && !input.defines.is_empty() {
         return Err(LoadError::NotAScript(path.display().to_string()).into());
     }
     match ext.as_deref() {
         Some("rhai") => {
             let params = lumen_script::Params::parse(&input.defines).map_err(LoadError::from)?;
-            let scene = lumen_script::load(path, &params, frame).map_err(LoadError::from)?;
-            Ok(lumen_scene::check(&scene, path)?)
+            Ok(lumen_script::load(path, &params, frame).map_err(LoadError::from)?)
         }
-        // Any other file is read as RON, which says what is wrong with it if it is not.
-        _ => Ok(lumen_scene::load(path)?),
+        Some("ray") => {
+            let options = lumen_rayfile::Options {
+                strict: input.strict,
+            };
+            let ray = lumen_rayfile::load(path, options).map_err(LoadError::from)?;
+            for report in &ray.unsupported {
+                eprintln!("lumen: warning: {report}");
+            }
+            Ok(ray.scene)
+        }
+        _ => {
+            // Validate first (within the size limit): its messages name lines and columns.
+            lumen_scene::load(path)?;
+            let text = std::fs::read_to_string(path)
+                .map_err(|e| LoadError::Read(path.display().to_string(), e))?;
+            lumen_scene::format::from_str(&text)
+                .map_err(|e| CliError::Render(format!("{}: {e}", path.display())))
+        }
     }
 }

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod convert;
 mod frames;
 mod inspect;
 mod load;
@@ -45,6 +46,8 @@ enum Command {
     Debug(DebugArgs),
     /// Print everything about one pixel: ray, hit, and every light's vectors and terms.
     Probe(ProbeArgs),
+    /// Write any scene (.ray, .rhai, .ron) as a RON scene file.
+    Convert(convert::ConvertArgs),
     /// Validate a scene and say what is wrong with it, without rendering.
     Check {
         /// The scene file (.ron).
@@ -164,6 +167,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render(&args),
         Command::Debug(args) => debug(&args),
         Command::Probe(args) => probe(&args),
+        Command::Convert(args) => convert::convert(&args),
         Command::Check { scene } => check(&scene),
     };
     match result {

@@ -1,0 +1,38 @@
+//! `lumen convert IN -o OUT.ron`: any scene (.ray, .rhai or .ron) as a RON scene file.
+
+use std::path::PathBuf;
+
+use crate::load::{load_format, InputArgs};
+use crate::CliError;
+
+/// Arguments of `lumen convert`.
+#[derive(clap::Args)]
+pub struct ConvertArgs {
+    /// The scene to convert (.ray, .rhai or .ron).
+    scene: PathBuf,
+    /// The RON file to write.
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Frame number for a script's `frame` constant.
+    #[arg(long, default_value_t = 0)]
+    frame: i64,
+    /// Image width in pixels, overriding the scene's camera.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=crate::MAX_SIDE as i64))]
+    width: Option<u32>,
+    /// Image height in pixels, overriding the scene's camera.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=crate::MAX_SIDE as i64))]
+    height: Option<u32>,
+    #[command(flatten)]
+    input: InputArgs,
+}
+
+/// Reads, checks and writes the scene; mesh paths are kept as they are.
+pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
+    let mut scene = load_format(&args.scene, &args.input, args.frame)?;
+    scene.camera.width = args.width.unwrap_or(scene.camera.width);
+    scene.camera.height = args.height.unwrap_or(scene.camera.height);
+    // Refuse to write a scene lumen would not load.
+    lumen_scene::check(&scene, &args.scene)?;
+    lumen_scene::save(&scene, &args.output).map_err(|e| CliError::Render(e.to_string()))?;
+    Ok(())
+}
