@@ -58,17 +58,33 @@ fn adaptive_refines_only_where_neighbours_differ() {
     let mut world = world_from_text(&text);
     let centre = with_sampling(&mut world, Sampling::Center);
     let full = with_sampling(&mut world, Sampling::Stratified(16));
-    let adaptive = with_sampling(&mut world, Sampling::Adaptive { max_spp: 16, threshold: 0.1 });
-    // Columns 0..=1 are fully covered, 4..=7 empty; the edge x = -0.25 runs through column 3
-    // (x in [-0.25, 0]... its left boundary): only pixels next to a change are refined.
+    let adaptive = with_sampling(
+        &mut world,
+        Sampling::Adaptive {
+            max_spp: 16,
+            threshold: 0.1,
+        },
+    );
+    // At 8 x 8 a pixel spans 0.25 at z = 0, so the edge x = -0.25 is the boundary between
+    // columns 2 (covered) and 3 (empty): only the pixels on either side of it are refined.
     let marks = lumen_render::sampling::needs_more(&centre.pixels, 8, 8, 0.1);
     for k in 0..64 {
-        let want = if marks[k] { full.pixels[k] } else { centre.pixels[k] };
+        let want = if marks[k] {
+            full.pixels[k]
+        } else {
+            centre.pixels[k]
+        };
         assert_eq!(adaptive.pixels[k], want, "pixel {k}");
     }
     assert!(marks.iter().any(|m| *m) && !marks.iter().all(|m| *m));
     // A threshold nothing exceeds leaves the centre image as it is.
-    let lazy = with_sampling(&mut world, Sampling::Adaptive { max_spp: 16, threshold: 10.0 });
+    let lazy = with_sampling(
+        &mut world,
+        Sampling::Adaptive {
+            max_spp: 16,
+            threshold: 10.0,
+        },
+    );
     assert_eq!(lazy, centre);
 }
 
@@ -80,7 +96,10 @@ fn supersampled_images_do_not_depend_on_the_thread_count() {
         world.insert_resource(RenderSettings {
             options: lumen_render::RenderOptions {
                 threads: Some(threads),
-                sampling: Sampling::Adaptive { max_spp: 9, threshold: 0.02 },
+                sampling: Sampling::Adaptive {
+                    max_spp: 9,
+                    threshold: 0.02,
+                },
             },
         });
         frames.push(render(&mut world));
