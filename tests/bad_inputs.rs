@@ -328,3 +328,121 @@ fn image_sizes_over_the_limit_on_the_command_line_are_refused_clearly() {
         assert!(!out.exists());
     }
 }
+
+/// The files of a fuzz corpus (`fuzz/corpus/NAME`), sorted.
+fn fuzz_corpus(name: &str) -> Vec<(PathBuf, Vec<u8>)> {
+    let dir = root().join("fuzz").join("corpus").join(name);
+    let mut files: Vec<(PathBuf, Vec<u8>)> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
+        .map(|e| {
+            let path = e.unwrap().path();
+            let bytes = std::fs::read(&path).unwrap();
+            (path, bytes)
+        })
+        .collect();
+    files.sort();
+    assert!(!files.is_empty(), "{} is empty", dir.display());
+    files
+}
+
+/// Checks a fuzzed scene as the fuzz targets do: meshes only from inside `tests/bad/`.
+fn parse_fuzzed(text: &str) -> Option<lumen_scene::SceneDesc> {
+    let origin = bad_dir().join("fuzz.ron");
+    if let Ok(scene) = lumen_scene::format::from_str(text) {
+        let outside = scene.objects.iter().any(|o| match o {
+            lumen_scene::format::Object::Mesh { path, .. } => {
+                let p = Path::new(path);
+                p.is_absolute() || p.components().any(|c| c.as_os_str() == "..")
+            }
+            _ => false,
+        });
+        if outside {
+            return None;
+        }
+    }
+    lumen_scene::parse(text, &origin).ok()
+}
+
+#[test]
+fn the_fuzz_corpora_replay_without_a_panic() {
+    // What the fuzzers found interesting (and any crash they found, once fixed) stays
+    // covered by the ordinary test run, on the stable toolchain.
+    let mut rendered = 0;
+    for (path, bytes) in fuzz_corpus("ron_scene") {
+        if let Ok(text) = std::str::from_utf8(&bytes) {
+            let name = path.display().to_string();
+            let result = std::panic::catch_unwind(|| parse_fuzzed(text).is_some());
+            assert!(result.is_ok(), "{name} panics");
+        }
+    }
+    for (path, bytes) in fuzz_corpus("obj") {
+        let origin = Path::new("fuzz.obj");
+        if let Ok(mesh) = lumen_scene::obj::parse(&bytes, origin, 100_000) {
+            let n = mesh.positions.len();
+            let valid = mesh.indices.iter().flatten().all(|&i| (i as usize) < n);
+            assert!(valid, "{}: an index out of range", path.display());
+        }
+    }
+    for (path, bytes) in fuzz_corpus("render_tiny") {
+        let Some(desc) = std::str::from_utf8(&bytes).ok().and_then(parse_fuzzed) else {
+            continue;
+        };
+        let mut world = desc.to_world();
+        {
+            let mut camera = world.resource_mut::<lumen_scene::Camera>();
+            camera.width = camera.width.clamp(1, 4);
+            camera.height = camera.height.clamp(1, 3);
+        }
+        lumen_render::run(&mut world);
+        if world.get_resource::<lumen_render::RenderError>().is_none() {
+            let frame = world.resource::<lumen_render::Frame>();
+            let nan = frame.pixels.iter().any(|p| p.is_nan());
+            assert!(!nan, "{}: NaN in the image", path.display());
+            rendered += 1;
+        }
+    }
+    assert!(rendered > 0, "no valid scene in the render_tiny corpus");
+}
+
+#[test]
+fn a_mesh_path_that_is_a_fifo_is_refused_without_waiting_for_a_writer() {
+    let dir = tmp();
+    let fifo = dir.path().join("pipe.obj");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if !made.is_ok_and(|s| s.success()) {
+        eprintln!("skipped: mkfifo is not available");
+        return;
+    }
+    let scene = scene_with(
+        dir.path(),
+        r#"        Mesh(path: "pipe.obj", material: "red"),"#,
+    );
+    // Opening a FIFO blocks until a writer comes: give lumen 20 s, then fail instead of hanging.
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_lumen"))
+        .arg("check")
+        .arg(&scene)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut waited = 0;
+    while child.try_wait().unwrap().is_none() {
+        if waited >= 200 {
+            child.kill().unwrap();
+            panic!("lumen check waits for a writer on the FIFO");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        waited += 1;
+    }
+    let r = child.wait_with_output().unwrap();
+    let p = problems(
+        &r,
+        &scene,
+        &fragments(&[
+            "generated.ron:5:",
+            "pipe.obj: is not a regular file (a device, FIFO or socket)",
+        ]),
+        None,
+    );
+    assert!(p.is_empty(), "{}", p.join(", "));
+}

@@ -39,6 +39,17 @@ pub struct ObjError {
 /// Reads the OBJ file at `path` (at most [`MAX_MESH_BYTES`]) with up to `max_triangles`
 /// triangles.
 pub fn load(path: &Path, max_triangles: usize) -> Result<TriangleMesh, ObjError> {
+    // Only regular files are opened: opening a FIFO would block until someone writes to it,
+    // and a device such as /dev/zero would be read up to the limit. (`stat` never blocks.)
+    if let Ok(meta) = std::fs::metadata(path) {
+        if !meta.is_file() && !meta.is_dir() {
+            return Err(ObjError {
+                path: path.to_path_buf(),
+                line: None,
+                message: "is not a regular file (a device, FIFO or socket)".to_string(),
+            });
+        }
+    }
     let bytes = read_limited(path, MAX_MESH_BYTES).map_err(|e| ObjError {
         path: path.to_path_buf(),
         line: None,
