@@ -45,7 +45,17 @@ fn a_ray_file_renders_at_640x480_unless_told_and_reports_what_it_skips() {
     assert_eq!(image.get_pixel(0, 0).0, [0, 0, 255]);
 
     let small = dir.path().join("small.png");
-    let out = lumen(&["render", &s, "-o", small.to_str().unwrap(), "--width", "8", "--height", "6", "--quiet"]);
+    let out = lumen(&[
+        "render",
+        &s,
+        "-o",
+        small.to_str().unwrap(),
+        "--width",
+        "8",
+        "--height",
+        "6",
+        "--quiet",
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(image::open(&small).unwrap().to_rgb8().dimensions(), (8, 6));
 }
@@ -54,7 +64,13 @@ fn a_ray_file_renders_at_640x480_unless_told_and_reports_what_it_skips() {
 fn strict_refuses_unsupported_features() {
     let dir = tmp();
     let s = write_scene(dir.path());
-    let out = lumen(&["render", &s, "-o", dir.path().join("x.png").to_str().unwrap(), "--strict"]);
+    let out = lumen(&[
+        "render",
+        &s,
+        "-o",
+        dir.path().join("x.png").to_str().unwrap(),
+        "--strict",
+    ]);
     assert!(!out.status.success());
     assert!(
         stderr(&out).starts_with(&format!("lumen: error: {s}:7:1: #box \"crate\": boxes")),
@@ -72,14 +88,30 @@ fn convert_writes_a_ron_scene_that_loads_to_the_same_scene() {
     assert!(out.status.success(), "{}", stderr(&out));
     let from_ron = lumen_scene::load(&ron).unwrap();
     let ray = lumen_rayfile::load(Path::new(&s), lumen_rayfile::Options::default()).unwrap();
-    assert_eq!(from_ron, lumen_scene::check(&ray.scene, Path::new(&s)).unwrap());
+    assert_eq!(
+        from_ron,
+        lumen_scene::check(&ray.scene, Path::new(&s)).unwrap()
+    );
     assert_eq!(from_ron.camera.fov_y, 40.0, "twice the half angle");
     assert_eq!(from_ron.objects.len(), 1);
     // A syntax error carries file:line:column.
     let bad = dir.path().join("bad.ray");
-    std::fs::write(&bad, "#version HMCCS155FALL2005\n#sphere -m m -- 0 0 zero 1\n").unwrap();
-    let out = lumen(&["convert", bad.to_str().unwrap(), "-o", ron.to_str().unwrap()]);
-    assert!(stderr(&out).contains("bad.ray:2:21: #sphere: expected a number, got \"zero\""), "{}", stderr(&out));
+    std::fs::write(
+        &bad,
+        "#version HMCCS155FALL2005\n#sphere -m m -- 0 0 zero 1\n",
+    )
+    .unwrap();
+    let out = lumen(&[
+        "convert",
+        bad.to_str().unwrap(),
+        "-o",
+        ron.to_str().unwrap(),
+    ]);
+    assert!(
+        stderr(&out).contains("bad.ray:2:21: #sphere: expected a number, got \"zero\""),
+        "{}",
+        stderr(&out)
+    );
 }
 
 fn course_scenes() -> Option<PathBuf> {
@@ -113,4 +145,45 @@ fn every_course_scene_renders_what_lies_inside_the_model() {
         count += 1;
     }
     assert!(count >= 20);
+}
+
+#[test]
+fn a_sphere_scaled_non_uniformly_is_hit_where_the_ellipsoid_is() {
+    // The unit sphere under translate (0, 0, -5) · scale (2, 1, 1): x²/4 + y² + (z + 5)² = 1.
+    let text = "#version HMCCS155FALL2005
+#camera 0 0 0  0 0 -1  0 1 0  30
+#material -n glow -- 0 0 0  0 0 0  0 0 0  1 1 1  0 0  1
+#group_begin -n stretched --
+#translate 0 0 -5
+#scale 2 1 1
+#sphere -n egg -m glow -- 0 0 0 1
+#group_end
+";
+    let ray = lumen_rayfile::parse(
+        text,
+        Path::new("egg.ray"),
+        lumen_rayfile::Options::default(),
+    )
+    .unwrap();
+    let desc = lumen_scene::check(&ray.scene, Path::new("egg.ray")).unwrap();
+    let mut world = desc.to_world();
+    lumen_render::run(&mut world);
+    let geometry = &world.resource::<lumen_render::RenderGeometry>().geometry;
+    let hit = |d: glam::Vec3| geometry.intersect(&lumen_geometry::Ray::new(glam::Vec3::ZERO, d));
+    // Straight ahead: the near pole at z = -4.
+    assert_eq!(hit(glam::Vec3::NEG_Z).unwrap().t, 4.0);
+    // Towards (1.9, 0, -5): inside the ellipsoid's x half-width 2, outside the unit sphere's 1.
+    assert!(hit(glam::Vec3::new(1.9, 0.0, -5.0)).is_some());
+    assert!(hit(glam::Vec3::new(2.1, 0.0, -5.0)).is_none());
+    // Only 1 tall: towards (0, 1.1, -5) misses.
+    assert!(hit(glam::Vec3::new(0.0, 1.1, -5.0)).is_none());
+    // Along d = (0.2, 0, -1): (0.2t)²/4 + (5 - t)² = 1, i.e. 1.01 t² - 10 t + 24 = 0,
+    // t = (10 - √3.04) / 2.02 in units of |d|; the normal is the gradient (x/4, y, z + 5).
+    let d = glam::Vec3::new(0.2, 0.0, -1.0);
+    let h = hit(d).unwrap();
+    let t = (10.0 - 3.04f32.sqrt()) / 2.02 * d.length();
+    assert!((h.t - t).abs() < 1e-4, "{} vs {t}", h.t);
+    let p = h.point;
+    let want = glam::Vec3::new(p.x / 4.0, p.y, p.z + 5.0).normalize();
+    assert!((h.normal - want).length() < 1e-4, "{} vs {want}", h.normal);
 }

@@ -12,7 +12,7 @@ use crate::shapes::{
     face_normal, plane_hit, plane_t, sphere_hit, sphere_t, triangle_hit, triangle_intersect,
     triangle_t, PreparedRay,
 };
-use crate::{Hit, Plane, PrimId, Ray, Sphere, Triangle, TriangleMesh};
+use crate::{Ellipsoid, Hit, Plane, PrimId, Ray, Sphere, Triangle, TriangleMesh};
 
 /// No primitive (never a valid PrimId of a hit).
 const NO_PRIM: PrimId = PrimId::MAX;
@@ -22,6 +22,7 @@ const NO_PRIM: PrimId = PrimId::MAX;
 enum Input {
     Sphere(Sphere),
     Plane(Plane),
+    Ellipsoid(Ellipsoid),
     Triangle(Triangle),
     /// A mesh face that could not be read (index out of range): kept for its PrimId, never hit.
     Invalid,
@@ -96,6 +97,12 @@ impl GeometryBuilder {
         self.push(Input::Sphere(s))
     }
 
+    /// Adds a sphere placed by a general affine map: an ellipsoid. Tested beside the BVH, like
+    /// planes (a scene has few); a singular map makes a primitive that is never hit.
+    pub fn ellipsoid(&mut self, e: Ellipsoid) -> PrimId {
+        self.push(Input::Ellipsoid(e))
+    }
+
     /// Adds an infinite plane (its normal is normalised; a zero or non-finite one is never hit).
     pub fn plane(&mut self, p: Plane) -> PrimId {
         self.push(Input::Plane(p))
@@ -164,12 +171,14 @@ impl GeometryBuilder {
             .map(|input| match input {
                 Input::Sphere(s) => s.is_valid(),
                 Input::Triangle(t) => face_normal(&t.v).is_some(),
+                Input::Ellipsoid(e) => e.is_valid(),
                 Input::Plane(_) | Input::Invalid => true,
             })
             .collect();
         let mut prims = Vec::with_capacity(self.inputs.len());
         let mut vertex_normals = Vec::new();
         let mut planes = Vec::new();
+        let mut ellipsoids = Vec::new();
         let mut bounded = Vec::with_capacity(self.inputs.len());
         for (id, (input, keep)) in self.inputs.into_iter().zip(keep).enumerate() {
             let id = id as PrimId;
@@ -193,6 +202,10 @@ impl GeometryBuilder {
                     }
                     _ => Prim::Degenerate,
                 },
+                Input::Ellipsoid(e) if keep => {
+                    ellipsoids.push((e, id));
+                    Prim::Ellipsoid((ellipsoids.len() - 1) as u32)
+                }
                 // Degenerate triangles are skipped here, so no test ever sees them.
                 Input::Triangle(t) if keep => {
                     let normals = match t.normals {
@@ -225,7 +238,12 @@ impl GeometryBuilder {
                 }
             }
         }
-        Geometry { bvh, prims, planes }
+        Geometry {
+            bvh,
+            prims,
+            planes,
+            ellipsoids,
+        }
     }
 }
 
@@ -234,6 +252,8 @@ impl GeometryBuilder {
 enum Prim {
     Sphere(Sphere),
     Plane(Plane),
+    /// Index in `Geometry::ellipsoids`.
+    Ellipsoid(u32),
     /// Vertices and normals are in the BVH, at this leaf slot.
     Triangle {
         slot: u32,
@@ -246,6 +266,7 @@ enum Prim {
 enum Surface<'a> {
     Sphere(Vec3, f32),
     Plane(Plane),
+    Ellipsoid(&'a Ellipsoid),
     Triangle(&'a [Vec3; 3], Option<&'a [Vec3; 3]>),
 }
 
@@ -255,6 +276,8 @@ pub struct Geometry {
     prims: Vec<Prim>,
     /// Infinite planes cannot be bounded, so they are tested in a loop beside the BVH.
     planes: Vec<(Plane, PrimId)>,
+    /// Ellipsoids, also tested in a loop beside the BVH.
+    ellipsoids: Vec<(Ellipsoid, PrimId)>,
     bvh: Option<Bvh>,
 }
 
@@ -320,6 +343,9 @@ impl Geometry {
         for (p, id) in &self.planes {
             best.consider(plane_t(&r, p.point, p.normal), *id, NO_SLOT);
         }
+        for (e, id) in &self.ellipsoids {
+            best.consider(e.t(&r), *id, NO_SLOT);
+        }
         if let Some(bvh) = &self.bvh {
             bvh.closest(&r, &BoxRay::new(&r), &mut best);
         }
@@ -350,6 +376,7 @@ impl Geometry {
         match prim {
             Prim::Sphere(s) => sphere_t(r, s.center, s.radius),
             Prim::Plane(p) => plane_t(r, p.point, p.normal),
+            Prim::Ellipsoid(i) => self.ellipsoids[*i as usize].0.t(r),
             Prim::Triangle { slot } => match &self.bvh {
                 Some(bvh) => triangle_t(r, &bvh.prim(*slot).v),
                 None => f32::INFINITY,
@@ -378,6 +405,7 @@ impl Geometry {
             _ => match &self.prims[best.id as usize] {
                 Prim::Sphere(s) => Surface::Sphere(s.center, s.radius),
                 Prim::Plane(p) => Surface::Plane(*p),
+                Prim::Ellipsoid(i) => Surface::Ellipsoid(&self.ellipsoids[*i as usize].0),
                 Prim::Triangle { .. } | Prim::Degenerate => {
                     unreachable!("triangles have slots; degenerate primitives are never hit")
                 }
@@ -418,6 +446,11 @@ impl Geometry {
                 return true;
             }
         }
+        for (e, id) in &self.ellipsoids {
+            if *id != s.skip && e.t(&s.r) < s.t_max {
+                return true;
+            }
+        }
         match &self.bvh {
             Some(bvh) => bvh.any(&s.r, &BoxRay::new(&s.r), s.t_max, s.skip),
             None => false,
@@ -452,6 +485,8 @@ impl Geometry {
             _ if !skip_self => NO_PRIM,
             Some(Prim::Plane(_) | Prim::Triangle { .. }) => from.prim,
             Some(Prim::Sphere(s)) if (from.point - s.center).dot(dir) >= 0.0 => from.prim,
+            // Convex too: a ray leaving outwards cannot meet it again.
+            Some(Prim::Ellipsoid(_)) if from.geometric_normal.dot(dir) >= 0.0 => from.prim,
             _ => NO_PRIM,
         };
         Some(ShadowRay { r, t_max, skip })
@@ -466,6 +501,10 @@ impl Geometry {
             Surface::Plane(p) => {
                 let (point, error) = plane_hit(r, t, p.point, p.normal);
                 (point, p.normal, p.normal, error)
+            }
+            Surface::Ellipsoid(e) => {
+                let (point, n, error) = e.hit(r, t);
+                (point, n, n, error)
             }
             Surface::Triangle(v, normals) => {
                 // Same test again for the barycentrics: deterministic, so the same t.

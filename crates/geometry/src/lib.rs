@@ -69,6 +69,7 @@
 
 mod bvh;
 mod camera;
+mod ellipsoid;
 mod float;
 mod geometry;
 mod mesh;
@@ -79,6 +80,7 @@ mod shapes;
 mod tests;
 
 pub use camera::{CameraError, PinholeCamera};
+pub use ellipsoid::Ellipsoid;
 pub use geometry::{BuildQuality, Geometry, GeometryBuilder};
 pub use glam::Vec3;
 pub use mesh::{MeshError, TriangleMesh};

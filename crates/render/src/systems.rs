@@ -8,9 +8,9 @@ use std::sync::atomic::AtomicU64;
 use std::sync::Arc;
 
 use bevy_ecs::prelude::*;
-use lumen_geometry::{CameraError, GeometryBuilder, PinholeCamera};
+use lumen_geometry::{CameraError, Ellipsoid, GeometryBuilder, PinholeCamera, Plane, Triangle};
 use lumen_scene::{
-    Ambient, Background, Camera, DirectionalLight, Placement, PointLight, Shape, SpotLight,
+    Affine, Ambient, Background, Camera, DirectionalLight, Placement, PointLight, Shape, SpotLight,
     SurfaceMaterial,
 };
 use lumen_shading::Light;
@@ -114,48 +114,81 @@ fn init_resources(mut commands: Commands, counts: Option<Res<RebuildCounts>>) {
     }
 }
 
-type GeometryChanged = Or<(Changed<Shape>, Changed<Placement>)>;
+type GeometryChanged = Or<(Changed<Shape>, Changed<Placement>, Changed<Affine>)>;
 
 /// Rebuilds [`RenderGeometry`] (the BVH) when an object was added, edited or removed.
 pub fn build_geometry(
     mut commands: Commands,
     current: Option<Res<RenderGeometry>>,
     changed: Query<(), GeometryChanged>,
-    mut removed_shapes: RemovedComponents<Shape>,
-    mut removed_placements: RemovedComponents<Placement>,
-    objects: Query<(Entity, &Shape, Option<&Placement>)>,
+    mut removed: (
+        RemovedComponents<Shape>,
+        RemovedComponents<Placement>,
+        RemovedComponents<Affine>,
+    ),
+    objects: Query<(Entity, &Shape, Option<&Placement>, Option<&Affine>)>,
     mut counts: ResMut<RebuildCounts>,
 ) {
-    let removed = removed_shapes.read().count() + removed_placements.read().count() > 0;
+    let removed =
+        removed.0.read().count() + removed.1.read().count() + removed.2.read().count() > 0;
     if current.is_some() && changed.is_empty() && !removed {
         return;
     }
-    let mut entities: Vec<(Entity, &Shape, Option<&Placement>)> = objects.iter().collect();
+    let mut entities: Vec<_> = objects.iter().collect();
     // Entity-index order is spawn order for a fresh world (scene-file order), and keeps the
     // object numbering stable whatever the archetype layout. (`Entity`'s own `Ord` is not
     // spawn order.)
-    entities.sort_by_key(|(e, _, _)| e.index_u32());
+    entities.sort_by_key(|(e, ..)| e.index_u32());
     let mut builder = GeometryBuilder::new();
     let mut prim_object = Vec::new();
     let mut ids = Vec::with_capacity(entities.len());
-    for (index, (entity, shape, placement)) in entities.into_iter().enumerate() {
-        let added = match shape {
-            Shape::Sphere(s) => {
-                builder.sphere(*s);
+    for (index, (entity, shape, placement, affine)) in entities.into_iter().enumerate() {
+        let added = match (shape, affine) {
+            // A general affine map: spheres become ellipsoids, flat shapes are mapped here
+            // (normals by the inverse transpose).
+            (Shape::Sphere(s), Some(Affine(m))) => {
+                builder.ellipsoid(Ellipsoid::new(*s, *m));
                 1
             }
-            Shape::Plane(p) => {
-                builder.plane(*p);
+            (Shape::Plane(p), Some(Affine(m))) => {
+                let normal = m.matrix3.inverse().transpose() * glam::Vec3A::from(p.normal);
+                builder.plane(Plane {
+                    point: m.transform_point3(p.point),
+                    normal: glam::Vec3::from(normal).normalize_or_zero(),
+                });
                 1
             }
-            Shape::Triangle(t) => {
-                builder.triangle(*t);
+            (Shape::Triangle(t), Some(Affine(m))) => {
+                let v = t.v.map(|p| m.transform_point3(p));
+                let n = m.matrix3.inverse().transpose();
+                let normals = t.normals.map(|ns| {
+                    ns.map(|x| glam::Vec3::from(n * glam::Vec3A::from(x)).normalize_or_zero())
+                });
+                builder.triangle(Triangle { v, normals });
                 1
             }
-            Shape::Mesh(mesh) => {
-                let affine = placement.copied().unwrap_or_default().to_affine();
-                builder.mesh(mesh, affine).len()
+            (Shape::Mesh(mesh), Some(Affine(m))) => {
+                let placed = placement.copied().unwrap_or_default().to_affine();
+                builder.mesh(mesh, *m * placed).len()
             }
+            (shape, None) => match shape {
+                Shape::Sphere(s) => {
+                    builder.sphere(*s);
+                    1
+                }
+                Shape::Plane(p) => {
+                    builder.plane(*p);
+                    1
+                }
+                Shape::Triangle(t) => {
+                    builder.triangle(*t);
+                    1
+                }
+                Shape::Mesh(mesh) => {
+                    let affine = placement.copied().unwrap_or_default().to_affine();
+                    builder.mesh(mesh, affine).len()
+                }
+            },
         };
         prim_object.extend(std::iter::repeat_n(index as u32, added));
         ids.push(entity);
