@@ -639,8 +639,9 @@ fn skinny_triangles() {
 /// test confirms 2 to 7 f32 ulps inside, all miss it (81 of 81), through the BVH and by brute
 /// force alike; lumen's own `face_normal` does not call it degenerate.
 #[test]
-#[ignore = "bug?: lumen-geometry triangle_t misses a valid 1e-6-wide needle: 81 of 81 aimed rays \
-            (f64-confirmed inside by 1e-7..4e-7) miss, intersect and intersect_brute_force alike"]
+#[ignore = "f32 precision limit: a needle 1e-6 wide (~8 f32 ulps at |x| ~ 1): rays aimed 2-7 ulps \
+            inside it miss (81 of 81), intersect and intersect_brute_force alike; the f64 path is the \
+            answer for such geometry"]
 fn skinny_triangle_aspect_2e6() {
     skinny(&[1]);
 }
@@ -1336,12 +1337,10 @@ fn scaled_scenes_render_the_same_image() {
 }
 
 /// The scene moved 1e5 away (camera included; every coordinate stays exact in f32) must give
-/// the same image within the same bound. It does not: the spheres' shading is off by up to
-/// 1.2e-2 (the floor and the triangle are exact).
+/// the same image within the same bound. (It once did not: sphere normals were computed from
+/// the absolute hit point, off by ~ulp(1e5)/r = 1.2e-2; now they come from the centre-relative
+/// origin and the image is identical.)
 #[test]
-#[ignore = "bug: sphere normals at 1e5 from the origin are off by ~ulp(1e5)/r (max error 1.17e-2 \
-            on the r = 0.375 ball, 7.2e-3 on the r = 1 ball, bound 2e-3 + 2e-3·|v|; 71 pixels over): \
-            lumen-geometry shapes.rs sphere_hit computes r.o + t·r.d - center in absolute coordinates"]
 fn moved_scenes_render_the_same_image() {
     let failures = scale_variants(&[
         ("moved 1e5", 1.0, DVec3::splat(1e5)),

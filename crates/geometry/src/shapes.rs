@@ -322,7 +322,9 @@ pub(crate) fn sphere_t(r: &PreparedRay, center: Vec3, radius: f32) -> f32 {
 /// that `o + t d` carries; the bound is pbrt's γ5|p - c| for the reprojection plus the rounding of
 /// the final addition of the centre.
 pub(crate) fn sphere_hit(r: &PreparedRay, t: f32, center: Vec3, radius: f32) -> (Vec3, Vec3, Vec3) {
-    let v = r.o + t * r.d - center;
+    // Centre-relative: `r.o + t·d - center` would first round the absolute hit point to the
+    // ulps of its coordinates (1e5 away: ~0.008), and the normal with it.
+    let v = (r.o - center) + t * r.d;
     let n = {
         let n = v.normalize_or_zero();
         if n == Vec3::ZERO {
