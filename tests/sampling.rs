@@ -68,8 +68,8 @@ fn adaptive_refines_only_where_neighbours_differ() {
     // At 8 x 8 a pixel spans 0.25 at z = 0, so the edge x = -0.25 is the boundary between
     // columns 2 (covered) and 3 (empty): only the pixels on either side of it are refined.
     let marks = lumen_render::sampling::needs_more(&centre.pixels, 8, 8, 0.1);
-    for k in 0..64 {
-        let want = if marks[k] {
+    for (k, &marked) in marks.iter().enumerate() {
+        let want = if marked {
             full.pixels[k]
         } else {
             centre.pixels[k]
