@@ -1,8 +1,8 @@
 //! A typed, fluent way to write a scene in Rust, checked by the same rules as a file.
 //!
-//! [`SceneBuilder`] assembles a [`format::Scene`] — the very value a RON file is read
+//! [`SceneBuilder`] assembles a [`format::Scene`](crate::format::Scene) — the very value a RON file is read
 //! into — so a built scene is validated by [`crate::check`] exactly like a loaded one and
-//! can be saved as RON with [`format::to_string`] or [`crate::save`].
+//! can be saved as RON with [`format::to_string`](crate::format::to_string) or [`crate::save`].
 //!
 //! ```
 //! use std::path::Path;
