@@ -31,19 +31,26 @@ enum Input {
 /// How much time the BVH build spends to make traversal faster (obvhs' PLOC presets; the binary
 /// tree is then collapsed into our 4-wide one).
 ///
-/// Measured with `examples/scene_rays.rs` on the 1M-triangle displaced sphere (release, shared
-/// 2-vCPU VM under a load of 4–7 from other jobs, so ±40%): `Fastest` builds in 0.6–1.1 s,
-/// `Fast` 0.65–1.5 s, `Medium` 1.4–2.0 s (obvhs' PLOC alone is 0.36–0.54 s of `Fastest`).
-/// Primary rays run at about the same rate on all three; shadow rays ran 0.9 M/s per thread on
-/// `Fastest`'s tree against 1.1–1.5 M/s on `Fast` and 1.7 M/s on `Medium`. The default is `Fast`.
+/// Measured with `examples/scene_rays.rs` on the peers' 1M-triangle displaced sphere (release,
+/// per-thread CPU time, shared 2-vCPU VM under a load of 4–7 from other jobs, so ±30%):
+///
+/// | quality | build s | primary Mrays/s | shadow Mrays/s |
+/// |---|---|---|---|
+/// | `Fastest` | 0.6–1.1 | 3.2–4.1 | 0.9 |
+/// | `Fast` | 0.9–1.1 | 4.1–4.3 | 1.1 |
+/// | `Medium` | 0.75–1.1 | 4.6 | 1.6 |
+/// | `High` | 1.5–1.9 | 5.1 | 1.8 |
+///
+/// Shadow rays are bound by memory latency, so they gain most from a better tree; `Medium`
+/// costs no more build time than `Fast` and is the default.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum BuildQuality {
     /// obvhs `fastest_build` with leaves of up to 4 primitives.
     Fastest,
-    /// obvhs `very_fast_build`: the default.
-    #[default]
+    /// obvhs `very_fast_build`.
     Fast,
-    /// obvhs `fast_build`.
+    /// obvhs `fast_build`: the default.
+    #[default]
     Medium,
     /// obvhs `medium_build`.
     High,
@@ -157,7 +164,7 @@ impl GeometryBuilder {
         start..end
     }
 
-    /// Builds the acceleration structure with the default [`BuildQuality::Fast`].
+    /// Builds the acceleration structure with the default [`BuildQuality::Medium`].
     pub fn build(self) -> Geometry {
         self.build_with_quality(BuildQuality::default())
     }
