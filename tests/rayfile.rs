@@ -29,7 +29,7 @@ fn a_ray_file_renders_at_640x480_unless_told_and_reports_what_it_skips() {
     let dir = tmp();
     let s = write_scene(dir.path());
     let png = dir.path().join("glow.png");
-    let out = lumen(&["render", &s, "-o", png.to_str().unwrap(), "--quiet"]);
+    let out = lumen(&["render", &s, "-o", png.to_str().unwrap()]);
     assert!(out.status.success(), "{}", stderr(&out));
     assert!(
         stderr(&out).contains(&format!(
@@ -44,7 +44,25 @@ fn a_ray_file_renders_at_640x480_unless_told_and_reports_what_it_skips() {
     assert_eq!(image.get_pixel(320, 240).0, [255, 255, 0]);
     assert_eq!(image.get_pixel(0, 0).0, [0, 0, 255]);
 
+    // --quiet: no warnings either.
+    let out = lumen(&[
+        "render",
+        &s,
+        "-o",
+        png.to_str().unwrap(),
+        "--quiet",
+        "--width",
+        "4",
+        "--height",
+        "4",
+    ]);
+    assert!(
+        out.status.success() && out.stderr.is_empty(),
+        "{}",
+        stderr(&out)
+    );
     let small = dir.path().join("small.png");
+
     let out = lumen(&[
         "render",
         &s,

@@ -97,7 +97,12 @@ fn defines_reach_the_script() {
         "{}",
         stderr(&ron)
     );
+    // `check` takes -D too.
+    let checked = lumen(&["check", &s, "-D", "red=1"]);
+    assert!(checked.status.success(), "{}", stderr(&checked));
+    assert!(String::from_utf8_lossy(&checked.stdout).contains("ok: 0 objects"));
     let bad = lumen(&["render", &s, "-o", out.to_str().unwrap(), "-D", "red"]);
+
     assert!(
         stderr(&bad).contains("not of the form name=value"),
         "{}",

@@ -10,6 +10,8 @@ use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use lumen_render::sampling::Sampling;
+use lumen_render::RenderSettings;
 use rayon::prelude::*;
 
 use crate::load::load_scene_with;
@@ -70,8 +72,25 @@ pub fn frame_path(output: &Path, frame: i64) -> PathBuf {
     output.with_file_name(name)
 }
 
+/// The antialiasing the command line asks for (as for a single image).
+fn sampling(args: &RenderArgs) -> Sampling {
+    match (args.adaptive, args.spp) {
+        (Some(threshold), spp) => Sampling::Adaptive {
+            max_spp: spp.unwrap_or(16),
+            threshold,
+        },
+        (None, Some(n)) if n > 1 => Sampling::Stratified(n),
+        (None, _) => Sampling::Center,
+    }
+}
+
 /// Renders every frame of `frames` to its own file.
 pub fn render_frames(args: &RenderArgs, frames: Frames) -> Result<(), CliError> {
+    if !args.aov.is_empty() {
+        return Err(CliError::Render(
+            "--aov cannot be combined with --frames (render the frames one by one)".into(),
+        ));
+    }
     let start = Instant::now();
     let threads = args
         .threads
@@ -79,8 +98,11 @@ pub fn render_frames(args: &RenderArgs, frames: Frames) -> Result<(), CliError> 
         .unwrap_or_else(rayon::current_num_threads);
     let count = (frames.last - frames.first + 1) as usize;
     let one = |frame: i64, threads: u32| -> Result<PathBuf, CliError> {
-        let desc = load_scene_with(&args.scene, &args.input, frame)?;
+        // Warnings about the scene are the same for every frame: print them once.
+        let quiet = args.quiet || frame != frames.first;
+        let desc = load_scene_with(&args.scene, &args.input.quiet(quiet), frame)?;
         let mut world = crate::world_for(&desc, args.width, args.height, Some(threads));
+        world.resource_mut::<RenderSettings>().options.sampling = sampling(args);
         let image = crate::render_world(&mut world, &args.scene, false)?;
         let path = frame_path(&args.output, frame);
         lumen_render::output::write(&image, &path)?;

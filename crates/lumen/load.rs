@@ -19,6 +19,19 @@ pub struct InputArgs {
     /// Refuse .ray features outside lumen's model instead of reporting and skipping them.
     #[arg(long)]
     pub strict: bool,
+    /// Do not print warnings (set from the subcommand's --quiet).
+    #[arg(skip)]
+    pub quiet: bool,
+}
+
+impl InputArgs {
+    /// The same options, printing no warnings if `quiet`.
+    pub fn quiet(&self, quiet: bool) -> InputArgs {
+        InputArgs {
+            quiet,
+            ..self.clone()
+        }
+    }
 }
 
 /// Why a scene could not be read, for the formats other than RON.
@@ -90,8 +103,10 @@ pub fn load_format(
                 strict: input.strict,
             };
             let ray = lumen_rayfile::load(path, options).map_err(LoadError::from)?;
-            for report in &ray.unsupported {
-                eprintln!("lumen: warning: {report}");
+            if !input.quiet {
+                for report in &ray.unsupported {
+                    eprintln!("lumen: warning: {report}");
+                }
             }
             Ok(ray.scene)
         }

@@ -50,8 +50,10 @@ enum Command {
     Convert(convert::ConvertArgs),
     /// Validate a scene and say what is wrong with it, without rendering.
     Check {
-        /// The scene file (.ron).
+        /// The scene file (.ron, .rhai or .ray).
         scene: PathBuf,
+        #[command(flatten)]
+        input: load::InputArgs,
     },
 }
 
@@ -168,7 +170,7 @@ fn main() -> ExitCode {
         Command::Debug(args) => debug(&args),
         Command::Probe(args) => probe(&args),
         Command::Convert(args) => convert::convert(&args),
-        Command::Check { scene } => check(&scene),
+        Command::Check { scene, input } => check(&scene, &input),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -179,8 +181,8 @@ fn main() -> ExitCode {
     }
 }
 
-fn check(scene: &Path) -> Result<(), CliError> {
-    let desc = load_scene(scene)?;
+fn check(scene: &Path, input: &load::InputArgs) -> Result<(), CliError> {
+    let desc = load::load_scene_with(scene, input, 0)?;
     let c = desc.camera;
     println!(
         "{}: ok: {} objects, {} lights, {} materials, {}x{} pixels",
@@ -202,7 +204,7 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
         return frames::render_frames(args, range);
     }
     let start = Instant::now();
-    let desc = load::load_scene_with(&args.scene, &args.input, 0)?;
+    let desc = load::load_scene_with(&args.scene, &args.input.quiet(args.quiet), 0)?;
     let mut world = world_for(&desc, args.width, args.height, args.threads);
     world.resource_mut::<RenderSettings>().options.sampling = match (args.adaptive, args.spp) {
         (Some(threshold), spp) => Sampling::Adaptive {
