@@ -161,3 +161,13 @@ fn the_shipped_script_builds_and_checks() {
     let default = lumen_script::load(&path, &Params::default(), 0).unwrap();
     assert_eq!(default.objects.len(), 2 + 8);
 }
+
+#[test]
+fn the_documented_example_is_the_shipped_script() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let doc = std::fs::read_to_string(root.join("docs/scripting.md")).unwrap();
+    let start = doc.rfind("```rhai\n").expect("a rhai block") + "```rhai\n".len();
+    let end = start + doc[start..].find("```").expect("closed");
+    let shipped = std::fs::read_to_string(root.join("scenes/spheres.rhai")).unwrap();
+    assert_eq!(&doc[start..end], shipped);
+}
