@@ -205,3 +205,36 @@ fn a_sphere_scaled_non_uniformly_is_hit_where_the_ellipsoid_is() {
     let want = glam::Vec3::new(p.x / 4.0, p.y, p.z + 5.0).normalize();
     assert!((h.normal - want).length() < 1e-4, "{} vs {want}", h.normal);
 }
+
+#[test]
+fn editing_the_affine_component_moves_the_object() {
+    use glam::{Affine3A, Vec3};
+    use lumen_scene::format::{Camera, Material, Scene};
+    let scene = Scene::builder()
+        .camera(Camera::new([0.0, 0.0, 0.0], [0.0, 0.0, -1.0], 30.0, 4, 4))
+        .material("m", Material::new().emission([1.0, 1.0, 1.0]))
+        .sphere([0.0, 0.0, 0.0], 1.0, "m")
+        .transformed(Affine3A::from_translation(Vec3::new(0.0, 0.0, -5.0)))
+        .build();
+    let mut world = lumen_scene::check(&scene, Path::new("built.ron"))
+        .unwrap()
+        .to_world();
+    lumen_render::run(&mut world);
+    let t = |world: &bevy_ecs::world::World| {
+        let g = &world.resource::<lumen_render::RenderGeometry>().geometry;
+        g.intersect(&lumen_geometry::Ray::new(Vec3::ZERO, Vec3::NEG_Z))
+            .map(|h| h.t)
+    };
+    assert_eq!(t(&world), Some(4.0));
+    // Stretch it along z: the near pole moves from z = -4 to z = -2.
+    let mut q = world.query::<&mut lumen_scene::Affine>();
+    for mut a in q.iter_mut(&mut world) {
+        a.0 = Affine3A::from_translation(Vec3::new(0.0, 0.0, -5.0))
+            * Affine3A::from_scale(Vec3::new(1.0, 1.0, 3.0));
+    }
+    lumen_render::run(&mut world);
+    // (1/3 is not exact in f32: within a few ulps of 2.)
+    let stretched = t(&world).unwrap();
+    assert!((stretched - 2.0).abs() < 1e-6, "{stretched}");
+    assert_eq!(world.resource::<lumen_render::RebuildCounts>().geometry, 2);
+}
