@@ -305,8 +305,9 @@ pub fn light_terms(m: &Material, n: Vec3, v: Vec3, s: &LightSample) -> LightTerm
     } else {
         Vec3::ZERO
     };
-    // Specular only from the lit side, as in OpenGL's fixed-function model.
-    let specular = if cos > 0.0 {
+    // Specular only from the lit side, as in OpenGL's fixed-function model. A material with no
+    // specular response skips the `powf` (and a huge exponent's inf · 0 = NaN).
+    let specular = if cos > 0.0 && m.specular != Vec3::ZERO {
         let dr = reflect(s.ld, n);
         arriving * m.specular * pow_pos((-v).dot(dr), m.specular_exponent())
     } else {

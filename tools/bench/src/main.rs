@@ -19,8 +19,6 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-mod blob;
-
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 use std::time::Instant;
@@ -162,9 +160,9 @@ fn generate(name: &str, dir: &Path) -> Result<PathBuf, String> {
         let mesh = format!("blob_n{n}_s12345.obj");
         let path = dir.join(&mesh);
         if !path.exists() {
-            let (positions, faces) = blob::blob(n, 12345, 0.12);
+            let (positions, faces) = lumen_tools::blob::blob(n, 12345, 0.12);
             let tmp = dir.join(format!("{mesh}.tmp"));
-            blob::write_obj(&tmp, &positions, &faces)
+            lumen_tools::blob::write_obj(&tmp, &positions, &faces)
                 .map_err(|e| format!("{}: {e}", tmp.display()))?;
             std::fs::rename(&tmp, &path).map_err(|e| format!("{}: {e}", path.display()))?;
         }

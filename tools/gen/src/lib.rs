@@ -17,6 +17,8 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod blob;
+
 use lumen_scene::format::{Camera, Light, Material, Scene};
 
 /// A small deterministic random generator (splitmix64).

@@ -1,15 +1,15 @@
-//! The displaced cube sphere of `tools/gen/src/gen_mesh.rs` (copied: that file is a binary),
-//! written as OBJ with vertex normals.
+//! The displaced cube sphere (used by `gen-mesh` and the benchmarks), written as OBJ with
+//! vertex normals.
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;
 
+use crate::SplitMix;
 use glam::Vec3;
-use lumen_tools::SplitMix;
 
-/// Not TAU: gen-mesh's value, so the meshes match the shipped ones for the same seed.
+/// Not TAU: the value the shipped meshes were made with, kept so seeds give the same meshes.
 #[allow(clippy::approx_constant)]
 const PHASE_SCALE: f32 = 6.283;
 
@@ -100,7 +100,7 @@ pub fn write_obj(path: &Path, positions: &[Vec3], faces: &[[u32; 3]]) -> std::io
     let mut line = String::new();
     writeln!(
         out,
-        "# displaced cube sphere (lumen-bench): {} triangles",
+        "# displaced cube sphere by lumen's gen-mesh: {} triangles",
         faces.len()
     )?;
     for p in positions {
