@@ -249,3 +249,52 @@ pub fn false_colour(index: u32) -> Vec3 {
     };
     Vec3::new(0.2 + 0.8 * r, 0.2 + 0.8 * g, 0.2 + 0.8 * b)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use lumen_shading::Terms;
+
+    fn trace(value: Vec3) -> PixelTrace {
+        PixelTrace {
+            hit: None,
+            object: None,
+            normal: Vec3::ZERO,
+            flipped: false,
+            occluded_lights: 0,
+            terms: Terms::default(),
+            value,
+        }
+    }
+
+    #[test]
+    fn clip_marks_non_finite_magenta_and_above_one_red() {
+        let set = AovSet {
+            width: 4,
+            height: 1,
+            traces: [
+                Vec3::new(0.2, 0.4, 0.6),
+                Vec3::new(0.2, 1.5, 0.6),
+                Vec3::new(f32::NAN, 0.0, 0.0),
+                Vec3::new(0.0, f32::INFINITY, 0.0),
+            ]
+            .map(trace)
+            .to_vec(),
+            per_light: None,
+            light_count: 0,
+        };
+        let clip = set.preview(Aov::Clip).pixels;
+        assert_eq!(clip[0], Vec3::new(0.1, 0.2, 0.3));
+        assert_eq!(clip[1], Vec3::new(1.0, 0.0, 0.0));
+        assert_eq!(clip[2], Vec3::new(1.0, 0.0, 1.0));
+        assert_eq!(clip[3], Vec3::new(1.0, 0.0, 1.0));
+    }
+
+    #[test]
+    fn names_round_trip() {
+        for aov in Aov::ALL {
+            assert_eq!(aov.name().parse::<Aov>(), Ok(aov));
+        }
+        assert!("glow".parse::<Aov>().is_err());
+    }
+}
