@@ -383,6 +383,26 @@ fn the_fuzz_corpora_replay_without_a_panic() {
             assert!(valid, "{}: an index out of range", path.display());
         }
     }
+    for (path, bytes) in fuzz_corpus("ray") {
+        let Ok(text) = std::str::from_utf8(&bytes) else {
+            continue;
+        };
+        if ["dev/", "proc/", "sys/", "run/"]
+            .iter()
+            .any(|d| text.contains(d))
+        {
+            continue;
+        }
+        let origin = bad_dir().join("fuzz.ray");
+        for strict in [false, true] {
+            let options = lumen_rayfile::Options { strict };
+            if let Ok(ray) = lumen_rayfile::parse(text, &origin, options) {
+                let name = path.display();
+                let checked = std::panic::catch_unwind(|| lumen_scene::check(&ray.scene, &origin));
+                assert!(checked.is_ok(), "{name}: validation panics");
+            }
+        }
+    }
     for (path, bytes) in fuzz_corpus("render_tiny") {
         let Some(desc) = std::str::from_utf8(&bytes).ok().and_then(parse_fuzzed) else {
             continue;

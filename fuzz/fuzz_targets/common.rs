@@ -24,6 +24,7 @@ fn contained(path: &str) -> bool {
 
 /// Parses and checks `text` like `lumen check` does, except that mesh paths leaving
 /// `tests/bad/` are replaced by a small triangle before validation.
+#[allow(dead_code)] // not every target parses RON
 pub fn parse(text: &str) -> Result<SceneDesc, SceneError> {
     let origin = origin();
     let Ok(mut scene) = format::from_str(text) else {
