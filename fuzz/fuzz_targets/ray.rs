@@ -12,7 +12,10 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     // Includes are read from disk: keep them away from devices and FIFOs.
-    if ["dev/", "proc/", "sys/", "run/"].iter().any(|d| text.contains(d)) {
+    if ["dev/", "proc/", "sys/", "run/"]
+        .iter()
+        .any(|d| text.contains(d))
+    {
         return;
     }
     let origin = common::origin().with_extension("ray");
