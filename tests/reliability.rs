@@ -117,7 +117,7 @@ fn unwritable_paths_are_clear_errors() {
             Path::new("/proc/lumen-test.png").to_path_buf(),
             "/proc/lumen-test.png: cannot write: ",
         ),
-        (file.join("x.png"), "a-file: the folder does not exist"),
+        (file.join("x.png"), "a-file: not a folder"),
         (
             dir.path().join("missing").join("x.png"),
             "missing: the folder does not exist",

@@ -184,10 +184,15 @@ fn read(path: &Path, at: Option<(&Path, &Token)>) -> Result<String, RayError> {
         },
     };
     let shown = path.display();
-    let file = std::fs::File::open(path).map_err(|e| fail(format!("cannot read {shown}: {e}")))?;
-    if file.metadata().map(|m| m.is_dir()).unwrap_or(false) {
+    // Look before opening: opening a FIFO blocks, and a device never ends.
+    let meta = std::fs::metadata(path).map_err(|e| fail(format!("cannot read {shown}: {e}")))?;
+    if meta.is_dir() {
         return Err(fail(format!("{shown} is a directory, not a file")));
     }
+    if !meta.is_file() {
+        return Err(fail(format!("{shown} is not a regular file")));
+    }
+    let file = std::fs::File::open(path).map_err(|e| fail(format!("cannot read {shown}: {e}")))?;
     let mut bytes = Vec::new();
     file.take(MAX_RAY_BYTES + 1)
         .read_to_end(&mut bytes)

@@ -459,3 +459,26 @@ fn every_course_scene_loads_and_checks() {
         }
     }
 }
+
+/// An include that names a FIFO is refused instead of blocking forever on open.
+#[cfg(unix)]
+#[test]
+fn an_include_of_a_fifo_is_refused_not_waited_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("pipe.ray");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if !made.map(|s| s.success()).unwrap_or(false) {
+        eprintln!("skipped: mkfifo not available");
+        return;
+    }
+    let main = dir.path().join("main.ray");
+    std::fs::write(
+        &main,
+        "#version HMCCS155FALL2005\n#rayfile_include -n inc -f pipe.ray\n",
+    )
+    .unwrap();
+    let err = lumen_rayfile::load(&main, lumen_rayfile::Options::default())
+        .map(|_| ())
+        .unwrap_err();
+    assert!(err.to_string().contains("not a regular file"), "{err}");
+}

@@ -45,6 +45,9 @@ pub enum OutputError {
     /// The folder to write into does not exist.
     #[error("{0}: the folder does not exist")]
     MissingFolder(PathBuf),
+    /// What should be the folder to write into is a file.
+    #[error("{0}: not a folder")]
+    NotAFolder(PathBuf),
     /// Encoding failed.
     #[error("{path}: cannot encode the image: {source}")]
     Encode {
@@ -119,6 +122,9 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
+    if folder.exists() && !folder.is_dir() {
+        return Err(OutputError::NotAFolder(folder.to_path_buf()));
+    }
     if !folder.is_dir() {
         return Err(OutputError::MissingFolder(folder.to_path_buf()));
     }
