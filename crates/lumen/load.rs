@@ -61,21 +61,32 @@ pub fn load_scene(path: &Path) -> Result<SceneDesc, CliError> {
 
 /// Loads the scene at `path`; `frame` is the script's `frame` constant.
 pub fn load_scene_with(path: &Path, input: &InputArgs, frame: i64) -> Result<SceneDesc, CliError> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    if ext.as_deref() != Some("rhai") && !input.defines.is_empty() {
-        return Err(LoadError::NotAScript(path.display().to_string()).into());
-    }
-    match ext.as_deref() {
+    match extension(path).as_deref() {
         Some("rhai") | Some("ray") => {
             let scene = load_format(path, input, frame)?;
             Ok(lumen_scene::check(&scene, path)?)
         }
         // Any other file is read as RON, which says what is wrong with it if it is not.
-        _ => Ok(lumen_scene::load(path)?),
+        other => {
+            refuse_defines(path, input, other)?;
+            Ok(lumen_scene::load(path)?)
+        }
     }
+}
+
+/// The lower-case extension of `path`, which chooses the reader.
+fn extension(path: &Path) -> Option<String> {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+}
+
+/// `-D` only means something to scripts: refuse it for any other file.
+fn refuse_defines(path: &Path, input: &InputArgs, ext: Option<&str>) -> Result<(), CliError> {
+    if ext != Some("rhai") && !input.defines.is_empty() {
+        return Err(LoadError::NotAScript(path.display().to_string()).into());
+    }
+    Ok(())
 }
 
 /// The scene at `path` as the RON format's types (unchecked), from any of the formats:
@@ -86,13 +97,8 @@ pub fn load_format(
     input: &InputArgs,
     frame: i64,
 ) -> Result<lumen_scene::format::Scene, CliError> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    if ext.as_deref() != Some("rhai") && !input.defines.is_empty() {
-        return Err(LoadError::NotAScript(path.display().to_string()).into());
-    }
+    let ext = extension(path);
+    refuse_defines(path, input, ext.as_deref())?;
     match ext.as_deref() {
         Some("rhai") => {
             let params = lumen_script::Params::parse(&input.defines).map_err(LoadError::from)?;
