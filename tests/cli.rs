@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use crate::util::{lumen, scene, tmp};
+use crate::util::{lumen, render_cli, scene, tmp};
 
 fn read_png(path: &Path) -> image::RgbImage {
     image::open(path).expect("a PNG").to_rgb8()
@@ -26,20 +26,8 @@ fn render_writes_png_and_exr_and_the_png_is_the_clamped_exr() {
     let png = dir.path().join("point.png");
     let exr = dir.path().join("point.exr");
     let s = scene("point.ron");
-    ok(&lumen(&[
-        "render",
-        s.to_str().unwrap(),
-        "-o",
-        png.to_str().unwrap(),
-        "--quiet",
-    ]));
-    ok(&lumen(&[
-        "render",
-        s.to_str().unwrap(),
-        "-o",
-        exr.to_str().unwrap(),
-        "--quiet",
-    ]));
+    ok(&render_cli(&s, &png, &["--quiet"]));
+    ok(&render_cli(&s, &exr, &["--quiet"]));
     let (p, e) = (read_png(&png), read_exr(&exr));
     assert_eq!(p.dimensions(), (320, 240));
     assert_eq!(p.dimensions(), e.dimensions());
@@ -61,13 +49,7 @@ fn exr_holds_the_rendered_values_exactly() {
     let dir = tmp();
     let exr = dir.path().join("spot.exr");
     let s = scene("spot.ron");
-    ok(&lumen(&[
-        "render",
-        s.to_str().unwrap(),
-        "-o",
-        exr.to_str().unwrap(),
-        "--quiet",
-    ]));
+    ok(&render_cli(&s, &exr, &["--quiet"]));
     let mut world = crate::util::world_of(&s);
     let frame = crate::util::render(&mut world);
     let e = read_exr(&exr);
@@ -84,19 +66,19 @@ fn same_bytes_for_any_thread_count() {
     for threads in ["1", "2", "3"] {
         for ext in ["png", "exr"] {
             let out = dir.path().join(format!("t{threads}.{ext}"));
-            ok(&lumen(&[
-                "render",
-                s.to_str().unwrap(),
-                "-o",
-                out.to_str().unwrap(),
-                "--threads",
-                threads,
-                "--width",
-                "160",
-                "--height",
-                "90",
-                "--quiet",
-            ]));
+            ok(&render_cli(
+                &s,
+                &out,
+                &[
+                    "--threads",
+                    threads,
+                    "--width",
+                    "160",
+                    "--height",
+                    "90",
+                    "--quiet",
+                ],
+            ));
             outputs.push((ext, std::fs::read(&out).unwrap()));
         }
     }
@@ -118,17 +100,11 @@ fn width_and_height_override_the_camera() {
     let dir = tmp();
     let out = dir.path().join("small.png");
     let s = scene("directional.ron");
-    ok(&lumen(&[
-        "render",
-        s.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--width",
-        "33",
-        "--height",
-        "21",
-        "-q",
-    ]));
+    ok(&render_cli(
+        &s,
+        &out,
+        &["--width", "33", "--height", "21", "-q"],
+    ));
     assert_eq!(read_png(&out).dimensions(), (33, 21));
 }
 

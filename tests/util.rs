@@ -25,6 +25,18 @@ pub fn lumen(args: &[&str]) -> Output {
         .expect("the lumen binary runs")
 }
 
+/// Runs `lumen render SCENE -o OUT` with `extra` arguments.
+pub fn render_cli(scene: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    lumen(&args)
+}
+
 /// Loads a scene file into a world, panicking with the error if it is invalid.
 pub fn world_of(path: &Path) -> World {
     match lumen_scene::load(path) {
