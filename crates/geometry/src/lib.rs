@@ -63,26 +63,27 @@
 //! assert!(geometry.occluded(&shaded, Vec3::Z, f32::INFINITY));
 //! ```
 #![forbid(unsafe_code)]
+// `single` and `double` compile the same kernel files, once per precision: that is the point.
+#![allow(clippy::duplicate_mod)]
 #![warn(missing_docs)]
 // `!(x > 0.0)` is deliberate throughout: it also rejects NaN, which `x <= 0.0` would let through.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-mod bvh;
-mod camera;
-mod ellipsoid;
-mod float;
-mod geometry;
+pub mod double;
 mod mesh;
-mod ray;
-mod shapes;
+mod quality;
+pub mod single;
 
 #[cfg(test)]
 mod tests;
 
-pub use camera::{CameraError, PinholeCamera};
-pub use ellipsoid::Ellipsoid;
-pub use geometry::{BuildQuality, Geometry, GeometryBuilder};
 pub use glam::Vec3;
 pub use mesh::{MeshError, TriangleMesh};
-pub use ray::{Hit, PrimId, Ray};
-pub use shapes::{Plane, Sphere, Triangle};
+pub use quality::BuildQuality;
+pub use single::{
+    CameraError, Ellipsoid, Geometry, GeometryBuilder, Hit, PinholeCamera, Plane, Ray, Sphere,
+    Triangle,
+};
+
+/// Index of a primitive in a [`Geometry`], in the order the primitives were added.
+pub type PrimId = u32;

@@ -2,7 +2,7 @@
 
 use glam::Vec3;
 
-use crate::Triangle;
+use crate::single::Triangle;
 
 /// An indexed triangle mesh in its own (object) space.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -1,8 +1,8 @@
 //! The pinhole camera.
 
-use glam::Vec3;
+use super::{Real, Vec3};
 
-use crate::Ray;
+use super::Ray;
 
 /// Why a [`PinholeCamera`] cannot be made.
 #[derive(thiserror::Error, Debug, Clone, PartialEq)]
@@ -17,7 +17,7 @@ pub enum CameraError {
     },
     /// The vertical field of view is not in (0, 180) degrees.
     #[error("the vertical field of view {0}° is not in (0°, 180°)")]
-    FovOutOfRange(f32),
+    FovOutOfRange(Real),
     /// The eye is where it looks at, so there is no view direction.
     #[error("the eye {0} is the point it looks at")]
     EyeAtTarget(Vec3),
@@ -51,8 +51,8 @@ pub struct PinholeCamera {
     u: Vec3,
     v: Vec3,
     w: Vec3,
-    h: f32,
-    aspect: f32,
+    h: Real,
+    aspect: Real,
     width: u32,
     height: u32,
 }
@@ -63,7 +63,7 @@ impl PinholeCamera {
         eye: Vec3,
         look_at: Vec3,
         up: Vec3,
-        fov_y_degrees: f32,
+        fov_y_degrees: Real,
         width: u32,
         height: u32,
     ) -> Result<PinholeCamera, CameraError> {
@@ -95,7 +95,7 @@ impl PinholeCamera {
             v,
             w,
             h: (fov_y_degrees.to_radians() / 2.0).tan(),
-            aspect: width as f32 / height as f32,
+            aspect: width as Real / height as Real,
             width,
             height,
         })
@@ -105,9 +105,9 @@ impl PinholeCamera {
     ///
     /// Direction: `normalize(-w + (2x/width - 1)·h·aspect·u + (1 - 2y/height)·h·v)`, evaluated in
     /// exactly this order in f32 so that other implementations of the contract agree bit for bit.
-    pub fn ray_at(&self, x: f32, y: f32) -> Ray {
-        let sx = 2.0 * x / self.width as f32 - 1.0;
-        let sy = 1.0 - 2.0 * y / self.height as f32;
+    pub fn ray_at(&self, x: Real, y: Real) -> Ray {
+        let sx = 2.0 * x / self.width as Real - 1.0;
+        let sy = 1.0 - 2.0 * y / self.height as Real;
         let dir = -self.w + sx * self.h * self.aspect * self.u + sy * self.h * self.v;
         Ray {
             origin: self.eye,
@@ -117,13 +117,13 @@ impl PinholeCamera {
 
     /// Ray through the centre of pixel column i, row j.
     pub fn pixel_ray(&self, i: u32, j: u32) -> Ray {
-        self.ray_at(i as f32 + 0.5, j as f32 + 0.5)
+        self.ray_at(i as Real + 0.5, j as Real + 0.5)
     }
 
     /// Projects a world point to image coordinates (x, y) as ray_at uses them, or None if it is behind the camera. (Used by debug overlays.)
     ///
     /// Points in the eye's plane (depth 0) count as behind. The result may lie outside the image.
-    pub fn project(&self, p: Vec3) -> Option<(f32, f32)> {
+    pub fn project(&self, p: Vec3) -> Option<(Real, Real)> {
         let d = p - self.eye;
         let depth = -d.dot(self.w);
         if !(depth > 0.0) {
@@ -132,8 +132,8 @@ impl PinholeCamera {
         let sx = d.dot(self.u) / (depth * self.h * self.aspect);
         let sy = d.dot(self.v) / (depth * self.h);
         Some((
-            (sx + 1.0) * 0.5 * self.width as f32,
-            (1.0 - sy) * 0.5 * self.height as f32,
+            (sx + 1.0) * 0.5 * self.width as Real,
+            (1.0 - sy) * 0.5 * self.height as Real,
         ))
     }
 

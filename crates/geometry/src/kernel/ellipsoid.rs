@@ -6,11 +6,11 @@
 //! goes back to the world by the inverse transpose, which keeps it perpendicular to the
 //! surface under non-uniform scale.
 
-use glam::{Affine3A, Mat3A, Vec3};
+use super::{Affine, Mat3, Real, Vec3, Vec3A};
 
-use crate::float::gamma;
-use crate::shapes::{sphere_hit, sphere_t, PreparedRay};
-use crate::Sphere;
+use super::float::gamma;
+use super::shapes::{sphere_hit, sphere_t, PreparedRay};
+use super::Sphere;
 
 /// A [`Sphere`] in its own coordinates, placed in the world by `to_world`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -18,16 +18,16 @@ pub struct Ellipsoid {
     /// The sphere before the map.
     pub sphere: Sphere,
     /// Object to world.
-    pub to_world: Affine3A,
-    to_object: Affine3A,
+    pub to_world: Affine,
+    to_object: Affine,
     /// Inverse transpose of the linear part: normals from object to world.
-    normal_to_world: Mat3A,
+    normal_to_world: Mat3,
 }
 
 impl Ellipsoid {
     /// `sphere` placed by `to_world` (a singular or non-finite map makes an ellipsoid that
     /// [`is_valid`](Self::is_valid) rejects and a geometry never hits).
-    pub fn new(sphere: Sphere, to_world: Affine3A) -> Self {
+    pub fn new(sphere: Sphere, to_world: Affine) -> Self {
         let to_object = to_world.inverse();
         Ellipsoid {
             sphere,
@@ -56,33 +56,33 @@ impl Ellipsoid {
     }
 
     /// Distance to the surface along `r`, +inf on a miss.
-    pub(crate) fn t(&self, r: &PreparedRay) -> f32 {
+    pub(crate) fn t(&self, r: &PreparedRay) -> Real {
         match self.object_ray(r) {
             Some(or) => sphere_t(&or, self.sphere.center, self.sphere.radius),
-            None => f32::INFINITY,
+            None => Real::INFINITY,
         }
     }
 
     /// Surface data of a hit at `t`: `(point, unit normal, error bound of the point)`.
-    pub(crate) fn hit(&self, r: &PreparedRay, t: f32) -> (Vec3, Vec3, Vec3) {
+    pub(crate) fn hit(&self, r: &PreparedRay, t: Real) -> (Vec3, Vec3, Vec3) {
         let Some(or) = self.object_ray(r) else {
             return (
                 r.o + t * r.d,
                 -r.d.normalize_or_zero(),
-                Vec3::splat(f32::INFINITY),
+                Vec3::splat(Real::INFINITY),
             );
         };
         let (p, n, e) = sphere_hit(&or, t, self.sphere.center, self.sphere.radius);
         let point = self.to_world.transform_point3(p);
-        let normal = (self.normal_to_world * glam::Vec3A::from(n))
+        let normal = (self.normal_to_world * Vec3A::from(n))
             .normalize_or_zero()
             .into();
         // The object-space bound carried through |M|, plus the rounding of M·p + t.
         let m = self.to_world.matrix3;
-        let abs_m = Mat3A::from_cols(m.x_axis.abs(), m.y_axis.abs(), m.z_axis.abs());
-        let carried = Vec3::from(abs_m * glam::Vec3A::from(e));
+        let abs_m = Mat3::from_cols(m.x_axis.abs(), m.y_axis.abs(), m.z_axis.abs());
+        let carried = Vec3::from(abs_m * Vec3A::from(e));
         let rounding = gamma(4)
-            * (Vec3::from(abs_m * glam::Vec3A::from(p.abs()))
+            * (Vec3::from(abs_m * Vec3A::from(p.abs()))
                 + Vec3::from(self.to_world.translation.abs()));
         let normal = if normal == Vec3::ZERO {
             -r.d.normalize_or_zero()
@@ -119,8 +119,8 @@ mod tests {
                 center: Vec3::ZERO,
                 radius: 1.0,
             },
-            Affine3A::from_translation(Vec3::new(0.0, 0.0, -5.0))
-                * Affine3A::from_scale(Vec3::new(2.0, 1.0, 1.0)),
+            Affine::from_translation(Vec3::new(0.0, 0.0, -5.0))
+                * Affine::from_scale(Vec3::new(2.0, 1.0, 1.0)),
         );
         // Along x from far away: the tip is at x = -2.
         let r = prepared(Vec3::new(-10.0, 0.0, -5.0), Vec3::X);
@@ -133,16 +133,16 @@ mod tests {
         // At x = 1 (x²/4 = 1/4): y² + z'² = 3/4, so along -z it meets z' = √0.75.
         let r = prepared(Vec3::new(1.0, 0.0, 0.0), Vec3::NEG_Z);
         let t = e.t(&r);
-        assert!((t - (5.0 - 0.75f32.sqrt())).abs() < 1e-5, "{t}");
+        assert!((t - (5.0 - (0.75 as Real).sqrt())).abs() < 1e-5, "{t}");
         // The normal there is the gradient (x/4, y, z') = (0.25, 0, √0.75), normalised: not
         // the radial direction (1, 0, √0.75) a plain scaling of the normal would give.
         let (_, n, error) = e.hit(&r, t);
-        let want = Vec3::new(0.25, 0.0, 0.75f32.sqrt()).normalize();
+        let want = Vec3::new(0.25, 0.0, (0.75 as Real).sqrt()).normalize();
         assert!((n - want).length() < 1e-5, "{n} vs {want}");
         assert!(error.max_element() < 1e-5 && error.min_element() >= 0.0);
         // Just past the tip in y (the ellipsoid is 1 tall): a miss.
         let r = prepared(Vec3::new(0.0, 1.001, 0.0), Vec3::NEG_Z);
-        assert_eq!(e.t(&r), f32::INFINITY);
+        assert_eq!(e.t(&r), Real::INFINITY);
         let (lo, hi) = e.bounds();
         assert_eq!(
             (lo, hi),
@@ -156,7 +156,7 @@ mod tests {
             center: Vec3::ZERO,
             radius: 1.0,
         };
-        assert!(!Ellipsoid::new(s, Affine3A::from_scale(Vec3::new(1.0, 0.0, 1.0))).is_valid());
-        assert!(Ellipsoid::new(s, Affine3A::from_rotation_z(0.3)).is_valid());
+        assert!(!Ellipsoid::new(s, Affine::from_scale(Vec3::new(1.0, 0.0, 1.0))).is_valid());
+        assert!(Ellipsoid::new(s, Affine::from_rotation_z(0.3)).is_valid());
     }
 }

@@ -5,9 +5,11 @@
 //! for the single winner. Both the BVH and the brute-force path call the same `*_t` functions, so
 //! their distances agree bit for bit.
 
-use glam::{DVec3, Vec3};
+use glam::DVec3;
 
-use crate::float::gamma;
+use super::{diff_of_products, narrow3, wide3, Real, Vec3};
+
+use super::float::gamma;
 
 /// A sphere.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -15,12 +17,12 @@ pub struct Sphere {
     /// Centre.
     pub center: Vec3,
     /// Radius, > 0.
-    pub radius: f32,
+    pub radius: Real,
 }
 
 impl Sphere {
     /// A sphere of centre `center` and radius `radius`.
-    pub fn new(center: Vec3, radius: f32) -> Sphere {
+    pub fn new(center: Vec3, radius: Real) -> Sphere {
         Sphere { center, radius }
     }
 
@@ -87,13 +89,13 @@ pub(crate) fn face_normal(v: &[Vec3; 3]) -> Option<Vec3> {
     if !(v[0].is_finite() && v[1].is_finite() && v[2].is_finite()) {
         return None;
     }
-    let a = v[0].as_dvec3();
-    let n: DVec3 = (v[1].as_dvec3() - a).cross(v[2].as_dvec3() - a);
+    let a = wide3(v[0]);
+    let n: DVec3 = (wide3(v[1]) - a).cross(wide3(v[2]) - a);
     let len = n.length();
     if !(len > 0.0 && len.is_finite()) {
         return None;
     }
-    let n = (n / len).as_vec3();
+    let n = narrow3(n / len);
     // Guards against a cross product of (exactly) collinear points cast down to zero.
     (n.length_squared() > 0.5).then_some(n)
 }
@@ -104,14 +106,14 @@ pub(crate) struct PreparedRay {
     pub o: Vec3,
     pub d: Vec3,
     /// |d|, for the relative parallel test of planes.
-    pub d_len: f32,
+    pub d_len: Real,
     // Watertight test set-up (Woop et al. 2013): the axis of largest |d| becomes z.
     kx: usize,
     ky: usize,
     kz: usize,
-    sx: f32,
-    sy: f32,
-    sz: f32,
+    sx: Real,
+    sy: Real,
+    sz: Real,
 }
 
 impl PreparedRay {
@@ -156,7 +158,7 @@ impl PreparedRay {
 ///
 /// Returns `(t, [b0, b1, b2])` with `b_i` the barycentric weight of vertex `i`.
 #[inline(always)]
-pub(crate) fn triangle_intersect(r: &PreparedRay, v: &[Vec3; 3]) -> Option<(f32, [f32; 3])> {
+pub(crate) fn triangle_intersect(r: &PreparedRay, v: &[Vec3; 3]) -> Option<(Real, [Real; 3])> {
     // Constant axes let every `a[kx]` compile to a plain field access instead of a run-time
     // indexed one (the permutation is fixed per ray, so the branch is predicted).
     match (r.kx, r.ky, r.kz) {
@@ -174,7 +176,7 @@ pub(crate) fn triangle_intersect(r: &PreparedRay, v: &[Vec3; 3]) -> Option<(f32,
 fn triangle_intersect_k<const KX: usize, const KY: usize, const KZ: usize>(
     r: &PreparedRay,
     v: &[Vec3; 3],
-) -> Option<(f32, [f32; 3])> {
+) -> Option<(Real, [Real; 3])> {
     let a = v[0] - r.o;
     let b = v[1] - r.o;
     let c = v[2] - r.o;
@@ -190,13 +192,11 @@ fn triangle_intersect_k<const KX: usize, const KY: usize, const KZ: usize>(
     let mut v_ = ax * cy - ay * cx;
     let mut w = bx * ay - by * ax;
     if u == 0.0 || v_ == 0.0 || w == 0.0 {
-        // The products are exact in f64, so the sign of an edge function through a vertex or edge is exact.
-        let (ax, ay, bx, by, cx, cy) = (
-            ax as f64, ay as f64, bx as f64, by as f64, cx as f64, cy as f64,
-        );
-        u = (cx * by - cy * bx) as f32;
-        v_ = (ax * cy - ay * cx) as f32;
-        w = (bx * ay - by * ax) as f32;
+        // Re-evaluated in higher precision, so the sign of an edge function through a vertex or
+        // edge is exact (see `diff_of_products`).
+        u = diff_of_products(cx, by, cy, bx);
+        v_ = diff_of_products(ax, cy, ay, cx);
+        w = diff_of_products(bx, ay, by, ax);
     }
     if (u < 0.0 || v_ < 0.0 || w < 0.0) && (u > 0.0 || v_ > 0.0 || w > 0.0) {
         return None;
@@ -231,7 +231,7 @@ fn triangle_intersect_k<const KX: usize, const KY: usize, const KZ: usize>(
     let max_e = u.abs().max(v_.abs()).max(w.abs());
     let delta_t =
         3.0 * (gamma(3) * max_e * max_zt + delta_e * max_zt + delta_z * max_e) * inv_det.abs();
-    if !(t > delta_t) || t == f32::INFINITY {
+    if !(t > delta_t) || t == Real::INFINITY {
         return None;
     }
     Some((t, [u * inv_det, v_ * inv_det, w * inv_det]))
@@ -239,10 +239,10 @@ fn triangle_intersect_k<const KX: usize, const KY: usize, const KZ: usize>(
 
 /// Distance to a triangle, or +inf on a miss.
 #[inline(always)]
-pub(crate) fn triangle_t(r: &PreparedRay, v: &[Vec3; 3]) -> f32 {
+pub(crate) fn triangle_t(r: &PreparedRay, v: &[Vec3; 3]) -> Real {
     match triangle_intersect(r, v) {
         Some((t, _)) => t,
-        None => f32::INFINITY,
+        None => Real::INFINITY,
     }
 }
 
@@ -251,7 +251,7 @@ pub(crate) fn triangle_t(r: &PreparedRay, v: &[Vec3; 3]) -> f32 {
 /// The point is the barycentric combination of the vertices (not `o + t d`), whose error bound
 /// (pbrt-v4: γ7 Σ|b_i v_i|) does not grow with the ray length.
 pub(crate) fn triangle_hit(
-    bary: [f32; 3],
+    bary: [Real; 3],
     v: &[Vec3; 3],
     vertex_normals: Option<&[Vec3; 3]>,
 ) -> (Vec3, Vec3, Vec3, Vec3) {
@@ -289,7 +289,7 @@ pub(crate) fn triangle_hit(
 /// `b² - 4ac` which cancels catastrophically for small or distant spheres; the near root comes
 /// from `c/q` so it does not cancel either.
 #[inline(always)]
-pub(crate) fn sphere_t(r: &PreparedRay, center: Vec3, radius: f32) -> f32 {
+pub(crate) fn sphere_t(r: &PreparedRay, center: Vec3, radius: Real) -> Real {
     let f = r.o - center;
     let a = r.d.dot(r.d);
     let b = f.dot(r.d); // half of the usual b
@@ -298,21 +298,21 @@ pub(crate) fn sphere_t(r: &PreparedRay, center: Vec3, radius: f32) -> f32 {
     let l = f - (b / a) * r.d;
     let disc = a * (r2 - l.dot(l)); // = b² - ac
     if !(disc >= 0.0) {
-        return f32::INFINITY;
+        return Real::INFINITY;
     }
     let q = -(b + disc.sqrt().copysign(b));
     if q == 0.0 {
         // Tangent at the origin itself: t = 0 is not a hit.
-        return f32::INFINITY;
+        return Real::INFINITY;
     }
     let t0 = c / q;
     let t1 = q / a;
     let (t_near, t_far) = if t0 <= t1 { (t0, t1) } else { (t1, t0) };
     let t = if t_near > 0.0 { t_near } else { t_far };
-    if t > 0.0 && t < f32::INFINITY {
+    if t > 0.0 && t < Real::INFINITY {
         t
     } else {
-        f32::INFINITY
+        Real::INFINITY
     }
 }
 
@@ -321,7 +321,12 @@ pub(crate) fn sphere_t(r: &PreparedRay, center: Vec3, radius: f32) -> f32 {
 /// The point is reprojected onto the sphere (centre + r·n) which removes the error along the normal
 /// that `o + t d` carries; the bound is pbrt's γ5|p - c| for the reprojection plus the rounding of
 /// the final addition of the centre.
-pub(crate) fn sphere_hit(r: &PreparedRay, t: f32, center: Vec3, radius: f32) -> (Vec3, Vec3, Vec3) {
+pub(crate) fn sphere_hit(
+    r: &PreparedRay,
+    t: Real,
+    center: Vec3,
+    radius: Real,
+) -> (Vec3, Vec3, Vec3) {
     // Centre-relative: `r.o + t·d - center` would first round the absolute hit point to the
     // ulps of its coordinates (1e5 away: ~0.008), and the normal with it.
     let v = (r.o - center) + t * r.d;
@@ -342,17 +347,17 @@ pub(crate) fn sphere_hit(r: &PreparedRay, t: f32, center: Vec3, radius: f32) -> 
 
 /// Distance to a plane, or +inf on a miss (including rays parallel to it within f32 precision).
 #[inline(always)]
-pub(crate) fn plane_t(r: &PreparedRay, point: Vec3, normal: Vec3) -> f32 {
+pub(crate) fn plane_t(r: &PreparedRay, point: Vec3, normal: Vec3) -> Real {
     let denom = normal.dot(r.d);
     // Relative test: |cos| below f32 resolution means "parallel"; also rejects NaN.
-    if !(denom.abs() > f32::EPSILON * r.d_len) {
-        return f32::INFINITY;
+    if !(denom.abs() > Real::EPSILON * r.d_len) {
+        return Real::INFINITY;
     }
     let t = normal.dot(point - r.o) / denom;
-    if t > 0.0 && t < f32::INFINITY {
+    if t > 0.0 && t < Real::INFINITY {
         t
     } else {
-        f32::INFINITY
+        Real::INFINITY
     }
 }
 
@@ -360,7 +365,7 @@ pub(crate) fn plane_t(r: &PreparedRay, point: Vec3, normal: Vec3) -> f32 {
 ///
 /// `o + t d` is projected back onto the plane so that its error along the normal no longer scales
 /// with `t`; the bound covers the projection's dot product and the final rounding.
-pub(crate) fn plane_hit(r: &PreparedRay, t: f32, p0: Vec3, n: Vec3) -> (Vec3, Vec3) {
+pub(crate) fn plane_hit(r: &PreparedRay, t: Real, p0: Vec3, n: Vec3) -> (Vec3, Vec3) {
     let p = r.o + t * r.d;
     let p = p - n * n.dot(p - p0);
     let an = n.abs();

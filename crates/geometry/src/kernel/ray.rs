@@ -1,9 +1,7 @@
 //! Rays and hit records.
 
-use glam::Vec3;
-
-/// Index of a primitive in a [`Geometry`](crate::Geometry), in the order the primitives were added.
-pub type PrimId = u32;
+use super::{Real, Vec3};
+use crate::PrimId;
 
 /// A ray `origin + t * dir`; `dir` is unit length.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,7 +22,7 @@ impl Ray {
     }
 
     /// The point at distance `t` along the ray.
-    pub fn at(&self, t: f32) -> Vec3 {
+    pub fn at(&self, t: Real) -> Vec3 {
         self.origin + t * self.dir
     }
 }
@@ -33,7 +31,7 @@ impl Ray {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
     /// Distance along the ray.
-    pub t: f32,
+    pub t: Real,
     /// Which primitive was hit.
     pub prim: PrimId,
     /// The hit point.

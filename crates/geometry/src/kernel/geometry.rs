@@ -2,17 +2,18 @@
 
 use std::ops::Range;
 
-use glam::{Affine3A, Mat3A, Vec3};
+use super::{real3, Affine, Mat3, Real, Vec3};
 
 use rayon::prelude::*;
 
-use crate::bvh::{Best, BoxRay, Bvh, BvhPrim, NO_NORMALS, NO_SLOT, SPHERE_SLOT};
-use crate::float::{next_float_down, next_float_up};
-use crate::shapes::{
+use super::bvh::{Best, BoxRay, Bvh, BvhPrim, NO_NORMALS, NO_SLOT, SPHERE_SLOT};
+use super::float::{next_float_down, next_float_up};
+use super::shapes::{
     face_normal, plane_hit, plane_t, sphere_hit, sphere_t, triangle_hit, triangle_intersect,
     triangle_t, PreparedRay,
 };
-use crate::{Ellipsoid, Hit, Plane, PrimId, Ray, Sphere, Triangle, TriangleMesh};
+use super::{Ellipsoid, Hit, Plane, Ray, Sphere, Triangle};
+use crate::{BuildQuality, PrimId, TriangleMesh};
 
 /// No primitive (never a valid PrimId of a hit).
 const NO_PRIM: PrimId = PrimId::MAX;
@@ -26,53 +27,6 @@ enum Input {
     Triangle(Triangle),
     /// A mesh face that could not be read (index out of range): kept for its PrimId, never hit.
     Invalid,
-}
-
-/// How much time the BVH build spends to make traversal faster (obvhs' PLOC presets; the binary
-/// tree is then collapsed into our 4-wide one).
-///
-/// Measured with `examples/scene_rays.rs` on the peers' 1M-triangle displaced sphere (release,
-/// per-thread CPU time, shared 2-vCPU VM under a load of 4–7 from other jobs, so ±30%):
-///
-/// | quality | build s | primary Mrays/s | shadow Mrays/s |
-/// |---|---|---|---|
-/// | `Fastest` | 0.6–1.1 | 3.2–4.1 | 0.9 |
-/// | `Fast` | 0.9–1.1 | 4.1–4.3 | 1.1 |
-/// | `Medium` | 0.75–1.1 | 4.6 | 1.6 |
-/// | `High` | 1.5–1.9 | 5.1 | 1.8 |
-///
-/// Shadow rays are bound by memory latency, so they gain most from a better tree; `Medium`
-/// costs no more build time than `Fast` and is the default.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum BuildQuality {
-    /// obvhs `fastest_build` with leaves of up to 4 primitives.
-    Fastest,
-    /// obvhs `very_fast_build`.
-    Fast,
-    /// obvhs `fast_build`: the default.
-    #[default]
-    Medium,
-    /// obvhs `medium_build`.
-    High,
-}
-
-impl BuildQuality {
-    fn params(self) -> obvhs::BvhBuildParams {
-        use obvhs::BvhBuildParams as P;
-        match self {
-            // PLOC with the smallest search radius and no reinsertion pass, leaves of up to 4
-            // (obvhs' own fastest preset keeps one primitive per leaf, which quadruples the
-            // nodes the 4-wide collapse has to write).
-            BuildQuality::Fastest => P {
-                max_prims_per_leaf: 4,
-                collapse_traversal_cost: 3.0,
-                ..P::fastest_build()
-            },
-            BuildQuality::Fast => P::very_fast_build(),
-            BuildQuality::Medium => P::fast_build(),
-            BuildQuality::High => P::medium_build(),
-        }
-    }
 }
 
 /// Collects primitives, then builds a [`Geometry`]. PrimIds are handed out in insertion order.
@@ -126,21 +80,21 @@ impl GeometryBuilder {
     /// face normals keep pointing the way the transformed normals do. Faces with out-of-range
     /// indices (see [`TriangleMesh::validate`]) keep their PrimId but are never hit; vertex normals
     /// are ignored if their count does not match the positions.
-    pub fn mesh(&mut self, mesh: &TriangleMesh, transform: Affine3A) -> Range<PrimId> {
+    pub fn mesh(&mut self, mesh: &TriangleMesh, transform: Affine) -> Range<PrimId> {
         let start = PrimId::try_from(self.inputs.len()).expect("more than u32::MAX primitives");
         let positions: Vec<Vec3> = mesh
             .positions
             .iter()
-            .map(|&p| transform.transform_point3(p))
+            .map(|&p| transform.transform_point3(real3(p)))
             .collect();
-        let normal_matrix: Mat3A = transform.matrix3.inverse().transpose();
+        let normal_matrix: Mat3 = transform.matrix3.inverse().transpose();
         let normals: Option<Vec<Vec3>> = mesh
             .normals
             .as_ref()
             .filter(|n| n.len() == mesh.positions.len())
             .map(|n| {
                 n.iter()
-                    .map(|&n| (normal_matrix * n).normalize_or_zero())
+                    .map(|&n| (normal_matrix * real3(n)).normalize_or_zero())
                     .collect()
             });
         let mirror = transform.matrix3.determinant() < 0.0;
@@ -271,7 +225,7 @@ enum Prim {
 
 /// What `make_hit` needs of the primitive hit.
 enum Surface<'a> {
-    Sphere(Vec3, f32),
+    Sphere(Vec3, Real),
     Plane(Plane),
     Ellipsoid(&'a Ellipsoid),
     Triangle(&'a [Vec3; 3], Option<&'a [Vec3; 3]>),
@@ -320,7 +274,7 @@ fn offset_ray_origin(p: Vec3, error: Vec3, n: Vec3, dir: Vec3) -> Vec3 {
 /// A shadow ray ready to test: prepared ray, shortened t_max, primitive to ignore.
 struct ShadowRay {
     r: PreparedRay,
-    t_max: f32,
+    t_max: Real,
     skip: PrimId,
 }
 
@@ -343,7 +297,7 @@ impl Geometry {
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         let r = PreparedRay::new(ray.origin, ray.dir)?;
         let mut best = Best {
-            t: f32::INFINITY,
+            t: Real::INFINITY,
             id: NO_PRIM,
             slot: NO_SLOT,
         };
@@ -363,7 +317,7 @@ impl Geometry {
     pub fn intersect_brute_force(&self, ray: &Ray) -> Option<Hit> {
         let r = PreparedRay::new(ray.origin, ray.dir)?;
         let mut best = Best {
-            t: f32::INFINITY,
+            t: Real::INFINITY,
             id: NO_PRIM,
             slot: NO_SLOT,
         };
@@ -379,16 +333,16 @@ impl Geometry {
 
     /// Distance to a primitive by PrimId order (brute force), +inf on a miss.
     #[inline(always)]
-    fn prim_t(&self, prim: &Prim, r: &PreparedRay) -> f32 {
+    fn prim_t(&self, prim: &Prim, r: &PreparedRay) -> Real {
         match prim {
             Prim::Sphere(s) => sphere_t(r, s.center, s.radius),
             Prim::Plane(p) => plane_t(r, p.point, p.normal),
             Prim::Ellipsoid(i) => self.ellipsoids[*i as usize].0.t(r),
             Prim::Triangle { slot } => match &self.bvh {
                 Some(bvh) => triangle_t(r, &bvh.prim(*slot).v),
-                None => f32::INFINITY,
+                None => Real::INFINITY,
             },
-            Prim::Degenerate => f32::INFINITY,
+            Prim::Degenerate => Real::INFINITY,
         }
     }
 
@@ -421,7 +375,7 @@ impl Geometry {
         Some(self.make_hit(r, best.t, best.id, surface))
     }
 
-    /// Is any primitive crossing the segment that leaves the surface at `from` in unit direction `dir`, up to distance `t_max` measured from `from.point` (f32::INFINITY for a directional light)? Never reports the surface `from` itself ("shadow acne") at any scale.
+    /// Is any primitive crossing the segment that leaves the surface at `from` in unit direction `dir`, up to distance `t_max` measured from `from.point` (Real::INFINITY for a directional light)? Never reports the surface `from` itself ("shadow acne") at any scale.
     ///
     /// How, without any fixed epsilon: the ray starts at `from.point` pushed along
     /// ±`from.geometric_normal` by the hit's own error bound (`from.error`, pbrt's
@@ -432,7 +386,7 @@ impl Geometry {
     /// it outwards (it is convex), so `from.prim` is skipped in those cases; a ray leaving a sphere
     /// inwards still hits its far side. If the segment ends on a surface (an area light), pass a
     /// `t_max` slightly short of it.
-    pub fn occluded(&self, from: &Hit, dir: Vec3, t_max: f32) -> bool {
+    pub fn occluded(&self, from: &Hit, dir: Vec3, t_max: Real) -> bool {
         let Some(s) = self.shadow_ray(from, dir, t_max, true) else {
             return false;
         };
@@ -440,7 +394,7 @@ impl Geometry {
     }
 
     /// Same as occluded, by testing every primitive (reference for tests).
-    pub fn occluded_brute_force(&self, from: &Hit, dir: Vec3, t_max: f32) -> bool {
+    pub fn occluded_brute_force(&self, from: &Hit, dir: Vec3, t_max: Real) -> bool {
         let Some(s) = self.shadow_ray(from, dir, t_max, true) else {
             return false;
         };
@@ -473,12 +427,13 @@ impl Geometry {
 
     /// Occlusion query without skipping `from.prim`: checks that the offset alone avoids acne.
     #[cfg(test)]
-    pub(crate) fn occluded_without_self_skip(&self, from: &Hit, dir: Vec3, t_max: f32) -> bool {
+    #[allow(dead_code)] // used by the f32 tests only
+    pub(crate) fn occluded_without_self_skip(&self, from: &Hit, dir: Vec3, t_max: Real) -> bool {
         self.shadow_ray(from, dir, t_max, false)
             .is_some_and(|s| self.any_hit(&s))
     }
 
-    fn shadow_ray(&self, from: &Hit, dir: Vec3, t_max: f32, skip_self: bool) -> Option<ShadowRay> {
+    fn shadow_ray(&self, from: &Hit, dir: Vec3, t_max: Real, skip_self: bool) -> Option<ShadowRay> {
         if !(t_max > 0.0) {
             return None;
         }
@@ -499,7 +454,7 @@ impl Geometry {
         Some(ShadowRay { r, t_max, skip })
     }
 
-    fn make_hit(&self, r: &PreparedRay, t: f32, id: PrimId, surface: Surface<'_>) -> Hit {
+    fn make_hit(&self, r: &PreparedRay, t: Real, id: PrimId, surface: Surface<'_>) -> Hit {
         let (point, normal, geometric_normal, error) = match surface {
             Surface::Sphere(center, radius) => {
                 let (point, n, error) = sphere_hit(r, t, center, radius);

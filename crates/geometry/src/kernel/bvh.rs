@@ -4,7 +4,7 @@
 //!
 //! Why not obvhs' own CWBVH8 and its traversal: its node test (a) culls every box closer than a
 //! fixed `t = 1e-4`, which breaks small scenes and contact shadows, (b) turns a zero direction
-//! component into `±1/f32::EPSILON` (and takes -0.0 for a positive direction), which culls rays
+//! component into `±1/Real::EPSILON` (and takes -0.0 for a positive direction), which culls rays
 //! lying in a box face, and (c) has no rounding slack, so a ray grazing a box edge can miss a
 //! triangle whose edge it crosses. With our own test on its quantised nodes it measured 3–4 M
 //! primary rays/s per thread on the 1M-triangle benchmark scene: decoding the 8-bit child boxes
@@ -18,20 +18,20 @@
 
 use std::time::Duration;
 
-use glam::{BVec4A, Vec3, Vec3A, Vec4};
+use super::{f32_box, real3, BVec4, Real, Vec3, Vec4};
 use obvhs::{aabb::Aabb, bvh2::builder::build_bvh2, bvh2::Bvh2, BvhBuildParams};
 use rayon::prelude::*;
 
-use crate::shapes::{sphere_t, triangle_t, PreparedRay};
+use super::shapes::{sphere_t, triangle_t, PreparedRay};
 use crate::PrimId;
 
-/// Box padding, in units of f32::EPSILON × the scene's largest coordinate magnitude (per axis).
+/// Box padding, in units of Real::EPSILON × the scene's largest coordinate magnitude (per axis).
 /// Covers the rounding of the slab distances near box corners with a wide margin, while staying
 /// at the f32 resolution of the scene (so no absolute epsilon).
-const PAD_ULPS: f32 = 4.0;
+const PAD_ULPS: Real = 4.0;
 
 /// pbrt's 1 + 2γ3 (γ3 ≈ 1.5 ε): covers the rounding of (plane - o) * inv on both distances.
-const FAR_SLACK: f32 = 1.0 + 4.0 * f32::EPSILON;
+const FAR_SLACK: Real = 1.0 + 4.0 * Real::EPSILON;
 
 /// Entries of the on-stack traversal stack; deeper trees use a heap stack (checked at build).
 const STACK_SIZE: usize = 96;
@@ -56,7 +56,7 @@ pub(crate) enum BvhPrim {
         /// Centre.
         center: Vec3,
         /// Radius.
-        radius: f32,
+        radius: Real,
         /// Its PrimId.
         id: PrimId,
     },
@@ -107,10 +107,10 @@ impl Node4 {
         meta: [INNER; 4],
     };
 
-    fn set_box(&mut self, slot: usize, b: &Aabb) {
+    fn set_box(&mut self, slot: usize, (min, max): (Vec3, Vec3)) {
         for axis in 0..3 {
-            self.min[axis][slot] = b.min[axis];
-            self.max[axis][slot] = b.max[axis];
+            self.min[axis][slot] = min[axis];
+            self.max[axis][slot] = max[axis];
         }
     }
 }
@@ -157,7 +157,7 @@ impl BoxRay {
     /// Conservative ray/child-boxes test: bit i of the mask is set when child i may be crossed
     /// within `[0, t_max]`; also returns the (lower-bound) entry distances.
     #[inline(always)]
-    fn test(&self, n: &Node4, t_max: f32) -> (u32, Vec4) {
+    fn test(&self, n: &Node4, t_max: Real) -> (u32, Vec4) {
         let mut t_near = Vec4::ZERO;
         let mut t_far = Vec4::splat(t_max);
         if !self.any_zero {
@@ -174,7 +174,7 @@ impl BoxRay {
             }
             return ((t_near.cmple(t_far * FAR_SLACK)).bitmask(), t_near);
         }
-        let mut inside = BVec4A::splat(true);
+        let mut inside = BVec4::splat(true);
         for axis in 0..3 {
             if self.zero[axis] {
                 // The ray never moves along this axis: the slab is all or nothing.
@@ -202,7 +202,7 @@ struct Collapser<'a> {
     /// What kinds `prims` holds: when only one, leaves need no sorting by kind.
     has_tris: bool,
     has_spheres: bool,
-    pad: Vec3A,
+    pad: Vec3,
     nodes: Vec<Node4>,
     max_depth: usize,
 }
@@ -231,9 +231,14 @@ impl Collapser<'_> {
         (first, n_tri | (n_sph << 16))
     }
 
-    fn padded(&self, b2: usize) -> Aabb {
+    /// The node's box, padded (in the working precision; the f32 build boxes contain the
+    /// primitives, see `f32_box`).
+    fn padded(&self, b2: usize) -> (Vec3, Vec3) {
         let b = self.bvh.nodes[b2].aabb;
-        Aabb::new(b.min - self.pad, b.max + self.pad)
+        (
+            real3(b.min.into()) - self.pad,
+            real3(b.max.into()) + self.pad,
+        )
     }
 
     fn node(&mut self, b2: usize, depth: usize) -> u32 {
@@ -269,7 +274,7 @@ impl Collapser<'_> {
         }
         for (slot, &k) in kids[..n_kids].iter().enumerate() {
             let b = self.padded(k);
-            self.nodes[index].set_box(slot, &b);
+            self.nodes[index].set_box(slot, b);
             if self.bvh.nodes[k].prim_count > 0 {
                 let (child, meta) = self.leaf(k);
                 let n = &mut self.nodes[index];
@@ -301,11 +306,8 @@ impl Bvh {
             .reduce(|| Vec3::ZERO, Vec3::max);
         // Relative to the scene, so no absolute epsilon; see PAD_ULPS. The leaf boxes are padded
         // when the 4-wide nodes are written, so the build sees the exact boxes.
-        let pad = Vec3A::from(magnitude * (PAD_ULPS * f32::EPSILON));
-        let boxes: Vec<Aabb> = bounds
-            .par_iter()
-            .map(|(lo, hi)| Aabb::new((*lo).into(), (*hi).into()))
-            .collect();
+        let pad = magnitude * (PAD_ULPS * Real::EPSILON);
+        let boxes: Vec<Aabb> = bounds.par_iter().map(|&(lo, hi)| f32_box(lo, hi)).collect();
         drop(bounds);
         let mut bvh2 = build_bvh2(&boxes, params, &mut Duration::default());
         drop(boxes);
@@ -356,7 +358,7 @@ impl Bvh {
 
     /// Runs `f` with a traversal stack big enough for this tree: on the stack when it fits.
     #[inline(always)]
-    fn with_stack<R>(&self, f: impl FnOnce(&mut [(u32, f32)]) -> R) -> R {
+    fn with_stack<R>(&self, f: impl FnOnce(&mut [(u32, Real)]) -> R) -> R {
         if self.stack_need <= STACK_SIZE {
             f(&mut [(0, 0.0); STACK_SIZE])
         } else {
@@ -372,14 +374,14 @@ impl Bvh {
     }
 
     #[inline(always)]
-    fn closest_in(&self, r: &PreparedRay, br: &BoxRay, best: &mut Best, stack: &mut [(u32, f32)]) {
+    fn closest_in(&self, r: &PreparedRay, br: &BoxRay, best: &mut Best, stack: &mut [(u32, Real)]) {
         let mut len = 0;
         let mut current = 0u32;
         loop {
             let node = &self.nodes[current as usize];
             let (mut mask, t_near) = br.test(node, best.t);
             // Inner children hit, to visit nearest first; leaves are tested right away.
-            let mut inner = [(0u32, 0f32); 4];
+            let mut inner = [(0u32, 0.0); 4];
             let mut n_inner = 0;
             while mask != 0 {
                 let slot = mask.trailing_zeros() as usize;
@@ -444,7 +446,7 @@ impl Bvh {
 
     /// Whether any primitive other than `skip` is hit with t < t_max; stops at the first one.
     #[inline]
-    pub(crate) fn any(&self, r: &PreparedRay, br: &BoxRay, t_max: f32, skip: PrimId) -> bool {
+    pub(crate) fn any(&self, r: &PreparedRay, br: &BoxRay, t_max: Real, skip: PrimId) -> bool {
         self.with_stack(|stack| self.any_in(r, br, t_max, skip, stack))
     }
 
@@ -453,16 +455,16 @@ impl Bvh {
         &self,
         r: &PreparedRay,
         br: &BoxRay,
-        t_max: f32,
+        t_max: Real,
         skip: PrimId,
-        stack: &mut [(u32, f32)],
+        stack: &mut [(u32, Real)],
     ) -> bool {
         let mut len = 0;
         let mut current = 0u32;
         loop {
             let node = &self.nodes[current as usize];
             let (mut mask, t_near) = br.test(node, t_max);
-            let mut inner = [(0u32, 0f32); 4];
+            let mut inner = [(0u32, 0.0); 4];
             let mut n_inner = 0;
             while mask != 0 {
                 let slot = mask.trailing_zeros() as usize;
@@ -542,7 +544,7 @@ impl Bvh {
 
 /// Sorts by entry distance, farthest first (the last one is visited next, the rest pushed).
 #[inline(always)]
-fn sort_far_first(e: &mut [(u32, f32)]) {
+fn sort_far_first(e: &mut [(u32, Real)]) {
     for i in 1..e.len() {
         let mut j = i;
         while j > 0 && e[j - 1].1 < e[j].1 {
@@ -555,7 +557,7 @@ fn sort_far_first(e: &mut [(u32, f32)]) {
 /// The nearest hit so far: distance, PrimId and (when it is in the BVH) leaf slot.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Best {
-    pub(crate) t: f32,
+    pub(crate) t: Real,
     pub(crate) id: PrimId,
     pub(crate) slot: u32,
 }
@@ -570,8 +572,8 @@ pub(crate) const SPHERE_SLOT: u32 = 1 << 31;
 impl Best {
     /// Keeps the nearest of (t, id), ties to the lowest id (the order brute force would give).
     #[inline(always)]
-    pub(crate) fn consider(&mut self, t: f32, id: PrimId, slot: u32) {
-        if t < self.t || (t == self.t && t < f32::INFINITY && id < self.id) {
+    pub(crate) fn consider(&mut self, t: Real, id: PrimId, slot: u32) {
+        if t < self.t || (t == self.t && t < Real::INFINITY && id < self.id) {
             self.t = t;
             self.id = id;
             self.slot = slot;
