@@ -14,7 +14,7 @@ use std::path::PathBuf;
 use bevy_ecs::world::World;
 use glam::{DVec3, Vec3};
 use lumen_geometry::Ray;
-use lumen_render::{probe, trace, Frame};
+use lumen_render::{probe, trace, Frame, Precision, RenderOptions, RenderSettings};
 use lumen_scene::format;
 
 use crate::util::{render, root, with_view, world_from_text, world_of};
@@ -454,33 +454,78 @@ fn assert_finite(name: &str, frame: &Frame) {
     assert_eq!(bad, 0, "{name}: {bad} non-finite pixels");
 }
 
+/// One camera ray as a pass traced it, in f64: origin, unit direction, object hit, value.
+type Shot = (DVec3, DVec3, Option<u32>, DVec3);
+
+/// Compares every pixel's shot with the reference along the same ray.
+fn compare_shots(
+    width: u32,
+    height: u32,
+    reference: &Reference,
+    shoot: impl Fn(u32, u32) -> Shot,
+) -> Comparison {
+    let mut c = Comparison::default();
+    for j in 0..height {
+        for i in 0..width {
+            c.pixels += 1;
+            let (o, d, object, value) = shoot(i, j);
+            let want = reference.shade(o, d);
+            if !want.clear {
+                c.skipped += 1;
+                continue;
+            }
+            if object.map(|o| o as usize) != want.object {
+                c.object_mismatches += 1;
+                continue;
+            }
+            c.compared += 1;
+            c.hits += want.object.is_some() as usize;
+            let err = (value - want.value).abs().max_element();
+            c.max_error = c.max_error.max(err);
+        }
+    }
+    c
+}
+
+/// The f32 pass against the reference.
 fn compare(world: &World, reference: &Reference) -> Comparison {
     with_view(world, |view| {
         let cam = &view.camera.camera;
-        let mut c = Comparison::default();
-        for j in 0..cam.height() {
-            for i in 0..cam.width() {
-                c.pixels += 1;
-                let ray = cam.pixel_ray(i, j);
-                let got = trace(view, &ray);
-                let want = reference.shade(ray.origin.as_dvec3(), ray.dir.as_dvec3().normalize());
-                if !want.clear {
-                    c.skipped += 1;
-                    continue;
-                }
-                if got.object.map(|o| o as usize) != want.object {
-                    c.object_mismatches += 1;
-                    continue;
-                }
-                c.compared += 1;
-                c.hits += want.object.is_some() as usize;
-                let err = (got.value.as_dvec3() - want.value).abs().max_element();
-                c.max_error = c.max_error.max(err);
-            }
-        }
-        c
+        compare_shots(cam.width(), cam.height(), reference, |i, j| {
+            let ray = cam.pixel_ray(i, j);
+            let got = trace(view, &ray);
+            let dir = ray.dir.as_dvec3().normalize();
+            (ray.origin.as_dvec3(), dir, got.object, got.value.as_dvec3())
+        })
     })
 }
+
+/// The f64 pass (`--precision f64`, the same source in double precision) against the
+/// reference, on a fresh world of the scene.
+fn compare_f64(name: &str, reference: &Reference) -> Comparison {
+    let mut world = world_of(&hard_path(name));
+    world.insert_resource(RenderSettings {
+        options: RenderOptions {
+            precision: Precision::F64,
+            ..Default::default()
+        },
+    });
+    let frame = render(&mut world);
+    assert_finite(name, &frame);
+    lumen_render::double::with_view(&world, |view| {
+        let cam = &view.camera.camera;
+        compare_shots(cam.width(), cam.height(), reference, |i, j| {
+            let ray = cam.pixel_ray(i, j);
+            let got = lumen_render::double::trace(view, &ray);
+            (ray.origin, ray.dir, got.object, got.value)
+        })
+    })
+    .expect("the f64 render data")
+}
+
+/// The bound of the f64 path against the analytic reference, in every case that has one
+/// (measured: 0 to 1.1e-8, the largest where the camera sits on a plane).
+const F64_BOUND: f64 = 1e-7;
 
 /// Prints and checks a measured error against its bound.
 #[track_caller]
@@ -494,9 +539,30 @@ fn report(name: &str, error: f64, bound: f64) {
 
 /// Renders a hard scene and compares every clear pixel with the f64 reference.
 #[track_caller]
-fn check_reference(name: &str, bound: f64, min_compared: f64, min_hits: usize) -> World {
+fn check_reference(
+    name: &str,
+    bound: f64,
+    bound_f64: f64,
+    min_compared: f64,
+    min_hits: usize,
+) -> World {
     let (world, _, reference) = load(name);
     let c = compare(&world, &reference);
+    check_comparison(name, &c, bound, min_compared, min_hits);
+    let c = compare_f64(name, &reference);
+    check_comparison(
+        &format!("{name}/f64"),
+        &c,
+        bound_f64,
+        min_compared,
+        min_hits,
+    );
+    world
+}
+
+/// Checks the counts of a comparison, then reports its error against the bound.
+#[track_caller]
+fn check_comparison(name: &str, c: &Comparison, bound: f64, min_compared: f64, min_hits: usize) {
     println!(
         "  {name}: {} of {} pixels compared ({} hits), {} skipped at discontinuities, {} object mismatches",
         c.compared, c.pixels, c.hits, c.skipped, c.object_mismatches
@@ -508,7 +574,6 @@ fn check_reference(name: &str, bound: f64, min_compared: f64, min_hits: usize) -
     );
     assert!(c.hits >= min_hits, "{name}: too few hits: {c:?}");
     report(name, c.max_error, bound);
-    world
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -519,7 +584,7 @@ fn check_reference(name: &str, bound: f64, min_compared: f64, min_hits: usize) -
 /// to about ulp/r ≈ 4e-4; the bound allows a few of those through md = 0.8 and the highlight.
 #[test]
 fn far_sphere() {
-    let world = check_reference("far_sphere", 2e-3, 0.3, 300);
+    let world = check_reference("far_sphere", 2e-3, F64_BOUND, 0.3, 300);
     // No acne: no lit pixel of the sphere loses its light.
     let frame = world.resource::<Frame>();
     with_view(&world, |view| {
@@ -537,7 +602,7 @@ fn far_sphere() {
 /// directional light (constant) and a point light 50 above (cos = 50 / d).
 #[test]
 fn far_plane() {
-    let world = check_reference("far_plane", 1e-4, 0.9, 1000);
+    let world = check_reference("far_plane", 1e-4, F64_BOUND, 0.9, 1000);
     with_view(&world, |view| {
         let cam = &view.camera.camera;
         let acne = (0..cam.height())
@@ -553,20 +618,20 @@ fn far_plane() {
 /// the scale). Contact shadow, floating ball shadow and triangle shadow must all be there.
 #[test]
 fn tiny_scene() {
-    check_reference("tiny", 1e-4, 0.8, 1500);
+    check_reference("tiny", 1e-4, F64_BOUND, 0.8, 1500);
 }
 
 /// The same scene scaled by 1e4.
 #[test]
 fn huge_scene() {
-    check_reference("huge", 1e-4, 0.8, 1500);
+    check_reference("huge", 1e-4, F64_BOUND, 0.8, 1500);
 }
 
 /// The camera and a point light inside a sphere: every pixel sees the inner wall, its
 /// normal turned inwards.
 #[test]
 fn camera_inside_sphere() {
-    let world = check_reference("inside_sphere", 2e-6, 0.99, 1700);
+    let world = check_reference("inside_sphere", 2e-6, F64_BOUND, 0.99, 1700);
     with_view(&world, |view| {
         let t = trace(view, &view.camera.camera.pixel_ray(24, 18));
         assert!(t.flipped, "the inner side is seen");
@@ -578,7 +643,7 @@ fn camera_inside_sphere() {
 /// leaves the sphere inwards and crosses the far side: only the ambient 0.2 · 0.5 remains.
 #[test]
 fn shadow_ray_leaving_a_sphere() {
-    let world = check_reference("shadow_through_sphere", 0.0, 0.95, 300);
+    let world = check_reference("shadow_through_sphere", 0.0, F64_BOUND, 0.95, 300);
     with_view(&world, |view| {
         let cam = &view.camera.camera;
         let mut on_sphere = 0;
@@ -605,13 +670,13 @@ fn shadow_ray_leaving_a_sphere() {
 /// Rays from 1e-3 above a floor meeting it at grazing angles (down to ~0.006°).
 #[test]
 fn grazing_plane() {
-    check_reference("grazing_plane", 1e-4, 0.4, 500);
+    check_reference("grazing_plane", 1e-4, F64_BOUND, 0.4, 500);
 }
 
 /// A directional light 0.057° above the horizon: lit floor 10 · 0.8 · sin ≈ 8e-3, no acne.
 #[test]
 fn grazing_light() {
-    let world = check_reference("grazing_light", 1e-5, 0.8, 1200);
+    let world = check_reference("grazing_light", 1e-5, F64_BOUND, 0.8, 1200);
     with_view(&world, |view| {
         // The light travels towards +x, so the wall at x = -1 shadows x > -1; (-2, 0, 0.5) is lit.
         let cam = &view.camera.camera;
@@ -632,68 +697,119 @@ fn grazing_light() {
 /// needles 0 (width 2e-4 over 2) and 2 (4e-4 over 2.5) must hit them.
 #[test]
 fn skinny_triangles() {
-    skinny(&[0, 2]);
+    skinny(&[0, 2], Precision::F32);
 }
 
-/// The needle of aspect 2e6 (width 1e-6 over length 2): rays aimed inside it, at points the f64
-/// test confirms 2 to 7 f32 ulps inside, all miss it (81 of 81), through the BVH and by brute
-/// force alike; lumen's own `face_normal` does not call it degenerate.
+/// The needle of aspect 2e6 (width 1e-6 over length 2), in f32: rays aimed inside it, at
+/// points the f64 test confirms 2 to 7 f32 ulps inside, all miss it (81 of 81), through the
+/// BVH and by brute force alike; lumen's own `face_normal` does not call it degenerate.
 #[test]
 #[ignore = "f32 precision limit: a needle 1e-6 wide (~8 f32 ulps at |x| ~ 1): rays aimed 2-7 ulps \
-            inside it miss (81 of 81), intersect and intersect_brute_force alike; the f64 path is the \
-            answer for such geometry"]
+            inside it miss (81 of 81), intersect and intersect_brute_force alike; \
+            skinny_triangle_aspect_2e6_f64 shows the f64 path hitting it"]
 fn skinny_triangle_aspect_2e6() {
-    skinny(&[1]);
+    skinny(&[1], Precision::F32);
 }
 
-fn skinny(which: &[usize]) {
-    let world = check_reference("skinny_triangle", 1e-5, 0.9, 1500);
+/// The same needle of aspect 2e6 through the f64 path: every aimed ray hits it.
+#[test]
+fn skinny_triangle_aspect_2e6_f64() {
+    skinny(&[1], Precision::F64);
+}
+
+/// The three needles' vertices, as in `skinny_triangle.ron`.
+const NEEDLES: [([f32; 3], [f32; 3], [f32; 3]); 3] = [
+    ([-1.0, 0.3, 0.0], [1.0, 0.3, 0.0], [0.0, 0.3002, 0.0]),
+    ([-1.0, -0.2, 0.0], [1.0, -0.2, 0.2], [1.0, -0.199999, 0.2]),
+    ([-0.8, -0.9, -0.2], [0.9, 0.95, 0.3], [0.9, 0.9504, 0.3]),
+];
+
+/// Aims rays from the eye at points inside the needles `which` (inside by the f64 reference
+/// test) and counts those that miss, in the given precision.
+fn skinny(which: &[usize], precision: Precision) {
+    let world = check_reference("skinny_triangle", 1e-5, F64_BOUND, 0.9, 1500);
     let reference =
         Reference::from_text(&std::fs::read_to_string(hard_path("skinny_triangle")).unwrap());
-    let needles = [
-        ([-1.0, 0.3, 0.0], [1.0, 0.3, 0.0], [0.0, 0.3002, 0.0]),
-        ([-1.0, -0.2, 0.0], [1.0, -0.2, 0.2], [1.0, -0.199999, 0.2]),
-        ([-0.8, -0.9, -0.2], [0.9, 0.95, 0.3], [0.9, 0.9504, 0.3]),
-    ];
-    with_view(&world, |view| {
-        let g = &view.geometry.geometry;
-        let eye = view.camera.camera.eye();
-        let mut misses = 0;
-        let mut shots = 0;
-        for (k, (a, b, c)) in needles.iter().enumerate() {
-            if !which.contains(&k) {
-                continue;
-            }
-            let (a, b, c) = (Vec3::from(*a), Vec3::from(*b), Vec3::from(*c));
-            for s in 1..10 {
-                for r in 1..10 {
-                    let (u, v) = (s as f32 * 0.05 + 0.05, r as f32 * 0.04 + 0.05);
-                    if u + v > 0.95 {
-                        continue;
+    let mut wide = world_of(&hard_path("skinny_triangle"));
+    wide.insert_resource(RenderSettings {
+        options: RenderOptions {
+            precision: Precision::F64,
+            ..Default::default()
+        },
+    });
+    render(&mut wide);
+    // Which object the pass's nearest hit along (eye, p - eye) belongs to; the ray used.
+    let shoot = |eye: DVec3, p: DVec3| -> (Option<usize>, DVec3, DVec3, String) {
+        match precision {
+            Precision::F32 => with_view(&world, |view| {
+                let g = &view.geometry.geometry;
+                let ray = Ray::new(eye.as_vec3(), (p - eye).as_vec3());
+                let hit = g.intersect(&ray);
+                let brute = g.intersect_brute_force(&ray).map(|h| h.prim);
+                (
+                    hit.map(|h| view.geometry.object_of(h.prim) as usize),
+                    ray.origin.as_dvec3(),
+                    ray.dir.as_dvec3().normalize(),
+                    format!("hit {:?}, brute force {brute:?}", hit.map(|h| h.prim)),
+                )
+            }),
+            Precision::F64 => lumen_render::double::with_view(&wide, |view| {
+                let g = &view.geometry.geometry;
+                let ray = lumen_geometry::double::Ray::new(eye, p - eye);
+                let hit = g.intersect(&ray);
+                let brute = g.intersect_brute_force(&ray).map(|h| h.prim);
+                (
+                    hit.map(|h| view.geometry.object_of(h.prim) as usize),
+                    ray.origin,
+                    ray.dir,
+                    format!("hit {:?}, brute force {brute:?}", hit.map(|h| h.prim)),
+                )
+            })
+            .expect("the f64 render data"),
+        }
+    };
+    let eye = with_view(&world, |view| view.camera.camera.eye().as_dvec3());
+    let mut misses = 0;
+    let mut shots = 0;
+    for (k, (a, b, c)) in NEEDLES.iter().enumerate() {
+        if !which.contains(&k) {
+            continue;
+        }
+        let [a, b, c] = [a, b, c].map(|v| Vec3::from(*v));
+        for s in 1..10 {
+            for r in 1..10 {
+                let (u, v) = (s as f32 * 0.05 + 0.05, r as f32 * 0.04 + 0.05);
+                if u + v > 0.95 {
+                    continue;
+                }
+                // The aim point in the pass's precision.
+                let p = match precision {
+                    Precision::F32 => (a + u * (b - a) + v * (c - a)).as_dvec3(),
+                    Precision::F64 => {
+                        let [a, b, c] = [a, b, c].map(|v| v.as_dvec3());
+                        a + f64::from(u) * (b - a) + f64::from(v) * (c - a)
                     }
-                    let p = a + u * (b - a) + v * (c - a);
-                    let ray = Ray::new(eye, p - eye);
-                    let shape = Shape::Triangle(a.as_dvec3(), b.as_dvec3(), c.as_dvec3());
-                    let (o, d) = (ray.origin.as_dvec3(), ray.dir.as_dvec3().normalize());
-                    if !matches!(reference.cross(&shape, o, d), (Some(_), true)) {
-                        continue; // the f32 aim point fell outside or onto an edge
-                    }
-                    shots += 1;
-                    let hit = g.intersect(&ray);
-                    if hit.map(|h| view.geometry.object_of(h.prim) as usize) != Some(k) {
-                        misses += 1;
-                        if misses <= 3 {
-                            let brute = g.intersect_brute_force(&ray).map(|h| h.prim);
-                            println!("  skinny_triangle: needle {k} missed at {p} (hit {:?}, brute force {brute:?})", hit.map(|h| h.prim));
-                        }
+                };
+                let (object, o, d, detail) = shoot(eye, p);
+                let shape = Shape::Triangle(a.as_dvec3(), b.as_dvec3(), c.as_dvec3());
+                if !matches!(reference.cross(&shape, o, d), (Some(_), true)) {
+                    continue; // the aim point fell outside or onto an edge
+                }
+                shots += 1;
+                if object != Some(k) {
+                    misses += 1;
+                    if misses <= 3 {
+                        println!("  skinny_triangle: needle {k} missed at {p} ({detail})");
                     }
                 }
             }
         }
-        println!("  skinny_triangle: {misses} misses of {shots} rays aimed inside needles");
-        assert!(shots >= 60 * which.len());
-        report("skinny_triangle/aimed_misses", misses as f64, 0.0);
-    });
+    }
+    println!(
+        "  skinny_triangle ({precision:?}): {misses} misses of {shots} rays aimed inside needles"
+    );
+    assert!(shots >= 60 * which.len());
+    report("skinny_triangle/aimed_misses", misses as f64, 0.0);
 }
 
 /// Zero-area triangles across the view: never hit, the backdrop shows through everywhere.
@@ -803,7 +919,7 @@ fn coincident_surfaces() {
 /// the transmitted light is blocked (ambient 0.1 only), elsewhere 0.1 + 0.6 · 1 · 1.
 #[test]
 fn surfaces_1e_4_apart() {
-    let world = check_reference("surfaces_1e-4_apart", 1e-6, 0.95, 1500);
+    let world = check_reference("surfaces_1e-4_apart", 1e-6, F64_BOUND, 0.95, 1500);
     with_view(&world, |view| {
         let cam = &view.camera.camera;
         let mut under = 0;
@@ -848,7 +964,7 @@ fn light_exactly_on_a_surface() {
 /// A = 1 / (1 + 100 d), cos = 1e-3 / d; right below it 0.1 + 0.8 / 1.1.
 #[test]
 fn light_just_above_a_surface() {
-    let world = check_reference("light_above_surface", 1e-5, 0.99, 1800);
+    let world = check_reference("light_above_surface", 1e-5, F64_BOUND, 0.99, 1800);
     with_view(&world, |view| {
         let t = trace(view, &view.camera.camera.pixel_ray(24, 18));
         let want = 0.1 + 0.8 / 1.1;
@@ -888,7 +1004,7 @@ fn spot_cutoff_0() {
 /// Cutoff 90: the whole half space below the spot's plane is inside the cone.
 #[test]
 fn spot_cutoff_90() {
-    check_reference("spot_cutoff_90", 1e-5, 0.95, 1600);
+    check_reference("spot_cutoff_90", 1e-5, F64_BOUND, 0.95, 1600);
 }
 
 /// Exactly on the cone's boundary: ld · lo == cos(CO) in f32 (checked from the probe), which is
@@ -941,7 +1057,7 @@ fn spot_cutoff_boundary() {
 /// k_spec = 0: a flat highlight ms · l wherever -v·dr > 0 and the light is in front.
 #[test]
 fn k_spec_zero() {
-    let world = check_reference("kspec_zero", 1e-5, 0.95, 800);
+    let world = check_reference("kspec_zero", 1e-5, F64_BOUND, 0.95, 800);
     // The flat highlight is there: some lit pixels have exactly ms · 1 = 0.3 of specular,
     // others (-v·dr ≤ 0) none.
     let (flat, none) = with_view(&world, |view| {
@@ -972,7 +1088,7 @@ fn k_spec_zero() {
 /// e·δ ≈ 128000 · 4 ulp ≈ 3e-2 at worst near the sphere's highlight; bound 1e-3.
 #[test]
 fn k_spec_huge() {
-    let world = check_reference("kspec_huge", 1e-3, 0.95, 700);
+    let world = check_reference("kspec_huge", 1e-3, F64_BOUND, 0.95, 700);
     with_view(&world, |view| {
         let cam = &view.camera.camera;
         let centre = trace(view, &cam.pixel_ray(cam.width() / 2, cam.height() / 2));
@@ -1001,7 +1117,7 @@ fn k_spec_huge() {
 /// The eye exactly on a plane: rays start on it (t = 0 is no hit); defined, finite values.
 #[test]
 fn camera_on_a_plane() {
-    check_reference("camera_on_plane", 1e-5, 0.9, 100);
+    check_reference("camera_on_plane", 1e-5, F64_BOUND, 0.9, 100);
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -20,6 +20,7 @@ fn with_sampling(text_or_world: &mut bevy_ecs::world::World, sampling: Sampling)
         options: lumen_render::RenderOptions {
             threads: None,
             sampling,
+            ..Default::default()
         },
     });
     render(text_or_world)
@@ -100,6 +101,7 @@ fn supersampled_images_do_not_depend_on_the_thread_count() {
                     max_spp: 9,
                     threshold: 0.02,
                 },
+                ..Default::default()
             },
         });
         frames.push(render(&mut world));

@@ -7,6 +7,7 @@ mod cli;
 mod debug;
 mod ecs;
 mod hard;
+mod precision;
 mod rayfile;
 mod reliability;
 mod sampling;

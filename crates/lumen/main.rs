@@ -20,6 +20,7 @@ use clap::{Parser, Subcommand};
 use load::load_scene;
 use lumen_render::output::{self, OutputFormat};
 use lumen_render::sampling::Sampling;
+use lumen_render::Precision;
 use lumen_render::{Frame, Progress, RenderSettings};
 use lumen_scene::{Camera, SceneDesc};
 use progress::ProgressBar;
@@ -89,6 +90,10 @@ struct RenderArgs {
     /// pixel differs from a neighbour by more than this (in any channel, linear units).
     #[arg(long, value_parser = parse_threshold)]
     adaptive: Option<f32>,
+    /// The float type of the render: f32 (the default, fast) or f64 (the reference path: the
+    /// same code in double precision, several times slower; not with --aov).
+    #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
+    precision: PrecisionArg,
     /// With --aov: also one diffuse/specular/transmission image per light (OUT.diffuse.L0.exr, ...).
     #[arg(long)]
     aov_per_light: bool,
@@ -196,9 +201,23 @@ fn check(scene: &Path, input: &load::InputArgs) -> Result<(), CliError> {
     Ok(())
 }
 
+/// `--precision`'s values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum PrecisionArg {
+    /// Single precision.
+    F32,
+    /// Double precision.
+    F64,
+}
+
 fn render(args: &RenderArgs) -> Result<(), CliError> {
     // Refuse a bad output path before spending time on the render.
     OutputFormat::from_path(&args.output)?;
+    if !args.aov.is_empty() && args.precision == PrecisionArg::F64 {
+        return Err(CliError::Render(
+            "--aov images are computed in f32 only: drop --precision f64, or render the AOVs separately".into(),
+        ));
+    }
     signals::clean_up_on_interrupt(&args.output);
     if let Some(range) = args.frames {
         return frames::render_frames(args, range);
@@ -206,14 +225,7 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     let start = Instant::now();
     let desc = load::load_scene_with(&args.scene, &args.input.quiet(args.quiet), 0)?;
     let mut world = world_for(&desc, args.width, args.height, args.threads);
-    world.resource_mut::<RenderSettings>().options.sampling = match (args.adaptive, args.spp) {
-        (Some(threshold), spp) => Sampling::Adaptive {
-            max_spp: spp.unwrap_or(16),
-            threshold,
-        },
-        (None, Some(n)) if n > 1 => Sampling::Stratified(n),
-        (None, _) => Sampling::Center,
-    };
+    frames::apply_options(&mut world, args);
     let frame = render_world(&mut world, &args.scene, !args.quiet)?;
     output::write(&frame, &args.output)?;
     let mut written = vec![args.output.clone()];
@@ -329,6 +341,7 @@ fn world_for(
         options: lumen_render::RenderOptions {
             threads: threads.map(|n| n as usize),
             sampling: Sampling::Center,
+            precision: Precision::F32,
         },
     });
     world

@@ -7,9 +7,9 @@ use std::str::FromStr;
 use glam::Vec3;
 use lumen_shading::LightTerms;
 
-use crate::data::SceneView;
 use crate::frame::Frame;
-use crate::integrator::{render_pass, trace_observed, PixelTrace, RenderOptions};
+use crate::SceneView;
+use crate::{render_pass, trace_observed, PixelTrace, RenderOptions};
 
 /// One kind of term image.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

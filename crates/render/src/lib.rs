@@ -31,24 +31,29 @@
 //! ```
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+// `single` and `double` compile the same kernel files, once per precision: that is the point.
+#![allow(clippy::duplicate_mod)]
 
 pub mod aov;
-mod data;
+pub mod double;
 mod frame;
-mod integrator;
+mod materials;
 pub mod output;
 pub mod overlay;
+mod pass;
 mod probe;
 pub mod sampling;
+pub mod single;
 pub mod systems;
 
-pub use data::{RenderCamera, RenderGeometry, RenderLights, RenderMaterials, SceneView};
 pub use frame::Frame;
-pub use integrator::{
-    render_frame, render_pass, shade_pixel, trace, trace_observed, LightEval, PixelTrace,
-    RenderOptions, RenderStats,
-};
+pub use materials::{RenderLights, RenderMaterials};
+pub use pass::{run_pass, Precision, RenderOptions, RenderStats};
 pub use probe::{probe, LightProbe, Probe};
+pub use single::{
+    render_frame, render_pass, shade_pixel, trace, trace_observed, LightEval, PixelTrace,
+    RenderCamera, RenderGeometry, SceneView,
+};
 pub use systems::{
     run, schedule, Progress, RebuildCounts, RenderError, RenderSchedule, RenderSettings,
 };

@@ -11,9 +11,9 @@ use glam::Vec3;
 use lumen_debug::{ArrowStyle, Color, Corner, MarkerShape, Overlay, OverlayError, VectorKind};
 use lumen_shading::Light;
 
-use crate::data::SceneView;
 use crate::frame::Frame;
-use crate::integrator::{trace_observed, RenderStats};
+use crate::SceneView;
+use crate::{trace_observed, RenderStats};
 
 /// What the debug view draws.
 #[derive(Clone, Debug, PartialEq)]

@@ -4,8 +4,8 @@ use glam::Vec3;
 use lumen_geometry::Ray;
 use lumen_shading::Material;
 
-use crate::data::SceneView;
-use crate::integrator::{trace_observed, LightEval, PixelTrace, RenderStats};
+use crate::SceneView;
+use crate::{trace_observed, LightEval, PixelTrace, RenderStats};
 
 /// One light at the probed point.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -8,16 +8,18 @@ use std::sync::atomic::AtomicU64;
 use std::sync::Arc;
 
 use bevy_ecs::prelude::*;
-use lumen_geometry::{CameraError, Ellipsoid, GeometryBuilder, PinholeCamera, Plane, Triangle};
+use lumen_geometry::{CameraError, PinholeCamera};
 use lumen_scene::{
     Affine, Ambient, Background, Camera, DirectionalLight, Placement, PointLight, Shape, SpotLight,
     SurfaceMaterial,
 };
 use lumen_shading::Light;
 
-use crate::data::{RenderCamera, RenderGeometry, RenderLights, RenderMaterials, SceneView};
+use crate::double;
 use crate::frame::Frame;
-use crate::integrator::{render_frame, RenderOptions, RenderStats};
+use crate::pass::{Precision, RenderOptions, RenderStats};
+use crate::single::{render_frame, RenderCamera, RenderGeometry, SceneView};
+use crate::{RenderLights, RenderMaterials};
 
 /// How many times each piece of render data was rebuilt, and how many frames were rendered.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -116,10 +118,15 @@ fn init_resources(mut commands: Commands, counts: Option<Res<RebuildCounts>>) {
 
 type GeometryChanged = Or<(Changed<Shape>, Changed<Placement>, Changed<Affine>)>;
 
-/// Rebuilds [`RenderGeometry`] (the BVH) when an object was added, edited or removed.
+/// Rebuilds the intersection data (the BVH) when an object was added, edited or removed, in
+/// the precision the settings ask for: [`RenderGeometry`] for f32, [`double::RenderGeometry`]
+/// for f64 (only one of them exists at a time).
+#[allow(clippy::too_many_arguments)]
 pub fn build_geometry(
     mut commands: Commands,
-    current: Option<Res<RenderGeometry>>,
+    single: Option<Res<RenderGeometry>>,
+    wide: Option<Res<double::RenderGeometry>>,
+    settings: Option<Res<RenderSettings>>,
     changed: Query<(), GeometryChanged>,
     mut removed: (
         RemovedComponents<Shape>,
@@ -131,7 +138,12 @@ pub fn build_geometry(
 ) {
     let removed =
         removed.0.read().count() + removed.1.read().count() + removed.2.read().count() > 0;
-    if current.is_some() && changed.is_empty() && !removed {
+    let precision = settings.map(|s| s.options.precision).unwrap_or_default();
+    let built = match precision {
+        Precision::F32 => single.is_some(),
+        Precision::F64 => wide.is_some(),
+    };
+    if built && changed.is_empty() && !removed {
         return;
     }
     let mut entities: Vec<_> = objects.iter().collect();
@@ -139,83 +151,39 @@ pub fn build_geometry(
     // object numbering stable whatever the archetype layout. (`Entity`'s own `Ord` is not
     // spawn order.)
     entities.sort_by_key(|(e, ..)| e.index_u32());
-    let mut builder = GeometryBuilder::new();
-    let mut prim_object = Vec::new();
-    let mut ids = Vec::with_capacity(entities.len());
-    for (index, (entity, shape, placement, affine)) in entities.into_iter().enumerate() {
-        let added = match (shape, affine) {
-            // A general affine map: spheres become ellipsoids, flat shapes are mapped here
-            // (normals by the inverse transpose).
-            (Shape::Sphere(s), Some(Affine(m))) => {
-                builder.ellipsoid(Ellipsoid::new(*s, *m));
-                1
-            }
-            (Shape::Plane(p), Some(Affine(m))) => {
-                let normal = m.matrix3.inverse().transpose() * glam::Vec3A::from(p.normal);
-                builder.plane(Plane {
-                    point: m.transform_point3(p.point),
-                    normal: glam::Vec3::from(normal).normalize_or_zero(),
-                });
-                1
-            }
-            (Shape::Triangle(t), Some(Affine(m))) => {
-                let v = t.v.map(|p| m.transform_point3(p));
-                let n = m.matrix3.inverse().transpose();
-                let normals = t.normals.map(|ns| {
-                    ns.map(|x| glam::Vec3::from(n * glam::Vec3A::from(x)).normalize_or_zero())
-                });
-                builder.triangle(Triangle { v, normals });
-                1
-            }
-            (Shape::Mesh(mesh), Some(Affine(m))) => {
-                let placed = placement.copied().unwrap_or_default().to_affine();
-                builder.mesh(mesh, *m * placed).len()
-            }
-            (shape, None) => match shape {
-                Shape::Sphere(s) => {
-                    builder.sphere(*s);
-                    1
-                }
-                Shape::Plane(p) => {
-                    builder.plane(*p);
-                    1
-                }
-                Shape::Triangle(t) => {
-                    builder.triangle(*t);
-                    1
-                }
-                Shape::Mesh(mesh) => {
-                    let affine = placement.copied().unwrap_or_default().to_affine();
-                    builder.mesh(mesh, affine).len()
-                }
-            },
-        };
-        prim_object.extend(std::iter::repeat_n(index as u32, added));
-        ids.push(entity);
+    match precision {
+        Precision::F32 => {
+            commands.insert_resource(RenderGeometry::extract(entities));
+            commands.remove_resource::<double::RenderGeometry>();
+        }
+        Precision::F64 => {
+            commands.insert_resource(double::RenderGeometry::extract(entities));
+            commands.remove_resource::<RenderGeometry>();
+        }
     }
-    commands.insert_resource(RenderGeometry {
-        geometry: builder.build(),
-        prim_object,
-        objects: ids,
-    });
     counts.geometry += 1;
 }
 
 /// Rebuilds [`RenderMaterials`] when a material or the object list changed.
 pub fn build_materials(
     mut commands: Commands,
-    geometry: Option<Res<RenderGeometry>>,
+    single: Option<Res<RenderGeometry>>,
+    wide: Option<Res<double::RenderGeometry>>,
     current: Option<Res<RenderMaterials>>,
     changed: Query<(), Changed<SurfaceMaterial>>,
     materials: Query<&SurfaceMaterial>,
     mut counts: ResMut<RebuildCounts>,
 ) {
-    let Some(geometry) = geometry else { return };
-    if current.is_some() && !geometry.is_changed() && changed.is_empty() {
+    // Whichever precision the geometry was built in: both number the objects alike.
+    let (objects, geometry_changed) = match (&single, &wide) {
+        (Some(g), _) => (&g.objects, g.is_changed()),
+        (None, Some(g)) => (&g.objects, g.is_changed()),
+        (None, None) => return,
+    };
+    if current.is_some() && !geometry_changed && changed.is_empty() {
         return;
     }
-    let table = geometry
-        .objects
+    let table = objects
         .iter()
         .map(|e| materials.get(*e).map(|m| m.material).unwrap_or_default())
         .collect();
@@ -302,26 +270,35 @@ pub fn build_camera(
     }
 }
 
-/// Renders a [`Frame`] from the render data when any of it changed since the last frame.
+/// Renders a [`Frame`] from the render data when any of it changed since the last frame, in
+/// the precision the settings ask for.
 #[allow(clippy::too_many_arguments)]
 pub fn render(
     mut commands: Commands,
-    geometry: Option<Res<RenderGeometry>>,
+    single: Option<Res<RenderGeometry>>,
+    wide: Option<Res<double::RenderGeometry>>,
     materials: Option<Res<RenderMaterials>>,
     lights: Option<Res<RenderLights>>,
     camera: Option<Res<RenderCamera>>,
+    scene_camera: Option<Res<Camera>>,
     settings: Option<Res<RenderSettings>>,
     progress: Option<Res<Progress>>,
     frame: Option<Res<Frame>>,
     mut counts: ResMut<RebuildCounts>,
 ) {
-    let (Some(geometry), Some(materials), Some(lights), Some(camera)) =
-        (geometry, materials, lights, camera)
-    else {
+    let (Some(materials), Some(lights), Some(camera)) = (materials, lights, camera) else {
+        return;
+    };
+    let options = settings.as_ref().map(|s| s.options).unwrap_or_default();
+    let geometry_changed = match options.precision {
+        Precision::F32 => single.as_ref().map(|g| g.is_changed()),
+        Precision::F64 => wide.as_ref().map(|g| g.is_changed()),
+    };
+    let Some(geometry_changed) = geometry_changed else {
         return;
     };
     let stale = frame.is_none()
-        || geometry.is_changed()
+        || geometry_changed
         || materials.is_changed()
         || lights.is_changed()
         || camera.is_changed()
@@ -329,15 +306,33 @@ pub fn render(
     if !stale {
         return;
     }
-    let view = SceneView {
-        geometry: &geometry,
-        materials: &materials.materials,
-        lights: &lights.lights,
-        camera: &camera,
-    };
-    let options = settings.map(|s| s.options).unwrap_or_default();
     let rows = progress.as_ref().map(|p| p.rows_done.as_ref());
-    let (frame, stats) = render_frame(&view, &options, rows);
+    let (frame, stats) = match (options.precision, &single, &wide) {
+        (Precision::F32, Some(geometry), _) => {
+            let view = SceneView {
+                geometry,
+                materials: &materials.materials,
+                lights: &lights.lights,
+                camera: &camera,
+            };
+            render_frame(&view, &options, rows)
+        }
+        (Precision::F64, _, Some(geometry)) => {
+            let Some(scene_camera) = scene_camera else {
+                commands.insert_resource(RenderError::NoCamera);
+                return;
+            };
+            let widened = match double::Widened::new(&materials, &lights, &scene_camera, &camera) {
+                Ok(w) => w,
+                Err(e) => {
+                    commands.insert_resource(e);
+                    return;
+                }
+            };
+            double::render_frame(&widened.view(geometry), &options, rows)
+        }
+        _ => return,
+    };
     commands.insert_resource(frame);
     commands.insert_resource(LastRenderStats(stats));
     counts.frames += 1;

@@ -1,9 +1,9 @@
 //! `lumen-accuracy`: speed against error for lumen's sampling settings.
 //!
-//! For each scene and setting (one centre ray, stratified 4 and 16, adaptive at several
-//! thresholds) it renders `--runs` times, keeps the median time, and compares the image with
-//! a converged reference (stratified 256 rays per pixel): RMSE, largest absolute error and
-//! the share of pixels whose 8-bit PNG value differs. It writes a markdown table
+//! For each scene and setting (f32 and f64; one centre ray, stratified 4 and 16, adaptive at
+//! several thresholds) it renders `--runs` times, keeps the median time, and compares the
+//! image with a converged f64 reference (stratified 256 rays per pixel, `--precision f64`):
+//! RMSE, largest absolute error and the share of pixels whose 8-bit PNG value differs. It writes a markdown table
 //! (`docs/accuracy.md`) and a plot of time against RMSE (`docs/images/accuracy.png`).
 //!
 //! ```text
@@ -14,18 +14,18 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use bevy_ecs::world::World;
 use glam::Vec3;
 use lumen_debug::{ArrowStyle, Color, Overlay};
 use lumen_render::sampling::Sampling;
-use lumen_render::{
-    render_frame, Frame, RenderCamera, RenderGeometry, RenderLights, RenderMaterials,
-    RenderOptions, SceneView,
-};
+use lumen_render::systems::LastRenderStats;
+use lumen_render::{Frame, Precision, RenderOptions, RenderSettings};
 
 const REFERENCE_SPP: u32 = 256;
 
 struct Row {
     scene: String,
+    precision: Precision,
     setting: String,
     seconds: f64,
     mrays: f64,
@@ -34,35 +34,62 @@ struct Row {
     differ_8bit: f64,
 }
 
-fn settings() -> Vec<(String, Sampling)> {
-    let mut s = vec![
-        ("spp 1 (centre)".to_string(), Sampling::Center),
-        ("spp 4".to_string(), Sampling::Stratified(4)),
-        ("spp 16".to_string(), Sampling::Stratified(16)),
-    ];
-    for t in [0.2f32, 0.05, 0.01] {
-        s.push((
-            format!("adaptive {t} (max 16)"),
-            Sampling::Adaptive {
-                max_spp: 16,
-                threshold: t,
-            },
-        ));
+/// The settings measured, grouped by precision (each switch of precision rebuilds the BVH).
+fn settings() -> Vec<(String, Precision, Sampling)> {
+    let mut s = Vec::new();
+    for precision in [Precision::F32, Precision::F64] {
+        let p = match precision {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        };
+        s.push((format!("{p} spp 1 (centre)"), precision, Sampling::Center));
+        s.push((format!("{p} spp 4"), precision, Sampling::Stratified(4)));
+        s.push((format!("{p} spp 16"), precision, Sampling::Stratified(16)));
+        for t in [0.2f32, 0.05, 0.01] {
+            s.push((
+                format!("{p} adaptive {t} (max 16)"),
+                precision,
+                Sampling::Adaptive {
+                    max_spp: 16,
+                    threshold: t,
+                },
+            ));
+        }
     }
     s
 }
 
-fn render(view: &SceneView<'_>, sampling: Sampling) -> (Frame, u64, f64) {
-    let options = RenderOptions {
-        threads: None,
-        sampling,
-    };
+/// Renders the world's scene with these settings; returns the frame, the rays traced and the
+/// seconds the render took (the BVH for the precision is built by an untimed first run).
+fn render(world: &mut World, precision: Precision, sampling: Sampling) -> (Frame, u64, f64) {
+    let warm = world
+        .get_resource::<RenderSettings>()
+        .is_some_and(|s| s.options.precision == precision);
+    if !warm {
+        world.insert_resource(RenderSettings {
+            options: RenderOptions {
+                threads: None,
+                sampling: Sampling::Center,
+                precision,
+            },
+        });
+        lumen_render::run(world);
+    }
+    world.insert_resource(RenderSettings {
+        options: RenderOptions {
+            threads: None,
+            sampling,
+            precision,
+        },
+    });
     let start = Instant::now();
-    let (frame, stats) = render_frame(view, &options, None);
+    lumen_render::run(world);
+    let seconds = start.elapsed().as_secs_f64();
+    let stats = world.resource::<LastRenderStats>().0;
     (
-        frame,
+        world.resource::<Frame>().clone(),
         stats.primary_rays + stats.shadow_rays,
-        start.elapsed().as_secs_f64(),
+        seconds,
     )
 }
 
@@ -84,46 +111,47 @@ fn compare(a: &Frame, reference: &Frame) -> (f64, f32, f64) {
 fn measure(path: &Path, runs: usize) -> Result<Vec<Row>, String> {
     let desc = lumen_scene::load(path).map_err(|e| e.to_string())?;
     let mut world = desc.to_world();
-    lumen_render::run(&mut world);
-    let view = SceneView {
-        geometry: world.resource::<RenderGeometry>(),
-        materials: &world.resource::<RenderMaterials>().materials,
-        lights: &world.resource::<RenderLights>().lights,
-        camera: world.resource::<RenderCamera>(),
-    };
-    let (reference, _, _) = render(&view, Sampling::Stratified(REFERENCE_SPP));
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let mut rows = Vec::new();
-    for (label, sampling) in settings() {
+    let mut measured = Vec::new();
+    for (label, precision, sampling) in settings() {
         let mut times = Vec::new();
         let mut last = None;
         for _ in 0..runs.max(1) {
-            let (frame, rays, secs) = render(&view, sampling);
+            let (frame, rays, secs) = render(&mut world, precision, sampling);
             times.push(secs);
             last = Some((frame, rays));
         }
         times.sort_by(f64::total_cmp);
         let median = times[times.len() / 2];
         let (frame, rays) = last.ok_or("no run")?;
-        let (rmse, max_abs, differ_8bit) = compare(&frame, &reference);
-        rows.push(Row {
-            scene: name.clone(),
-            setting: label,
-            seconds: median,
-            mrays: rays as f64 / median / 1e6,
-            rmse,
-            max_abs,
-            differ_8bit,
-        });
-        eprintln!(
-            "{name}: {} done",
-            rows.last().map_or("", |r| r.setting.as_str())
-        );
+        eprintln!("{name}: {label} done");
+        measured.push((label, precision, median, rays, frame));
     }
-    Ok(rows)
+    // Last, so that the f64 BVH of the f64 settings is reused.
+    let (reference, _, _) = render(
+        &mut world,
+        Precision::F64,
+        Sampling::Stratified(REFERENCE_SPP),
+    );
+    Ok(measured
+        .into_iter()
+        .map(|(setting, precision, seconds, rays, frame)| {
+            let (rmse, max_abs, differ_8bit) = compare(&frame, &reference);
+            Row {
+                scene: name.clone(),
+                precision,
+                setting,
+                seconds,
+                mrays: rays as f64 / seconds / 1e6,
+                rmse,
+                max_abs,
+                differ_8bit,
+            }
+        })
+        .collect())
 }
 
 fn table(rows: &[Row], runs: usize) -> String {
@@ -133,7 +161,7 @@ fn table(rows: &[Row], runs: usize) -> String {
         s,
         "Generated by `cargo run --release -p lumen-accuracy -- --runs {runs}` on this project's 2-core machine \
          (median of {runs} runs, all cores). Reference: the same scene at {REFERENCE_SPP} stratified rays per \
-         pixel in f32 (an f64 reference path does not exist yet). Errors are in linear luminance; \
+         pixel in f64 (`--precision f64`, the same renderer in double precision). Errors are in linear luminance; \
          \"8-bit differ\" is the share of pixels whose PNG value differs from the reference's.\n"
     );
     let _ = writeln!(
@@ -222,31 +250,36 @@ fn plot(rows: &[Row], path: &Path) -> Result<(), String> {
     for (k, scene) in scenes.iter().enumerate() {
         let c = colours[k % colours.len()];
         let line = ArrowStyle::new(c).with_width(1.5).with_head(0.0);
-        let mine: Vec<(f32, f32)> = rows
-            .iter()
-            .zip(&pts)
-            .filter(|(r, _)| r.scene == *scene)
-            .map(|(_, p)| (sx(p.0), sy(p.1)))
-            .collect();
-        // Uniform spp (the first three) joined by a line; adaptive points as markers only.
-        for pair in mine[..mine.len().min(3)].windows(2) {
-            o.arrow(pair[0], pair[1], &line);
-        }
-        for (i, p) in mine.iter().enumerate() {
-            let shape = if i < 3 {
-                lumen_debug::MarkerShape::Circle
-            } else {
-                lumen_debug::MarkerShape::Diamond
-            };
-            o.marker(
-                *p,
-                shape,
-                &ArrowStyle::new(c).with_width(1.5).with_head(8.0),
-            );
+        for precision in [Precision::F32, Precision::F64] {
+            let mine: Vec<(f32, f32)> = rows
+                .iter()
+                .zip(&pts)
+                .filter(|(r, _)| r.scene == *scene && r.precision == precision)
+                .map(|(_, p)| (sx(p.0), sy(p.1)))
+                .collect();
+            // Uniform spp (the first three) joined by a line; adaptive points as markers only.
+            // f32: circles and diamonds; f64: dots and crosses.
+            for pair in mine[..mine.len().min(3)].windows(2) {
+                o.arrow(pair[0], pair[1], &line);
+            }
+            for (i, p) in mine.iter().enumerate() {
+                let shape = match (precision, i < 3) {
+                    (Precision::F32, true) => lumen_debug::MarkerShape::Circle,
+                    (Precision::F32, false) => lumen_debug::MarkerShape::Diamond,
+                    (Precision::F64, true) => lumen_debug::MarkerShape::Dot,
+                    (Precision::F64, false) => lumen_debug::MarkerShape::Cross,
+                };
+                o.marker(
+                    *p,
+                    shape,
+                    &ArrowStyle::new(c).with_width(1.5).with_head(8.0),
+                );
+            }
         }
         legend.push((*scene, c));
     }
-    legend.push(("circles: spp 1/4/16, diamonds: adaptive", Color::GRAY));
+    legend.push(("f32: circles spp 1/4/16, diamonds adaptive", Color::GRAY));
+    legend.push(("f64: dots spp 1/4/16, crosses adaptive", Color::GRAY));
     o.legend_at(lumen_debug::Corner::TopRight, &legend);
     image::save_buffer(path, &o.to_rgb8(), w, h, image::ColorType::Rgb8).map_err(|e| e.to_string())
 }

@@ -5,46 +5,15 @@
 //! of each pixel (an observer closure sees every light's evaluation), so they cannot drift
 //! apart.
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::AtomicU64;
 
-use glam::Vec3;
-use lumen_geometry::{Hit, Ray};
-use lumen_shading::{face_forward, light_terms, reflect, shade, LightSample, LightTerms, Terms};
-use rayon::prelude::*;
-
-use crate::data::SceneView;
+use super::data::SceneView;
+use super::geometry::{Hit, Ray};
+use super::shading::{face_forward, light_terms, reflect, shade, LightSample, LightTerms, Terms};
+use super::{to_f32, Real, Vec3};
 use crate::frame::Frame;
+use crate::pass::{run_pass, RenderOptions, RenderStats};
 use crate::sampling::{needs_more, offsets, Sampling};
-
-/// How to run the pass.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct RenderOptions {
-    /// Worker threads; `None` uses rayon's global pool (all cores).
-    pub threads: Option<usize>,
-    /// Camera rays per pixel (antialiasing) for the beauty image.
-    pub sampling: Sampling,
-}
-
-/// Ray counts of one pass.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct RenderStats {
-    /// Camera rays traced.
-    pub primary_rays: u64,
-    /// Shadow rays traced.
-    pub shadow_rays: u64,
-    /// Shadow rays not traced because the light could not contribute there.
-    pub shadow_rays_skipped: u64,
-}
-
-impl RenderStats {
-    fn add(self, o: RenderStats) -> RenderStats {
-        RenderStats {
-            primary_rays: self.primary_rays + o.primary_rays,
-            shadow_rays: self.shadow_rays + o.shadow_rays,
-            shadow_rays_skipped: self.shadow_rays_skipped + o.shadow_rays_skipped,
-        }
-    }
-}
 
 /// Everything the pass found along one camera ray.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -170,11 +139,8 @@ pub fn shade_pixel(view: &SceneView<'_>, i: u32, j: u32) -> Vec3 {
     trace(view, &view.camera.camera.pixel_ray(i, j)).value
 }
 
-/// Runs `per_pixel(i, j, stats)` for every pixel (column `i`, row `j`), in parallel, and
-/// collects the results row by row from the top.
-///
-/// Rows are independent work items, so the result is the same bit for bit whatever the
-/// number of threads. `rows_done` is incremented after each row, for progress display.
+/// Runs `per_pixel(i, j, stats)` for every pixel of the view's camera (column `i`, row `j`),
+/// in parallel, and collects the results row by row from the top; see [`run_pass`].
 pub fn render_pass<T, F>(
     view: &SceneView<'_>,
     options: &RenderOptions,
@@ -186,35 +152,7 @@ where
     F: Fn(u32, u32, &mut RenderStats) -> T + Sync,
 {
     let cam = &view.camera.camera;
-    let (width, height) = (cam.width(), cam.height());
-    let pass = || {
-        let rows: Vec<(Vec<T>, RenderStats)> = (0..height)
-            .into_par_iter()
-            .map(|j| {
-                let mut stats = RenderStats::default();
-                let row = (0..width).map(|i| per_pixel(i, j, &mut stats)).collect();
-                if let Some(done) = rows_done {
-                    done.fetch_add(1, Ordering::Relaxed);
-                }
-                (row, stats)
-            })
-            .collect();
-        let mut pixels = Vec::with_capacity(width as usize * height as usize);
-        let mut stats = RenderStats::default();
-        for (row, s) in rows {
-            pixels.extend(row);
-            stats = stats.add(s);
-        }
-        (pixels, stats)
-    };
-    match options.threads {
-        Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
-            Ok(pool) => pool.install(pass),
-            // A pool that cannot be made (no threads left) still renders, on the global pool.
-            Err(_) => pass(),
-        },
-        None => pass(),
-    }
+    run_pass(cam.width(), cam.height(), options, rows_done, per_pixel)
 }
 
 /// Renders the beauty image: the luminance of every pixel, sampled as `options.sampling` says.
@@ -226,7 +164,7 @@ pub fn render_frame(
     let cam = &view.camera.camera;
     let (width, height) = (cam.width(), cam.height());
     let centre = |i, j, stats: &mut RenderStats| {
-        trace_observed(view, &cam.pixel_ray(i, j), stats, |_| {}).value
+        to_f32(trace_observed(view, &cam.pixel_ray(i, j), stats, |_| {}).value)
     };
     let (pixels, stats) = match options.sampling {
         Sampling::Center => render_pass(view, options, rows_done, centre),
@@ -260,24 +198,24 @@ fn render_samples(
     options: &RenderOptions,
     rows_done: Option<&AtomicU64>,
     n: u32,
-    only: Option<(&[bool], &[Vec3])>,
-) -> (Vec<Vec3>, RenderStats) {
+    only: Option<(&[bool], &[glam::Vec3])>,
+) -> (Vec<glam::Vec3>, RenderStats) {
     let cam = &view.camera.camera;
     let width = cam.width() as usize;
     let cells = offsets(n);
-    let scale = 1.0 / cells.len() as f32;
+    let scale = 1.0 / cells.len() as Real;
     render_pass(view, options, rows_done, |i, j, stats| {
         if let Some((marks, image)) = only {
             let k = j as usize * width + i as usize;
             if !marks.get(k).copied().unwrap_or(true) {
-                return image.get(k).copied().unwrap_or(Vec3::ZERO);
+                return image.get(k).copied().unwrap_or(glam::Vec3::ZERO);
             }
         }
         let mut sum = Vec3::ZERO;
         for &(dx, dy) in &cells {
-            let ray = cam.ray_at(i as f32 + dx, j as f32 + dy);
+            let ray = cam.ray_at(i as Real + dx as Real, j as Real + dy as Real);
             sum += trace_observed(view, &ray, stats, |_| {}).value;
         }
-        sum * scale
+        to_f32(sum * scale)
     })
 }

@@ -1,0 +1,138 @@
+//! Flat render data: what the per-pixel pass reads instead of the world.
+
+use bevy_ecs::prelude::{Entity, Resource};
+use lumen_geometry::PrimId;
+use lumen_scene::{Affine, Placement, Shape};
+
+use super::geometry::{self, Geometry, GeometryBuilder, PinholeCamera};
+use super::shading::{Light, Material};
+use super::{affine, real3, Vec3};
+
+/// The intersection data: every primitive of every object, and which object each belongs to.
+#[derive(Resource)]
+pub struct RenderGeometry {
+    /// Primitives and their BVH.
+    pub geometry: Geometry,
+    /// For each primitive, the index of its object in [`RenderGeometry::objects`].
+    pub prim_object: Vec<u32>,
+    /// The entity of each object, in object-index order.
+    pub objects: Vec<Entity>,
+}
+
+impl RenderGeometry {
+    /// Geometry with no objects at all.
+    pub fn empty() -> Self {
+        RenderGeometry {
+            geometry: GeometryBuilder::new().build(),
+            prim_object: Vec::new(),
+            objects: Vec::new(),
+        }
+    }
+
+    /// Puts `objects` (entity, shape, placement, general affine map), in the order given, into
+    /// one geometry: each object's primitives get consecutive PrimIds.
+    pub fn extract<'a>(
+        objects: impl IntoIterator<
+            Item = (Entity, &'a Shape, Option<&'a Placement>, Option<&'a Affine>),
+        >,
+    ) -> Self {
+        let mut builder = GeometryBuilder::new();
+        let mut prim_object = Vec::new();
+        let mut ids = Vec::new();
+        for (index, (entity, shape, placement, general)) in objects.into_iter().enumerate() {
+            let added = add_object(&mut builder, shape, placement, general);
+            prim_object.extend(std::iter::repeat_n(index as u32, added));
+            ids.push(entity);
+        }
+        RenderGeometry {
+            geometry: builder.build(),
+            prim_object,
+            objects: ids,
+        }
+    }
+
+    /// The object index of a primitive.
+    pub fn object_of(&self, prim: PrimId) -> u32 {
+        self.prim_object[prim as usize]
+    }
+}
+
+/// The camera and the world-wide light and colour settings.
+#[derive(Resource)]
+pub struct RenderCamera {
+    /// The pinhole camera rays come from.
+    pub camera: PinholeCamera,
+    /// The ambient light intensity `a`.
+    pub ambient: Vec3,
+    /// The colour of rays that hit nothing.
+    pub background: Vec3,
+}
+
+/// Borrowed view of all render data: the only input of the per-pixel pass.
+#[derive(Clone, Copy)]
+pub struct SceneView<'a> {
+    /// Intersection data.
+    pub geometry: &'a RenderGeometry,
+    /// Materials by object.
+    pub materials: &'a [Material],
+    /// Lights.
+    pub lights: &'a [Light],
+    /// Camera, ambient and background.
+    pub camera: &'a RenderCamera,
+}
+
+/// Adds one object's primitives; returns how many.
+fn add_object(
+    builder: &mut GeometryBuilder,
+    shape: &Shape,
+    placement: Option<&Placement>,
+    general: Option<&Affine>,
+) -> usize {
+    match (shape, general) {
+        // A general affine map: spheres become ellipsoids, flat shapes are mapped here
+        // (normals by the inverse transpose).
+        (Shape::Sphere(s), Some(Affine(m))) => {
+            builder.ellipsoid(geometry::Ellipsoid::new((*s).into(), affine(*m)));
+            1
+        }
+        (Shape::Plane(p), Some(Affine(m))) => {
+            let m = affine(*m);
+            let normal = m.matrix3.inverse().transpose() * real3(p.normal);
+            builder.plane(geometry::Plane {
+                point: m.transform_point3(real3(p.point)),
+                normal: Vec3::from(normal).normalize_or_zero(),
+            });
+            1
+        }
+        (Shape::Triangle(t), Some(Affine(m))) => {
+            let m = affine(*m);
+            let v = t.v.map(|p| m.transform_point3(real3(p)));
+            let n = m.matrix3.inverse().transpose();
+            let normals = t
+                .normals
+                .map(|ns| ns.map(|x| Vec3::from(n * real3(x)).normalize_or_zero()));
+            builder.triangle(geometry::Triangle { v, normals });
+            1
+        }
+        (Shape::Mesh(mesh), Some(Affine(m))) => {
+            let placed = placement.copied().unwrap_or_default().to_affine();
+            builder.mesh(mesh, affine(*m * placed)).len()
+        }
+        (Shape::Sphere(s), None) => {
+            builder.sphere((*s).into());
+            1
+        }
+        (Shape::Plane(p), None) => {
+            builder.plane((*p).into());
+            1
+        }
+        (Shape::Triangle(t), None) => {
+            builder.triangle((*t).into());
+            1
+        }
+        (Shape::Mesh(mesh), None) => {
+            let placed = placement.copied().unwrap_or_default().to_affine();
+            builder.mesh(mesh, affine(placed)).len()
+        }
+    }
+}

@@ -1,0 +1,44 @@
+//! The pass in f32: the default, and the only precision of probes, AOVs and overlays
+//! (re-exported at the crate root).
+//!
+//! `kernel/data.rs` and `kernel/trace.rs` are compiled once here and once in
+//! [`crate::double`], over the matching instantiations of `lumen-geometry` and
+//! `lumen-shading`, so the f64 reference runs the very same shading routine.
+// The shared source converts and casts between types that differ only in the f64 build.
+#![allow(clippy::useless_conversion, clippy::unnecessary_cast)]
+
+use lumen_geometry::single as geometry;
+use lumen_shading::single as shading;
+
+/// The working float type of this instantiation.
+pub type Real = f32;
+/// 3-vector of [`Real`].
+pub type Vec3 = glam::Vec3;
+
+/// The image's f32 value (the identity here).
+#[inline(always)]
+fn to_f32(v: Vec3) -> glam::Vec3 {
+    v
+}
+
+/// The scene's f32 vector in this precision (the identity here).
+#[inline(always)]
+fn real3(v: glam::Vec3) -> Vec3 {
+    v
+}
+
+/// The scene's f32 affine map in this precision (the identity here).
+#[inline(always)]
+fn affine(m: glam::Affine3A) -> geometry::Affine {
+    m
+}
+
+#[path = "kernel/data.rs"]
+mod data;
+#[path = "kernel/trace.rs"]
+mod trace;
+
+pub use data::{RenderCamera, RenderGeometry, SceneView};
+pub use trace::{
+    render_frame, render_pass, shade_pixel, trace, trace_observed, LightEval, PixelTrace,
+};
