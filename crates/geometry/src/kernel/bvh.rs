@@ -194,9 +194,10 @@ impl BoxRay {
 }
 
 /// Collapses the binary `bvh` below `b2` into 4-wide nodes; returns the index of the node made.
-struct Collapser<'a> {
+struct Collapser<'a, P> {
     bvh: &'a Bvh2,
-    prims: &'a [BvhPrim],
+    /// The primitive of a build index.
+    prim_at: &'a P,
     /// obvhs' leaf order of the primitives (leaves are contiguous ranges), which becomes ours.
     order: Vec<u32>,
     /// What kinds `prims` holds: when only one, leaves need no sorting by kind.
@@ -207,7 +208,7 @@ struct Collapser<'a> {
     max_depth: usize,
 }
 
-impl Collapser<'_> {
+impl<P: Fn(usize) -> BvhPrim> Collapser<'_, P> {
     /// A leaf's (child, meta): its range of `order`, triangles put first.
     fn leaf(&mut self, b2: usize) -> (u32, u32) {
         let node = &self.bvh.nodes[b2];
@@ -217,12 +218,12 @@ impl Collapser<'_> {
             (true, false) => (count, 0),
             (false, true) => (0, count),
             _ => {
-                let prims = self.prims;
+                let prim_at = self.prim_at;
                 let range = &mut self.order[first as usize..(first + count) as usize];
-                range.sort_by_key(|&i| matches!(prims[i as usize], BvhPrim::Sphere { .. }));
+                range.sort_by_key(|&i| matches!(prim_at(i as usize), BvhPrim::Sphere { .. }));
                 let n_tri = range
                     .iter()
-                    .filter(|&&i| matches!(prims[i as usize], BvhPrim::Triangle { .. }))
+                    .filter(|&&i| matches!(prim_at(i as usize), BvhPrim::Triangle { .. }))
                     .count() as u32;
                 (n_tri, count - n_tri)
             }
@@ -290,34 +291,59 @@ impl Collapser<'_> {
 }
 
 impl Bvh {
-    /// Builds over `prims` (whose triangles index `normals`); None when there is nothing to bound.
-    pub(crate) fn build(
-        prims: &[BvhPrim],
+    /// Builds over the `count` primitives `prim_at(0..count)` (whose triangles index `normals`);
+    /// None when there is nothing to bound.
+    ///
+    /// The primitives are read through `prim_at` rather than from a slice so that the caller's
+    /// own table is the only copy of them until the leaves are written (a 1M-triangle mesh
+    /// would otherwise hold a second 48 MB array during the whole build).
+    pub(crate) fn build<P>(
+        count: usize,
+        prim_at: P,
         normals: &[[Vec3; 3]],
         params: BvhBuildParams,
-    ) -> Option<Bvh> {
-        if prims.is_empty() {
+    ) -> Option<Bvh>
+    where
+        P: Fn(usize) -> BvhPrim + Sync,
+    {
+        if count == 0 {
             return None;
         }
-        let bounds: Vec<(Vec3, Vec3)> = prims.par_iter().map(BvhPrim::bounds).collect();
-        let magnitude = bounds
-            .par_iter()
-            .fold(|| Vec3::ZERO, |m, (lo, hi)| m.max(lo.abs()).max(hi.abs()))
+        let magnitude = (0..count)
+            .into_par_iter()
+            .fold(
+                || Vec3::ZERO,
+                |m, i| {
+                    let (lo, hi) = prim_at(i).bounds();
+                    m.max(lo.abs()).max(hi.abs())
+                },
+            )
             .reduce(|| Vec3::ZERO, Vec3::max);
         // Relative to the scene, so no absolute epsilon; see PAD_ULPS. The leaf boxes are padded
         // when the 4-wide nodes are written, so the build sees the exact boxes.
         let pad = magnitude * (PAD_ULPS * Real::EPSILON);
-        let boxes: Vec<Aabb> = bounds.par_iter().map(|&(lo, hi)| f32_box(lo, hi)).collect();
-        drop(bounds);
+        let boxes: Vec<Aabb> = (0..count)
+            .into_par_iter()
+            .map(|i| {
+                let (lo, hi) = prim_at(i).bounds();
+                f32_box(lo, hi)
+            })
+            .collect();
         let mut bvh2 = build_bvh2(&boxes, params, &mut Duration::default());
         drop(boxes);
         let order = std::mem::take(&mut bvh2.primitive_indices);
+        let has_tris = (0..count)
+            .into_par_iter()
+            .any(|i| matches!(prim_at(i), BvhPrim::Triangle { .. }));
+        let has_spheres = (0..count)
+            .into_par_iter()
+            .any(|i| matches!(prim_at(i), BvhPrim::Sphere { .. }));
         let mut c = Collapser {
             bvh: &bvh2,
-            prims,
+            prim_at: &prim_at,
             order,
-            has_tris: prims.iter().any(|p| matches!(p, BvhPrim::Triangle { .. })),
-            has_spheres: prims.iter().any(|p| matches!(p, BvhPrim::Sphere { .. })),
+            has_tris,
+            has_spheres,
             pad,
             nodes: Vec::with_capacity(bvh2.nodes.len() / 3 + 1),
             max_depth: 0,
@@ -329,7 +355,7 @@ impl Bvh {
         // The gather into leaf order is random access into `prims`: done in parallel.
         let leaf_prims: Vec<LeafPrim> = order
             .par_iter()
-            .map(|&i| match prims[i as usize] {
+            .map(|&i| match prim_at(i as usize) {
                 BvhPrim::Triangle { v, id, .. } => LeafPrim { v, id },
                 BvhPrim::Sphere { center, radius, id } => LeafPrim {
                     v: [center, Vec3::new(radius, 0.0, 0.0), Vec3::ZERO],
@@ -342,7 +368,7 @@ impl Bvh {
         } else {
             order
                 .par_iter()
-                .map(|&i| match prims[i as usize] {
+                .map(|&i| match prim_at(i as usize) {
                     BvhPrim::Triangle { normals: n, .. } if n != NO_NORMALS => normals[n as usize],
                     _ => [Vec3::ZERO; 3],
                 })

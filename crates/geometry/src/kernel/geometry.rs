@@ -19,12 +19,18 @@ use crate::{BuildQuality, PrimId, TriangleMesh};
 const NO_PRIM: PrimId = PrimId::MAX;
 
 /// What a builder was given, in PrimId order.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 enum Input {
     Sphere(Sphere),
     Plane(Plane),
-    Ellipsoid(Ellipsoid),
-    Triangle(Triangle),
+    /// Boxed: an ellipsoid is ten times the size of a triangle, and rare.
+    Ellipsoid(Box<Ellipsoid>),
+    /// Vertices, and the index of the vertex normals in `GeometryBuilder::normals` or
+    /// `NO_NORMALS` (a whole `Triangle` would make every input 80 bytes instead of 44).
+    Triangle {
+        v: [Vec3; 3],
+        normals: u32,
+    },
     /// A mesh face that could not be read (index out of range): kept for its PrimId, never hit.
     Invalid,
 }
@@ -33,6 +39,8 @@ enum Input {
 #[derive(Clone, Debug, Default)]
 pub struct GeometryBuilder {
     inputs: Vec<Input>,
+    /// Vertex normals of the triangles that have them, indexed by `Input::Triangle::normals`.
+    normals: Vec<[Vec3; 3]>,
 }
 
 impl GeometryBuilder {
@@ -53,6 +61,17 @@ impl GeometryBuilder {
         id
     }
 
+    /// Stores a triangle's vertex normals; the index for `Input::Triangle::normals`.
+    fn add_normals(&mut self, normals: Option<[Vec3; 3]>) -> u32 {
+        match normals {
+            Some(n) => {
+                self.normals.push(n);
+                (self.normals.len() - 1) as u32
+            }
+            None => NO_NORMALS,
+        }
+    }
+
     /// Adds a sphere (one with a non-finite centre or radius ≤ 0 is kept but never hit).
     pub fn sphere(&mut self, s: Sphere) -> PrimId {
         self.push(Input::Sphere(s))
@@ -61,7 +80,7 @@ impl GeometryBuilder {
     /// Adds a sphere placed by a general affine map: an ellipsoid. Tested beside the BVH, like
     /// planes (a scene has few); a singular map makes a primitive that is never hit.
     pub fn ellipsoid(&mut self, e: Ellipsoid) -> PrimId {
-        self.push(Input::Ellipsoid(e))
+        self.push(Input::Ellipsoid(Box::new(e)))
     }
 
     /// Adds an infinite plane (its normal is normalised; a zero or non-finite one is never hit).
@@ -71,7 +90,8 @@ impl GeometryBuilder {
 
     /// Adds a triangle (a degenerate one keeps its PrimId but is never hit).
     pub fn triangle(&mut self, t: Triangle) -> PrimId {
-        self.push(Input::Triangle(t))
+        let normals = self.add_normals(t.normals);
+        self.push(Input::Triangle { v: t.v, normals })
     }
 
     /// Adds every face of `mesh` placed by `transform` (points by the affine map, normals by its inverse transpose, renormalised); returns the PrimIds of the faces, consecutive.
@@ -108,11 +128,12 @@ impl GeometryBuilder {
                 self.push(Input::Invalid);
                 continue;
             }
-            let t = Triangle {
+            let n = normals.as_ref().map(|n| [n[a], n[b], n[c]]);
+            let normals = self.add_normals(n);
+            self.push(Input::Triangle {
                 v: [positions[a], positions[b], positions[c]],
-                normals: normals.as_ref().map(|n| [n[a], n[b], n[c]]),
-            };
-            self.push(Input::Triangle(t));
+                normals,
+            });
         }
         let end = PrimId::try_from(self.inputs.len()).expect("more than u32::MAX primitives");
         start..end
@@ -125,32 +146,28 @@ impl GeometryBuilder {
 
     /// Builds the acceleration structure with the given build-time/traversal-speed trade-off.
     pub fn build_with_quality(self, quality: BuildQuality) -> Geometry {
+        let GeometryBuilder { inputs, normals } = self;
         // The f64 degeneracy test is the costly part of sorting the inputs: run it in parallel.
-        let keep: Vec<bool> = self
-            .inputs
+        let keep: Vec<bool> = inputs
             .par_iter()
             .map(|input| match input {
                 Input::Sphere(s) => s.is_valid(),
-                Input::Triangle(t) => face_normal(&t.v).is_some(),
+                Input::Triangle { v, .. } => face_normal(v).is_some(),
                 Input::Ellipsoid(e) => e.is_valid(),
                 Input::Plane(_) | Input::Invalid => true,
             })
             .collect();
-        let mut prims = Vec::with_capacity(self.inputs.len());
-        let mut vertex_normals = Vec::new();
+        let mut prims = Vec::with_capacity(inputs.len());
         let mut planes = Vec::new();
         let mut ellipsoids = Vec::new();
-        let mut bounded = Vec::with_capacity(self.inputs.len());
-        for (id, (input, keep)) in self.inputs.into_iter().zip(keep).enumerate() {
+        // PrimIds of the primitives the BVH bounds; the BVH reads them from `inputs` itself.
+        let mut bounded: Vec<PrimId> = Vec::new();
+        for (id, (input, &keep)) in inputs.iter().zip(&keep).enumerate() {
             let id = id as PrimId;
             let prim = match input {
                 Input::Sphere(s) if keep => {
-                    bounded.push(BvhPrim::Sphere {
-                        center: s.center,
-                        radius: s.radius,
-                        id,
-                    });
-                    Prim::Sphere(s)
+                    bounded.push(id);
+                    Prim::Sphere(*s)
                 }
                 Input::Plane(p) => match p.normal.try_normalize() {
                     Some(normal) if p.point.is_finite() => {
@@ -164,23 +181,12 @@ impl GeometryBuilder {
                     _ => Prim::Degenerate,
                 },
                 Input::Ellipsoid(e) if keep => {
-                    ellipsoids.push((e, id));
+                    ellipsoids.push((**e, id));
                     Prim::Ellipsoid((ellipsoids.len() - 1) as u32)
                 }
                 // Degenerate triangles are skipped here, so no test ever sees them.
-                Input::Triangle(t) if keep => {
-                    let normals = match t.normals {
-                        Some(n) => {
-                            vertex_normals.push(n);
-                            (vertex_normals.len() - 1) as u32
-                        }
-                        None => NO_NORMALS,
-                    };
-                    bounded.push(BvhPrim::Triangle {
-                        v: t.v,
-                        id,
-                        normals,
-                    });
+                Input::Triangle { .. } if keep => {
+                    bounded.push(id);
                     // The slot is filled in once the BVH has put the triangle in leaf order.
                     Prim::Triangle { slot: NO_SLOT }
                 }
@@ -188,8 +194,22 @@ impl GeometryBuilder {
             };
             prims.push(prim);
         }
-        let bvh = Bvh::build(&bounded, &vertex_normals, quality.params());
-        drop((bounded, vertex_normals));
+        drop(keep);
+        let prim_at = |i: usize| {
+            let id = bounded[i];
+            match inputs[id as usize] {
+                Input::Triangle { v, normals } => BvhPrim::Triangle { v, id, normals },
+                Input::Sphere(s) => BvhPrim::Sphere {
+                    center: s.center,
+                    radius: s.radius,
+                    id,
+                },
+                // `bounded` holds the PrimIds of spheres and triangles only.
+                _ => unreachable!("only spheres and triangles are bounded"),
+            }
+        };
+        let bvh = Bvh::build(bounded.len(), prim_at, &normals, quality.params());
+        drop((inputs, bounded, normals));
         if let Some(bvh) = &bvh {
             // Triangles are stored once, in the BVH's leaf order; the PrimId table points there.
             for slot in 0..bvh.prim_count() as u32 {

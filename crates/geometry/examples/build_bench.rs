@@ -1,0 +1,267 @@
+//! Binary BVH build: the binned-SAH builder (`src/binned.rs`) against obvhs' `fast_build` PLOC.
+//!
+//! `cargo run --release -p lumen-geometry --example build_bench -- [1m|4m|TRIANGLES] [RUNS] [binned]`
+//!
+//! Builds over the boxes of a displaced cube sphere (the idea of lumen's `gen-mesh` blob:
+//! 12 n² triangles, six seeded sine waves displacing the unit sphere radially), 1M triangles by
+//! default. Prints the median (and min/max) of RUNS (default 5) build times of each builder,
+//! their SAH costs, node counts, leaf-size histograms, depth and peak memory (peak resident
+//! set above the resident set before the build, from /proc/self/status after resetting the
+//! peak through /proc/self/clear_refs; Linux only, else 0). `binned` times only our builder
+//! (for profiling).
+
+/// The builder under test, compiled into the example (it is crate-private in the library).
+#[path = "../src/binned.rs"]
+mod binned;
+
+use std::time::{Duration, Instant};
+
+use glam::{Vec3, Vec3A};
+use obvhs::aabb::Aabb;
+use obvhs::bvh2::Bvh2;
+use obvhs::BvhBuildParams;
+
+/// Leaf size limit given to both builders (lumen's default quality passes fast_build's 8).
+const MAX_LEAF: u32 = 8;
+
+/// splitmix64: a deterministic PRNG without dependencies.
+struct SplitMix(u64);
+
+impl SplitMix {
+    /// Uniform in [0, 1).
+    fn f32(&mut self) -> f32 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
+/// Triangle boxes of a cube sphere with `n × n` cells per face, displaced radially by six
+/// seeded sine waves of relative amplitude 0.15.
+fn blob_boxes(n: u32, seed: u64) -> Vec<Aabb> {
+    let mut rng = SplitMix(seed);
+    let waves: Vec<(Vec3, f32)> = (0..6)
+        .map(|_| {
+            let dir = Vec3::new(rng.f32(), rng.f32(), rng.f32()) * 2.0 - 1.0;
+            let k = dir.normalize_or(Vec3::X) * (2.0 + 3.0 * rng.f32());
+            (k, std::f32::consts::TAU * rng.f32())
+        })
+        .collect();
+    let displace = |p: Vec3| {
+        let s: f32 = waves.iter().map(|(k, ph)| (k.dot(p) + ph).sin()).sum();
+        p * (1.0 + 0.15 * s / waves.len() as f32)
+    };
+    let axes = [
+        (Vec3::X, Vec3::Y, Vec3::Z),
+        (Vec3::NEG_X, Vec3::Z, Vec3::Y),
+        (Vec3::Y, Vec3::Z, Vec3::X),
+        (Vec3::NEG_Y, Vec3::X, Vec3::Z),
+        (Vec3::Z, Vec3::X, Vec3::Y),
+        (Vec3::NEG_Z, Vec3::Y, Vec3::X),
+    ];
+    let side = n as usize + 1;
+    let mut boxes = Vec::with_capacity(12 * (n * n) as usize);
+    for (normal, a, b) in axes {
+        // This face's grid of displaced vertices, then two triangles per cell.
+        let grid: Vec<Vec3A> = (0..side * side)
+            .map(|k| {
+                let (i, j) = ((k / side) as f32, (k % side) as f32);
+                let c = normal + a * (2.0 * i / n as f32 - 1.0) + b * (2.0 * j / n as f32 - 1.0);
+                displace(c.normalize()).into()
+            })
+            .collect();
+        for i in 0..side - 1 {
+            for j in 0..side - 1 {
+                let q = [
+                    grid[i * side + j],
+                    grid[(i + 1) * side + j],
+                    grid[(i + 1) * side + j + 1],
+                    grid[i * side + j + 1],
+                ];
+                boxes.push(Aabb::from_points(&[q[0], q[1], q[2]]));
+                boxes.push(Aabb::from_points(&[q[0], q[2], q[3]]));
+            }
+        }
+    }
+    boxes
+}
+
+/// A field of /proc/self/status in bytes (0 when unavailable).
+fn status_bytes(field: &str) -> u64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix(field))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<u64>().ok())
+        .map_or(0, |kb| kb * 1024)
+}
+
+/// Runs `build` once and returns its result and its peak resident memory above the start.
+fn peak_memory(build: impl FnOnce() -> Bvh2) -> (Bvh2, u64) {
+    // "5" resets VmHWM to the current resident set (Linux >= 4.0).
+    let _ = std::fs::write("/proc/self/clear_refs", "5");
+    let before = status_bytes("VmRSS:");
+    let bvh = build();
+    let peak = status_bytes("VmHWM:");
+    (bvh, peak.saturating_sub(before))
+}
+
+/// Bytes of the Bvh2's node and index arrays (the output, as allocated).
+fn output_bytes(bvh: &Bvh2) -> u64 {
+    (bvh.nodes.capacity() * std::mem::size_of::<obvhs::bvh2::node::Bvh2Node>()
+        + bvh.primitive_indices.capacity() * 4) as u64
+}
+
+/// SAH cost normalised by the root's half area: inner nodes cost `c_trav`, primitives 1.
+fn sah(bvh: &Bvh2, c_trav: f64) -> f64 {
+    let cost: f64 = bvh
+        .nodes
+        .iter()
+        .map(|n| {
+            let a = n.aabb.half_area() as f64;
+            if n.prim_count > 0 {
+                a * n.prim_count as f64
+            } else {
+                a * c_trav
+            }
+        })
+        .sum();
+    cost / bvh.nodes[0].aabb.half_area() as f64
+}
+
+/// CPU time of the whole process so far (user + system, all threads), from /proc/self/stat in
+/// clock ticks of 10 ms (0 when unavailable).
+fn cpu_seconds() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // Fields after the command name (which may hold spaces) start at field 3: utime is 14.
+    let rest = stat.rsplit_once(')').map_or("", |(_, r)| r);
+    let f: Vec<u64> = rest
+        .split_whitespace()
+        .skip(11)
+        .take(2)
+        .filter_map(|v| v.parse().ok())
+        .collect();
+    f.iter().sum::<u64>() as f64 / 100.0
+}
+
+/// Wall time of `runs` calls of `build`: (median, min, max), and the mean CPU time per call
+/// (less sensitive than wall time to other jobs on a shared machine).
+fn time(runs: usize, mut build: impl FnMut() -> Bvh2) -> (Duration, Duration, Duration, f64) {
+    let cpu = cpu_seconds();
+    let mut t: Vec<Duration> = (0..runs)
+        .map(|_| {
+            let start = Instant::now();
+            let bvh = build();
+            let elapsed = start.elapsed();
+            drop(bvh);
+            elapsed
+        })
+        .collect();
+    let cpu = (cpu_seconds() - cpu) / runs as f64;
+    t.sort();
+    (t[t.len() / 2], t[0], t[t.len() - 1], cpu)
+}
+
+/// Prints the tree statistics of `bvh`.
+fn describe(name: &str, bvh: &Bvh2, peak: u64) {
+    let mut hist = [0usize; 10];
+    let mut leaves = 0;
+    for n in bvh.nodes.iter().filter(|n| n.prim_count > 0) {
+        hist[(n.prim_count as usize).min(hist.len() - 1)] += 1;
+        leaves += 1;
+    }
+    let prims = bvh.primitive_indices.len();
+    let out = output_bytes(bvh);
+    println!(
+        "{name:>8}: SAH {:.2} (c_trav 1) {:.2} (c_trav 3), {} nodes, {} leaves ({:.2} prims/leaf), \
+         depth {}",
+        sah(bvh, 1.0),
+        sah(bvh, 3.0),
+        bvh.nodes.len(),
+        leaves,
+        prims as f64 / leaves as f64,
+        bvh.depth(0),
+    );
+    let hist: Vec<String> = hist
+        .iter()
+        .enumerate()
+        .skip(1)
+        .filter(|(_, &c)| c > 0)
+        .map(|(size, c)| {
+            let plus = if size == hist.len() - 1 { "+" } else { "" };
+            format!("{size}{plus}: {:.1}%", 100.0 * *c as f64 / leaves as f64)
+        })
+        .collect();
+    println!("          leaf sizes {}", hist.join(", "));
+    println!(
+        "          peak memory above start {:.1} MB = output {:.1} MB + temporary {:.1} MB",
+        peak as f64 / 1e6,
+        out as f64 / 1e6,
+        peak.saturating_sub(out) as f64 / 1e6
+    );
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let triangles: u64 = match args.next().as_deref() {
+        None | Some("1m") => 1_000_000,
+        Some("4m") => 4_000_000,
+        Some(s) => s.parse().expect("triangle count, 1m or 4m"),
+    };
+    let runs: usize = args.next().map_or(5, |s| s.parse().expect("run count"));
+    let only_binned = args.next().as_deref() == Some("binned");
+    let n = ((triangles as f64 / 12.0).sqrt().round() as u32).max(1);
+    let boxes = blob_boxes(n, 1);
+    println!(
+        "{} triangles (displaced cube sphere, {n}² cells per face), {} threads, max leaf {MAX_LEAF}",
+        boxes.len(),
+        rayon::current_num_threads()
+    );
+
+    if only_binned {
+        // For profiling: just our builder.
+        let (m, _, _, cpu) = time(runs, || binned::build_bvh2(&boxes, MAX_LEAF));
+        println!("binned: median {:.3} s, CPU {cpu:.3} s", m.as_secs_f64());
+        return;
+    }
+    // Memory first, while the heap is fresh.
+    let (ours, ours_peak) = peak_memory(|| binned::build_bvh2(&boxes, MAX_LEAF));
+    let params = BvhBuildParams::fast_build();
+    let obvhs_build = || obvhs::bvh2::builder::build_bvh2(&boxes, params, &mut Duration::default());
+    let (theirs, theirs_peak) = peak_memory(obvhs_build);
+    describe("binned", &ours, ours_peak);
+    describe("obvhs", &theirs, theirs_peak);
+    println!(
+        "SAH ratio binned / obvhs: {:.3} (c_trav 1), {:.3} (c_trav 3)",
+        sah(&ours, 1.0) / sah(&theirs, 1.0),
+        sah(&ours, 3.0) / sah(&theirs, 3.0)
+    );
+    drop((ours, theirs));
+
+    let (om, omin, omax, ocpu) = time(runs, obvhs_build);
+    let (bm, bmin, bmax, bcpu) = time(runs, || binned::build_bvh2(&boxes, MAX_LEAF));
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("thread pool");
+    let (b1, _, _, _) = time(runs, || {
+        one.install(|| binned::build_bvh2(&boxes, MAX_LEAF))
+    });
+    println!(
+        "obvhs fast_build: median {:.3} s (min {:.3}, max {:.3}), CPU {ocpu:.3} s per build",
+        om.as_secs_f64(),
+        omin.as_secs_f64(),
+        omax.as_secs_f64()
+    );
+    println!(
+        "binned:           median {:.3} s (min {:.3}, max {:.3}), CPU {bcpu:.3} s per build; \
+         on 1 thread {:.3} s",
+        bm.as_secs_f64(),
+        bmin.as_secs_f64(),
+        bmax.as_secs_f64(),
+        b1.as_secs_f64()
+    );
+}
