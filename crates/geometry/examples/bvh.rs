@@ -1,17 +1,17 @@
 //! BVH build time and traversal speed on a generated mesh.
 //!
-//! `cargo run -p lumen-geometry --release --example bvh -- [N] [quality] [soup|terrain]`
+//! `cargo run -p lumen-geometry --release --example bvh -- [N] [soup|terrain]`
 //!
 //! N triangles (default 100 000) of either a random triangle soup in a unit cube (default;
 //! triangle size scaled so the soup has a similar depth complexity at every N, a hard case of
-//! overlapping boxes) or a height-field terrain (a typical tessellated surface). quality is one of
-//! fastest, fast, medium (default), high or all. Prints build time, then closest-hit and occlusion
+//! overlapping boxes) or a height-field terrain (a typical tessellated surface). Prints build time,
+//! then closest-hit and occlusion
 //! rays per second for 1M random rays, on one thread and on all of them.
 
 use std::time::Instant;
 
 use glam::{Affine3A, Vec3};
-use lumen_geometry::{BuildQuality, Geometry, GeometryBuilder, Ray, TriangleMesh};
+use lumen_geometry::{Geometry, GeometryBuilder, Ray, TriangleMesh};
 
 /// xorshift64*: a deterministic PRNG without dependencies.
 struct Rng(u64);
@@ -117,14 +117,14 @@ fn bench(threads: usize, rays: &[Ray], f: impl Fn(&Ray) -> bool + Sync) -> (f64,
     (rays.len() as f64 / start.elapsed().as_secs_f64(), count)
 }
 
-fn run(mesh: &TriangleMesh, quality: BuildQuality, rays: &[Ray]) {
+fn run(mesh: &TriangleMesh, rays: &[Ray]) {
     let mut builder = GeometryBuilder::new();
     builder.mesh(mesh, Affine3A::IDENTITY);
     let start = Instant::now();
-    let geometry: Geometry = builder.build_with_quality(quality);
+    let geometry: Geometry = builder.build();
     let build = start.elapsed();
     println!(
-        "{quality:?}: build {:.0} ms ({:.2} M tris/s)",
+        "build {:.0} ms ({:.2} M tris/s)",
         build.as_secs_f64() * 1e3,
         mesh.triangle_count() as f64 / build.as_secs_f64() / 1e6
     );
@@ -165,20 +165,6 @@ fn main() {
         .next()
         .map(|s| s.replace('_', "").parse().expect("N must be a number"))
         .unwrap_or(100_000);
-    let quality = args.next().unwrap_or_else(|| "medium".into());
-    let qualities: Vec<BuildQuality> = match quality.as_str() {
-        "fastest" => vec![BuildQuality::Fastest],
-        "fast" => vec![BuildQuality::Fast],
-        "medium" => vec![BuildQuality::Medium],
-        "high" => vec![BuildQuality::High],
-        "all" => vec![
-            BuildQuality::Fastest,
-            BuildQuality::Fast,
-            BuildQuality::Medium,
-            BuildQuality::High,
-        ],
-        other => panic!("unknown quality {other}: fastest, fast, medium, high or all"),
-    };
     let kind = args.next().unwrap_or_else(|| "soup".into());
     let mut rng = Rng(0x1234_5678_9abc_def1);
     let (mesh, rays) = match kind.as_str() {
@@ -191,7 +177,5 @@ fn main() {
         mesh.triangle_count(),
         rays.len()
     );
-    for q in qualities {
-        run(&mesh, q, &rays);
-    }
+    run(&mesh, &rays);
 }

@@ -1,6 +1,6 @@
 //! Trace-only rates on the peers' displaced-sphere scene (the same rays Embree is timed on).
 //!
-//! `cargo run -p lumen-geometry --release --example scene_rays -- BLOB.obj GROUND.obj [repeats] [quality]`
+//! `cargo run -p lumen-geometry --release --example scene_rays -- BLOB.obj GROUND.obj [repeats]`
 //!
 //! Primary rays: one per pixel centre at 1920x1080 from the scene's camera. Shadow rays: one per
 //! hit per light (directional, point, spot), no culling, as `bench_embree.py` casts them. Prints
@@ -9,7 +9,7 @@
 use std::time::Instant;
 
 use glam::{Affine3A, Vec3};
-use lumen_geometry::{BuildQuality, GeometryBuilder, Hit, PinholeCamera, TriangleMesh};
+use lumen_geometry::{GeometryBuilder, Hit, PinholeCamera, TriangleMesh};
 use rayon::prelude::*;
 
 /// Reads `v`, `vn` and triangular `f a//a b//b c//c` lines (what gen_mesh.py writes).
@@ -51,13 +51,6 @@ fn median(mut v: Vec<f64>) -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let repeats: usize = args.get(3).map_or(5, |s| s.parse().unwrap());
-    let quality = match args.get(4).map_or("default", String::as_str) {
-        "fastest" => BuildQuality::Fastest,
-        "fast" => BuildQuality::Fast,
-        "medium" => BuildQuality::Medium,
-        "high" => BuildQuality::High,
-        _ => BuildQuality::default(),
-    };
     let blob = read_obj(&args[1]);
     let ground = read_obj(&args[2]);
     let mut builds = Vec::new();
@@ -67,7 +60,7 @@ fn main() {
         b.mesh(&ground, Affine3A::IDENTITY);
         b.mesh(&blob, Affine3A::IDENTITY);
         let start = Instant::now();
-        geometry = Some(b.build_with_quality(quality));
+        geometry = Some(b.build());
         builds.push(start.elapsed().as_secs_f64());
     }
     let g = geometry.unwrap();
@@ -76,7 +69,7 @@ fn main() {
         g.memory_bytes() as f64 / g.prim_count() as f64
     );
     println!(
-        "{quality:?}: {} prims, build median {:.3} s of {builds:.3?}",
+        "{} prims, build median {:.3} s of {builds:.3?}",
         g.prim_count(),
         median(builds.clone())
     );

@@ -7,14 +7,14 @@
 //! * Primitives: [`Sphere`], infinite [`Plane`], [`Triangle`] (optionally with vertex normals)
 //!   and indexed [`TriangleMesh`]es placed by an affine transform.
 //! * [`GeometryBuilder`] collects them (PrimIds in insertion order) and builds a [`Geometry`]:
-//!   a 4-wide BVH (built from obvhs' parallel PLOC binary tree) over spheres and triangles, planes
+//!   a 4-wide BVH (collapsed from our parallel binned-SAH binary tree) over spheres and triangles, planes
 //!   tested beside it.
 //! * Robustness: watertight triangle test, cancellation-free sphere test, hit points carrying a
 //!   per-axis error bound that [`Geometry::occluded`] uses to leave surfaces without any fixed
 //!   epsilon, so shadows are free of acne at every scale.
 //! * [`PinholeCamera`] makes the primary rays.
 //!
-//! Build and traversal figures for 1M triangles are in [`BuildQuality`] and ARCHITECTURE.md;
+//! Build and traversal figures for 1M triangles are in ARCHITECTURE.md;
 //! `examples/bvh.rs` (random rays) and `examples/scene_rays.rs` (the peers' benchmark scene)
 //! measure them.
 //!
@@ -69,9 +69,9 @@
 // `!(x > 0.0)` is deliberate throughout: it also rejects NaN, which `x <= 0.0` would let through.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod binned;
 pub mod double;
 mod mesh;
-mod quality;
 pub mod single;
 
 #[cfg(test)]
@@ -79,7 +79,6 @@ mod tests;
 
 pub use glam::Vec3;
 pub use mesh::{MeshError, TriangleMesh};
-pub use quality::BuildQuality;
 pub use single::{
     CameraError, Ellipsoid, Geometry, GeometryBuilder, Hit, PinholeCamera, Plane, Ray, Sphere,
     Triangle,

@@ -1,6 +1,6 @@
 //! The acceleration structure over bounded primitives: a 4-wide BVH with plain f32 boxes in
-//! structure-of-arrays nodes, built by collapsing the binary BVH that obvhs' parallel PLOC
-//! builder makes, and traversed by our own conservative 4-box slab test.
+//! structure-of-arrays nodes, built by collapsing the binary BVH (obvhs' `Bvh2` layout) that our parallel
+//! binned-SAH builder (`binned.rs`) makes, and traversed by our own conservative 4-box slab test.
 //!
 //! Why not obvhs' own CWBVH8 and its traversal: its node test (a) culls every box closer than a
 //! fixed `t = 1e-4`, which breaks small scenes and contact shadows, (b) turns a zero direction
@@ -16,10 +16,8 @@
 //! time, slab distances use `(plane - o) · (1/d)` with pbrt's `1 + 2γ3` slack on the far distance,
 //! and zero direction components use an exact containment test instead of infinities.
 
-use std::time::Duration;
-
 use super::{f32_box, real3, BVec4, Real, Vec3, Vec4};
-use obvhs::{aabb::Aabb, bvh2::builder::build_bvh2, bvh2::Bvh2, BvhBuildParams};
+use obvhs::{aabb::Aabb, bvh2::Bvh2};
 use rayon::prelude::*;
 
 use super::shapes::{sphere_t, triangle_t, PreparedRay};
@@ -32,6 +30,10 @@ const PAD_ULPS: Real = 4.0;
 
 /// pbrt's 1 + 2γ3 (γ3 ≈ 1.5 ε): covers the rounding of (plane - o) * inv on both distances.
 const FAR_SLACK: Real = 1.0 + 4.0 * Real::EPSILON;
+
+/// Most primitives in a leaf. The SAH makes most leaves 2 or 3; measured on the 1M-triangle
+/// scene, a cap of 4 traced as fast as 8 and built slightly faster.
+const MAX_LEAF: u32 = 4;
 
 /// Entries of the on-stack traversal stack; deeper trees use a heap stack (checked at build).
 const STACK_SIZE: usize = 96;
@@ -198,7 +200,7 @@ struct Collapser<'a, P> {
     bvh: &'a Bvh2,
     /// The primitive of a build index.
     prim_at: &'a P,
-    /// obvhs' leaf order of the primitives (leaves are contiguous ranges), which becomes ours.
+    /// The builder's leaf order of the primitives (leaves are contiguous ranges), which becomes ours.
     order: Vec<u32>,
     /// What kinds `prims` holds: when only one, leaves need no sorting by kind.
     has_tris: bool,
@@ -228,7 +230,7 @@ impl<P: Fn(usize) -> BvhPrim> Collapser<'_, P> {
                 (n_tri, count - n_tri)
             }
         };
-        // Leaves hold at most 255 primitives (obvhs' limit), so both counts fit 16 bits.
+        // Leaves hold at most MAX_LEAF primitives, so both counts fit 16 bits.
         (first, n_tri | (n_sph << 16))
     }
 
@@ -297,12 +299,7 @@ impl Bvh {
     /// The primitives are read through `prim_at` rather than from a slice so that the caller's
     /// own table is the only copy of them until the leaves are written (a 1M-triangle mesh
     /// would otherwise hold a second 48 MB array during the whole build).
-    pub(crate) fn build<P>(
-        count: usize,
-        prim_at: P,
-        normals: &[[Vec3; 3]],
-        params: BvhBuildParams,
-    ) -> Option<Bvh>
+    pub(crate) fn build<P>(count: usize, prim_at: P, normals: &[[Vec3; 3]]) -> Option<Bvh>
     where
         P: Fn(usize) -> BvhPrim + Sync,
     {
@@ -329,7 +326,7 @@ impl Bvh {
                 f32_box(lo, hi)
             })
             .collect();
-        let mut bvh2 = build_bvh2(&boxes, params, &mut Duration::default());
+        let mut bvh2 = crate::binned::build_bvh2(&boxes, MAX_LEAF);
         drop(boxes);
         let order = std::mem::take(&mut bvh2.primitive_indices);
         let has_tris = (0..count)

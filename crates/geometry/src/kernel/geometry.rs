@@ -13,7 +13,7 @@ use super::shapes::{
     triangle_t, PreparedRay,
 };
 use super::{Ellipsoid, Hit, Plane, Ray, Sphere, Triangle};
-use crate::{BuildQuality, PrimId, TriangleMesh};
+use crate::{PrimId, TriangleMesh};
 
 /// No primitive (never a valid PrimId of a hit).
 const NO_PRIM: PrimId = PrimId::MAX;
@@ -139,13 +139,9 @@ impl GeometryBuilder {
         start..end
     }
 
-    /// Builds the acceleration structure with the default [`BuildQuality::Medium`].
+    /// Builds the geometry: the BVH over its spheres and triangles (binned SAH, see
+    /// `binned.rs`), planes and ellipsoids beside it.
     pub fn build(self) -> Geometry {
-        self.build_with_quality(BuildQuality::default())
-    }
-
-    /// Builds the acceleration structure with the given build-time/traversal-speed trade-off.
-    pub fn build_with_quality(self, quality: BuildQuality) -> Geometry {
         let GeometryBuilder { inputs, normals } = self;
         // The f64 degeneracy test is the costly part of sorting the inputs: run it in parallel.
         let keep: Vec<bool> = inputs
@@ -208,7 +204,7 @@ impl GeometryBuilder {
                 _ => unreachable!("only spheres and triangles are bounded"),
             }
         };
-        let bvh = Bvh::build(bounded.len(), prim_at, &normals, quality.params());
+        let bvh = Bvh::build(bounded.len(), prim_at, &normals);
         drop((inputs, bounded, normals));
         if let Some(bvh) = &bvh {
             // Triangles are stored once, in the BVH's leaf order; the PrimId table points there.
