@@ -50,8 +50,8 @@ pub(crate) enum BvhPrim {
         v: [Vec3; 3],
         /// Its PrimId.
         id: PrimId,
-        /// Index of its vertex normals in the table passed to [`Bvh::build`], or `NO_NORMALS`.
-        normals: u32,
+        /// Indices of its vertex normals in the pool passed to [`Bvh::build`], or `NO_NORMALS`.
+        normals: [u32; 3],
     },
     /// A valid sphere.
     Sphere {
@@ -76,7 +76,7 @@ impl BvhPrim {
 }
 
 /// `BvhPrim::Triangle::normals` of a triangle without vertex normals.
-pub(crate) const NO_NORMALS: u32 = u32::MAX;
+pub(crate) const NO_NORMALS: [u32; 3] = [u32::MAX; 3];
 
 /// A primitive in leaf order, 40 bytes: a triangle's vertices, or a sphere as
 /// `v[0]` = centre and `v[1].x` = radius (a leaf says how many of each it holds).
@@ -122,9 +122,11 @@ impl Node4 {
 pub(crate) struct Bvh {
     nodes: Vec<Node4>,
     prims: Vec<LeafPrim>,
-    /// Vertex normals by leaf slot (zero where a primitive has none, which shades exactly like
-    /// no normals); empty when no triangle has any.
-    normals: Vec<[Vec3; 3]>,
+    /// Indices into `normal_pool` of each leaf slot's vertex normals (`NO_NORMALS` where a
+    /// primitive has none); empty when no triangle has any.
+    normals: Vec<[u32; 3]>,
+    /// Vertex normals, shared by the faces of a mesh (zero ones shade as no normals).
+    normal_pool: Vec<Vec3>,
     /// Largest stack the traversal can need (3 per level + 1).
     stack_need: usize,
 }
@@ -299,7 +301,7 @@ impl Bvh {
     /// The primitives are read through `prim_at` rather than from a slice so that the caller's
     /// own table is the only copy of them until the leaves are written (a 1M-triangle mesh
     /// would otherwise hold a second 48 MB array during the whole build).
-    pub(crate) fn build<P>(count: usize, prim_at: P, normals: &[[Vec3; 3]]) -> Option<Bvh>
+    pub(crate) fn build<P>(count: usize, prim_at: P, normal_pool: Vec<Vec3>) -> Option<Bvh>
     where
         P: Fn(usize) -> BvhPrim + Sync,
     {
@@ -360,14 +362,14 @@ impl Bvh {
                 },
             })
             .collect();
-        let leaf_normals: Vec<[Vec3; 3]> = if normals.is_empty() {
+        let leaf_normals: Vec<[u32; 3]> = if normal_pool.is_empty() {
             Vec::new()
         } else {
             order
                 .par_iter()
                 .map(|&i| match prim_at(i as usize) {
-                    BvhPrim::Triangle { normals: n, .. } if n != NO_NORMALS => normals[n as usize],
-                    _ => [Vec3::ZERO; 3],
+                    BvhPrim::Triangle { normals, .. } => normals,
+                    BvhPrim::Sphere { .. } => NO_NORMALS,
                 })
                 .collect()
         };
@@ -375,6 +377,7 @@ impl Bvh {
             nodes,
             prims: leaf_prims,
             normals: leaf_normals,
+            normal_pool,
             stack_need: 3 * depth + 1,
         })
     }
@@ -541,10 +544,18 @@ impl Bvh {
 
     /// Vertex normals of the triangle in leaf slot `slot`, if it has any.
     #[inline]
-    pub(crate) fn normals(&self, slot: u32) -> Option<&[Vec3; 3]> {
-        self.normals
+    pub(crate) fn normals(&self, slot: u32) -> Option<[Vec3; 3]> {
+        let idx = self
+            .normals
             .get(slot as usize)
-            .filter(|n| n[0] != Vec3::ZERO || n[1] != Vec3::ZERO || n[2] != Vec3::ZERO)
+            .filter(|n| **n != NO_NORMALS)?;
+        let n = idx.map(|k| {
+            self.normal_pool
+                .get(k as usize)
+                .copied()
+                .unwrap_or(Vec3::ZERO)
+        });
+        (n[0] != Vec3::ZERO || n[1] != Vec3::ZERO || n[2] != Vec3::ZERO).then_some(n)
     }
 
     /// Number of primitives in leaf order (slots are `0..prim_count()`).
@@ -561,7 +572,8 @@ impl Bvh {
     pub(crate) fn memory_bytes(&self) -> usize {
         self.nodes.capacity() * std::mem::size_of::<Node4>()
             + self.prims.capacity() * std::mem::size_of::<LeafPrim>()
-            + self.normals.capacity() * std::mem::size_of::<[Vec3; 3]>()
+            + self.normals.capacity() * std::mem::size_of::<[u32; 3]>()
+            + self.normal_pool.capacity() * std::mem::size_of::<Vec3>()
     }
 }
 

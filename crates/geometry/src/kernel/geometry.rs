@@ -18,19 +18,19 @@ use crate::{PrimId, TriangleMesh};
 /// No primitive (never a valid PrimId of a hit).
 const NO_PRIM: PrimId = PrimId::MAX;
 
-/// What a builder was given, in PrimId order.
-#[derive(Clone, Debug)]
+/// What a builder was given, in PrimId order: 20 bytes (f32), everything but spheres and mesh
+/// faces kept out of line, so that a million-face mesh costs 20 MB here, not 80.
+#[derive(Clone, Copy, Debug)]
 enum Input {
     Sphere(Sphere),
-    Plane(Plane),
-    /// Boxed: an ellipsoid is ten times the size of a triangle, and rare.
-    Ellipsoid(Box<Ellipsoid>),
-    /// Vertices, and the index of the vertex normals in `GeometryBuilder::normals` or
-    /// `NO_NORMALS` (a whole `Triangle` would make every input 80 bytes instead of 44).
-    Triangle {
-        v: [Vec3; 3],
-        normals: u32,
-    },
+    /// Index in `GeometryBuilder::planes`.
+    Plane(u32),
+    /// Index in `GeometryBuilder::ellipsoids`.
+    Ellipsoid(u32),
+    /// Index in `GeometryBuilder::triangles`.
+    Triangle(u32),
+    /// A mesh face: indices into `GeometryBuilder::positions` (and `vertex_normals`).
+    Face([u32; 3]),
     /// A mesh face that could not be read (index out of range): kept for its PrimId, never hit.
     Invalid,
 }
@@ -39,8 +39,14 @@ enum Input {
 #[derive(Clone, Debug, Default)]
 pub struct GeometryBuilder {
     inputs: Vec<Input>,
-    /// Vertex normals of the triangles that have them, indexed by `Input::Triangle::normals`.
-    normals: Vec<[Vec3; 3]>,
+    planes: Vec<Plane>,
+    ellipsoids: Vec<Ellipsoid>,
+    triangles: Vec<Triangle>,
+    /// Every mesh's vertices, placed.
+    positions: Vec<Vec3>,
+    /// Vertex normals aligned with `positions` (zero for meshes without any), or empty while
+    /// no mesh has normals.
+    vertex_normals: Vec<Vec3>,
 }
 
 impl GeometryBuilder {
@@ -61,17 +67,6 @@ impl GeometryBuilder {
         id
     }
 
-    /// Stores a triangle's vertex normals; the index for `Input::Triangle::normals`.
-    fn add_normals(&mut self, normals: Option<[Vec3; 3]>) -> u32 {
-        match normals {
-            Some(n) => {
-                self.normals.push(n);
-                (self.normals.len() - 1) as u32
-            }
-            None => NO_NORMALS,
-        }
-    }
-
     /// Adds a sphere (one with a non-finite centre or radius ≤ 0 is kept but never hit).
     pub fn sphere(&mut self, s: Sphere) -> PrimId {
         self.push(Input::Sphere(s))
@@ -80,18 +75,20 @@ impl GeometryBuilder {
     /// Adds a sphere placed by a general affine map: an ellipsoid. Tested beside the BVH, like
     /// planes (a scene has few); a singular map makes a primitive that is never hit.
     pub fn ellipsoid(&mut self, e: Ellipsoid) -> PrimId {
-        self.push(Input::Ellipsoid(Box::new(e)))
+        self.ellipsoids.push(e);
+        self.push(Input::Ellipsoid((self.ellipsoids.len() - 1) as u32))
     }
 
     /// Adds an infinite plane (its normal is normalised; a zero or non-finite one is never hit).
     pub fn plane(&mut self, p: Plane) -> PrimId {
-        self.push(Input::Plane(p))
+        self.planes.push(p);
+        self.push(Input::Plane((self.planes.len() - 1) as u32))
     }
 
     /// Adds a triangle (a degenerate one keeps its PrimId but is never hit).
     pub fn triangle(&mut self, t: Triangle) -> PrimId {
-        let normals = self.add_normals(t.normals);
-        self.push(Input::Triangle { v: t.v, normals })
+        self.triangles.push(t);
+        self.push(Input::Triangle((self.triangles.len() - 1) as u32))
     }
 
     /// Adds every face of `mesh` placed by `transform` (points by the affine map, normals by its inverse transpose, renormalised); returns the PrimIds of the faces, consecutive.
@@ -102,38 +99,47 @@ impl GeometryBuilder {
     /// are ignored if their count does not match the positions.
     pub fn mesh(&mut self, mesh: &TriangleMesh, transform: Affine) -> Range<PrimId> {
         let start = PrimId::try_from(self.inputs.len()).expect("more than u32::MAX primitives");
-        let positions: Vec<Vec3> = mesh
-            .positions
-            .iter()
-            .map(|&p| transform.transform_point3(real3(p)))
-            .collect();
-        let normal_matrix: Mat3 = transform.matrix3.inverse().transpose();
-        let normals: Option<Vec<Vec3>> = mesh
-            .normals
-            .as_ref()
-            .filter(|n| n.len() == mesh.positions.len())
-            .map(|n| {
-                n.iter()
-                    .map(|&n| (normal_matrix * real3(n)).normalize_or_zero())
-                    .collect()
-            });
+        let base = self.positions.len();
+        // Faces index the shared vertex table with u32s: a mesh that would overflow it (over
+        // 4G vertices in all) keeps its PrimIds but is never hit.
+        let fits = u32::try_from(base + mesh.positions.len()).is_ok();
+        if fits {
+            self.positions.extend(
+                mesh.positions
+                    .iter()
+                    .map(|&p| transform.transform_point3(real3(p))),
+            );
+            let normals = mesh
+                .normals
+                .as_ref()
+                .filter(|n| n.len() == mesh.positions.len());
+            if let Some(normals) = normals {
+                let normal_matrix: Mat3 = transform.matrix3.inverse().transpose();
+                // Earlier meshes without normals get zeros, which shade as no normals.
+                self.vertex_normals.resize(base, Vec3::ZERO);
+                self.vertex_normals.extend(
+                    normals
+                        .iter()
+                        .map(|&n| (normal_matrix * real3(n)).normalize_or_zero()),
+                );
+            } else if !self.vertex_normals.is_empty() {
+                self.vertex_normals.resize(self.positions.len(), Vec3::ZERO);
+            }
+        }
+        let count = mesh.positions.len();
         let mirror = transform.matrix3.determinant() < 0.0;
         self.inputs.reserve(mesh.indices.len());
         for idx in &mesh.indices {
-            let [a, mut b, mut c] = idx.map(|k| k as usize);
+            let [a, mut b, mut c] = *idx;
             if mirror {
                 std::mem::swap(&mut b, &mut c);
             }
-            if a.max(b).max(c) >= positions.len() {
+            if !fits || a.max(b).max(c) as usize >= count {
                 self.push(Input::Invalid);
                 continue;
             }
-            let n = normals.as_ref().map(|n| [n[a], n[b], n[c]]);
-            let normals = self.add_normals(n);
-            self.push(Input::Triangle {
-                v: [positions[a], positions[b], positions[c]],
-                normals,
-            });
+            let at = |k: u32| (base + k as usize) as u32;
+            self.push(Input::Face([at(a), at(b), at(c)]));
         }
         let end = PrimId::try_from(self.inputs.len()).expect("more than u32::MAX primitives");
         start..end
@@ -142,14 +148,23 @@ impl GeometryBuilder {
     /// Builds the geometry: the BVH over its spheres and triangles (binned SAH, see
     /// `binned.rs`), planes and ellipsoids beside it.
     pub fn build(self) -> Geometry {
-        let GeometryBuilder { inputs, normals } = self;
+        let GeometryBuilder {
+            inputs,
+            planes: input_planes,
+            ellipsoids: input_ellipsoids,
+            triangles,
+            positions,
+            vertex_normals,
+        } = self;
+        let face = |idx: [u32; 3]| idx.map(|k| positions[k as usize]);
         // The f64 degeneracy test is the costly part of sorting the inputs: run it in parallel.
         let keep: Vec<bool> = inputs
             .par_iter()
-            .map(|input| match input {
+            .map(|input| match *input {
                 Input::Sphere(s) => s.is_valid(),
-                Input::Triangle { v, .. } => face_normal(v).is_some(),
-                Input::Ellipsoid(e) => e.is_valid(),
+                Input::Face(idx) => face_normal(&face(idx)).is_some(),
+                Input::Triangle(k) => face_normal(&triangles[k as usize].v).is_some(),
+                Input::Ellipsoid(k) => input_ellipsoids[k as usize].is_valid(),
                 Input::Plane(_) | Input::Invalid => true,
             })
             .collect();
@@ -160,30 +175,33 @@ impl GeometryBuilder {
         let mut bounded: Vec<PrimId> = Vec::new();
         for (id, (input, &keep)) in inputs.iter().zip(&keep).enumerate() {
             let id = id as PrimId;
-            let prim = match input {
-                Input::Sphere(s) if keep => {
+            let prim = match *input {
+                // The slots are filled in once the BVH has put the primitives in leaf order.
+                Input::Sphere(_) if keep => {
                     bounded.push(id);
-                    Prim::Sphere(*s)
+                    Prim::Sphere { slot: NO_SLOT }
                 }
-                Input::Plane(p) => match p.normal.try_normalize() {
-                    Some(normal) if p.point.is_finite() => {
-                        let p = Plane {
-                            point: p.point,
-                            normal,
-                        };
-                        planes.push((p, id));
-                        Prim::Plane(p)
+                Input::Plane(k) => {
+                    let p = input_planes[k as usize];
+                    match p.normal.try_normalize() {
+                        Some(normal) if p.point.is_finite() => {
+                            let p = Plane {
+                                point: p.point,
+                                normal,
+                            };
+                            planes.push((p, id));
+                            Prim::Plane((planes.len() - 1) as u32)
+                        }
+                        _ => Prim::Degenerate,
                     }
-                    _ => Prim::Degenerate,
-                },
-                Input::Ellipsoid(e) if keep => {
-                    ellipsoids.push((**e, id));
+                }
+                Input::Ellipsoid(k) if keep => {
+                    ellipsoids.push((input_ellipsoids[k as usize], id));
                     Prim::Ellipsoid((ellipsoids.len() - 1) as u32)
                 }
                 // Degenerate triangles are skipped here, so no test ever sees them.
-                Input::Triangle { .. } if keep => {
+                Input::Triangle(_) | Input::Face(_) if keep => {
                     bounded.push(id);
-                    // The slot is filled in once the BVH has put the triangle in leaf order.
                     Prim::Triangle { slot: NO_SLOT }
                 }
                 _ => Prim::Degenerate,
@@ -191,10 +209,34 @@ impl GeometryBuilder {
             prims.push(prim);
         }
         drop(keep);
+        // One table of vertex normals: the meshes' (aligned with `positions`), then three per
+        // stand-alone triangle that has them.
+        let mut normal_pool = vertex_normals;
+        let mesh_normals = !normal_pool.is_empty();
+        let triangle_normals: Vec<[u32; 3]> = triangles
+            .iter()
+            .map(|t| match t.normals {
+                Some(n) => {
+                    let at = normal_pool.len() as u32;
+                    normal_pool.extend(n);
+                    [at, at + 1, at + 2]
+                }
+                None => NO_NORMALS,
+            })
+            .collect();
         let prim_at = |i: usize| {
             let id = bounded[i];
             match inputs[id as usize] {
-                Input::Triangle { v, normals } => BvhPrim::Triangle { v, id, normals },
+                Input::Face(idx) => BvhPrim::Triangle {
+                    v: face(idx),
+                    id,
+                    normals: if mesh_normals { idx } else { NO_NORMALS },
+                },
+                Input::Triangle(k) => BvhPrim::Triangle {
+                    v: triangles[k as usize].v,
+                    id,
+                    normals: triangle_normals[k as usize],
+                },
                 Input::Sphere(s) => BvhPrim::Sphere {
                     center: s.center,
                     radius: s.radius,
@@ -204,14 +246,15 @@ impl GeometryBuilder {
                 _ => unreachable!("only spheres and triangles are bounded"),
             }
         };
-        let bvh = Bvh::build(bounded.len(), prim_at, &normals);
-        drop((inputs, bounded, normals));
+        let bvh = Bvh::build(bounded.len(), prim_at, normal_pool);
+        drop((inputs, bounded, positions, triangles, triangle_normals));
         if let Some(bvh) = &bvh {
-            // Triangles are stored once, in the BVH's leaf order; the PrimId table points there.
+            // Primitives are stored once, in the BVH's leaf order; the PrimId table points there.
             for slot in 0..bvh.prim_count() as u32 {
                 let p = bvh.prim(slot);
-                if let Prim::Triangle { slot: s } = &mut prims[p.id as usize] {
-                    *s = slot;
+                match &mut prims[p.id as usize] {
+                    Prim::Triangle { slot: s } | Prim::Sphere { slot: s } => *s = slot,
+                    _ => {}
                 }
             }
         }
@@ -224,17 +267,18 @@ impl GeometryBuilder {
     }
 }
 
-/// A primitive as stored, by PrimId.
+/// A primitive as stored, by PrimId: 8 bytes, the data itself being in the BVH leaves or the
+/// plane and ellipsoid tables.
 #[derive(Clone, Copy, Debug)]
 enum Prim {
-    Sphere(Sphere),
-    Plane(Plane),
+    /// Centre and radius are in the BVH, at this leaf slot.
+    Sphere { slot: u32 },
+    /// Index in `Geometry::planes`.
+    Plane(u32),
     /// Index in `Geometry::ellipsoids`.
     Ellipsoid(u32),
     /// Vertices and normals are in the BVH, at this leaf slot.
-    Triangle {
-        slot: u32,
-    },
+    Triangle { slot: u32 },
     /// Never hit.
     Degenerate,
 }
@@ -244,7 +288,7 @@ enum Surface<'a> {
     Sphere(Vec3, Real),
     Plane(Plane),
     Ellipsoid(&'a Ellipsoid),
-    Triangle(&'a [Vec3; 3], Option<&'a [Vec3; 3]>),
+    Triangle(&'a [Vec3; 3], Option<[Vec3; 3]>),
 }
 
 /// Spheres, planes and triangles with a BVH over the bounded ones; immutable, `Send + Sync`.
@@ -340,6 +384,7 @@ impl Geometry {
         for (id, prim) in self.prims.iter().enumerate() {
             let slot = match prim {
                 Prim::Triangle { slot } => *slot,
+                Prim::Sphere { slot } => *slot | SPHERE_SLOT,
                 _ => NO_SLOT,
             };
             best.consider(self.prim_t(prim, &r), id as PrimId, slot);
@@ -351,8 +396,17 @@ impl Geometry {
     #[inline(always)]
     fn prim_t(&self, prim: &Prim, r: &PreparedRay) -> Real {
         match prim {
-            Prim::Sphere(s) => sphere_t(r, s.center, s.radius),
-            Prim::Plane(p) => plane_t(r, p.point, p.normal),
+            Prim::Sphere { slot } => match &self.bvh {
+                Some(bvh) => {
+                    let p = bvh.prim(*slot);
+                    sphere_t(r, p.v[0], p.v[1].x)
+                }
+                None => Real::INFINITY,
+            },
+            Prim::Plane(i) => {
+                let p = &self.planes[*i as usize].0;
+                plane_t(r, p.point, p.normal)
+            }
             Prim::Ellipsoid(i) => self.ellipsoids[*i as usize].0.t(r),
             Prim::Triangle { slot } => match &self.bvh {
                 Some(bvh) => triangle_t(r, &bvh.prim(*slot).v),
@@ -380,11 +434,12 @@ impl Geometry {
                 }
             }
             _ => match &self.prims[best.id as usize] {
-                Prim::Sphere(s) => Surface::Sphere(s.center, s.radius),
-                Prim::Plane(p) => Surface::Plane(*p),
+                Prim::Plane(i) => Surface::Plane(self.planes[*i as usize].0),
                 Prim::Ellipsoid(i) => Surface::Ellipsoid(&self.ellipsoids[*i as usize].0),
-                Prim::Triangle { .. } | Prim::Degenerate => {
-                    unreachable!("triangles have slots; degenerate primitives are never hit")
+                Prim::Sphere { .. } | Prim::Triangle { .. } | Prim::Degenerate => {
+                    unreachable!(
+                        "spheres and triangles have slots; degenerate primitives are never hit"
+                    )
                 }
             },
         };
@@ -462,12 +517,23 @@ impl Geometry {
         let skip = match self.prims.get(from.prim as usize) {
             _ if !skip_self => NO_PRIM,
             Some(Prim::Plane(_) | Prim::Triangle { .. }) => from.prim,
-            Some(Prim::Sphere(s)) if (from.point - s.center).dot(dir) >= 0.0 => from.prim,
+            Some(Prim::Sphere { slot })
+                if self
+                    .leaf_sphere_centre(*slot)
+                    .is_some_and(|c| (from.point - c).dot(dir) >= 0.0) =>
+            {
+                from.prim
+            }
             // Convex too: a ray leaving outwards cannot meet it again.
             Some(Prim::Ellipsoid(_)) if from.geometric_normal.dot(dir) >= 0.0 => from.prim,
             _ => NO_PRIM,
         };
         Some(ShadowRay { r, t_max, skip })
+    }
+
+    /// The centre of the sphere in leaf slot `slot`.
+    fn leaf_sphere_centre(&self, slot: u32) -> Option<Vec3> {
+        self.bvh.as_ref().map(|bvh| bvh.prim(slot).v[0])
     }
 
     fn make_hit(&self, r: &PreparedRay, t: Real, id: PrimId, surface: Surface<'_>) -> Hit {
@@ -487,7 +553,7 @@ impl Geometry {
             Surface::Triangle(v, normals) => {
                 // Same test again for the barycentrics: deterministic, so the same t.
                 let bary = triangle_intersect(r, v).map_or([1.0 / 3.0; 3], |(_, b)| b);
-                triangle_hit(bary, v, normals)
+                triangle_hit(bary, v, normals.as_ref())
             }
         };
         Hit {
