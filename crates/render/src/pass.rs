@@ -52,11 +52,17 @@ impl RenderStats {
     }
 }
 
+/// Rows of one parallel work item (a band): 135 bands for 1080p keep two threads balanced.
+const BAND_ROWS: usize = 8;
+/// Width of the tiles a band is traced in (8x8 pixels).
+const TILE_WIDTH: usize = 8;
+
 /// Runs `per_pixel(i, j, stats)` for every pixel of a `width × height` image (column `i`, row `j`), in parallel, and
 /// collects the results row by row from the top.
 ///
-/// Rows are independent work items, so the result is the same bit for bit whatever the
-/// number of threads. `rows_done` is incremented after each row, for progress display.
+/// Bands of rows are independent work items and every pixel is computed from its own ray
+/// only, so the result is the same bit for bit whatever the number of threads. `rows_done`
+/// is incremented by each band's rows when it is done, for progress display.
 pub fn run_pass<T, F>(
     width: u32,
     height: u32,
@@ -65,27 +71,39 @@ pub fn run_pass<T, F>(
     per_pixel: F,
 ) -> (Vec<T>, RenderStats)
 where
-    T: Send,
+    T: Send + Default,
     F: Fn(u32, u32, &mut RenderStats) -> T + Sync,
 {
+    let (w, h) = (width as usize, height as usize);
     let pass = || {
-        let rows: Vec<(Vec<T>, RenderStats)> = (0..height)
-            .into_par_iter()
-            .map(|j| {
-                let mut stats = RenderStats::default();
-                let row = (0..width).map(|i| per_pixel(i, j, &mut stats)).collect();
-                if let Some(done) = rows_done {
-                    done.fetch_add(1, Ordering::Relaxed);
-                }
-                (row, stats)
-            })
-            .collect();
-        let mut pixels = Vec::with_capacity(width as usize * height as usize);
-        let mut stats = RenderStats::default();
-        for (row, s) in rows {
-            pixels.extend(row);
-            stats = stats.add(s);
+        // Written in place: the image is the only pixel buffer (no per-row vectors to join).
+        let mut pixels: Vec<T> = std::iter::repeat_with(T::default).take(w * h).collect();
+        if w == 0 {
+            return (pixels, RenderStats::default());
         }
+        let stats = pixels
+            .par_chunks_mut(w * BAND_ROWS)
+            .enumerate()
+            .map(|(band_index, band)| {
+                let mut stats = RenderStats::default();
+                let rows = band.len() / w;
+                let j0 = band_index * BAND_ROWS;
+                // Tile by tile across the band: neighbouring rays in both directions run one
+                // after another, so the BVH nodes and triangles they visit stay in cache.
+                for x0 in (0..w).step_by(TILE_WIDTH) {
+                    for r in 0..rows {
+                        let row = &mut band[r * w..(r + 1) * w];
+                        for (i, px) in row.iter_mut().enumerate().skip(x0).take(TILE_WIDTH) {
+                            *px = per_pixel(i as u32, (j0 + r) as u32, &mut stats);
+                        }
+                    }
+                }
+                if let Some(done) = rows_done {
+                    done.fetch_add(rows as u64, Ordering::Relaxed);
+                }
+                stats
+            })
+            .reduce(RenderStats::default, RenderStats::add);
         (pixels, stats)
     };
     match options.threads {

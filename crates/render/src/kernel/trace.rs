@@ -15,8 +15,8 @@ use crate::frame::Frame;
 use crate::pass::{run_pass, RenderOptions, RenderStats};
 use crate::sampling::{needs_more, offsets, Sampling};
 
-/// Everything the pass found along one camera ray.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Everything the pass found along one camera ray (the default is a miss on a black background).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PixelTrace {
     /// The nearest hit, if any.
     pub hit: Option<Hit>,
@@ -148,7 +148,7 @@ pub fn render_pass<T, F>(
     per_pixel: F,
 ) -> (Vec<T>, RenderStats)
 where
-    T: Send,
+    T: Send + Default,
     F: Fn(u32, u32, &mut RenderStats) -> T + Sync,
 {
     let cam = &view.camera.camera;
