@@ -173,12 +173,14 @@ impl GeometryBuilder {
         let mut ellipsoids = Vec::new();
         // PrimIds of the primitives the BVH bounds; the BVH reads them from `inputs` itself.
         let mut bounded: Vec<PrimId> = Vec::new();
+        let (mut has_tris, mut has_spheres) = (false, false);
         for (id, (input, &keep)) in inputs.iter().zip(&keep).enumerate() {
             let id = id as PrimId;
             let prim = match *input {
                 // The slots are filled in once the BVH has put the primitives in leaf order.
                 Input::Sphere(_) if keep => {
                     bounded.push(id);
+                    has_spheres = true;
                     Prim::Sphere { slot: NO_SLOT }
                 }
                 Input::Plane(k) => {
@@ -202,6 +204,7 @@ impl GeometryBuilder {
                 // Degenerate triangles are skipped here, so no test ever sees them.
                 Input::Triangle(_) | Input::Face(_) if keep => {
                     bounded.push(id);
+                    has_tris = true;
                     Prim::Triangle { slot: NO_SLOT }
                 }
                 _ => Prim::Degenerate,
@@ -246,7 +249,8 @@ impl GeometryBuilder {
                 _ => unreachable!("only spheres and triangles are bounded"),
             }
         };
-        let bvh = Bvh::build(bounded.len(), prim_at, normal_pool);
+        let kinds = (has_tris, has_spheres);
+        let bvh = Bvh::build(bounded.len(), kinds, prim_at, normal_pool);
         drop((inputs, bounded, positions, triangles, triangle_normals));
         if let Some(bvh) = &bvh {
             // Primitives are stored once, in the BVH's leaf order; the PrimId table points there.
