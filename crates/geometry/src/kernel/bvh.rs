@@ -351,26 +351,22 @@ impl Bvh {
         drop(bvh2);
         nodes.shrink_to_fit();
         // The gather into leaf order is random access into `prims`: done in parallel.
-        let leaf_prims: Vec<LeafPrim> = order
-            .par_iter()
-            .map(|&i| match prim_at(i as usize) {
-                BvhPrim::Triangle { v, id, .. } => LeafPrim { v, id },
-                BvhPrim::Sphere { center, radius, id } => LeafPrim {
+        let leaf = |i: u32| match prim_at(i as usize) {
+            BvhPrim::Triangle { v, id, normals } => (LeafPrim { v, id }, normals),
+            BvhPrim::Sphere { center, radius, id } => (
+                LeafPrim {
                     v: [center, Vec3::new(radius, 0.0, 0.0), Vec3::ZERO],
                     id,
                 },
-            })
-            .collect();
-        let leaf_normals: Vec<[u32; 3]> = if normal_pool.is_empty() {
-            Vec::new()
+                NO_NORMALS,
+            ),
+        };
+        // One gather (random access into the caller's table) for both arrays when there are
+        // normals to keep.
+        let (leaf_prims, leaf_normals): (Vec<LeafPrim>, Vec<[u32; 3]>) = if normal_pool.is_empty() {
+            (order.par_iter().map(|&i| leaf(i).0).collect(), Vec::new())
         } else {
-            order
-                .par_iter()
-                .map(|&i| match prim_at(i as usize) {
-                    BvhPrim::Triangle { normals, .. } => normals,
-                    BvhPrim::Sphere { .. } => NO_NORMALS,
-                })
-                .collect()
+            order.par_iter().map(|&i| leaf(i)).unzip()
         };
         Some(Bvh {
             nodes,
