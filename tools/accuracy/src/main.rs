@@ -150,20 +150,22 @@ fn measure(path: &Path, runs: usize) -> Result<Vec<Row>, String> {
     Ok(measured
         .into_iter()
         .zip(other)
-        .map(|((setting, precision, seconds, rays, frame), vs_other_precision)| {
-            let (rmse, max_abs, differ_8bit) = compare(&frame, &reference);
-            Row {
-                scene: name.clone(),
-                precision,
-                setting,
-                seconds,
-                mrays: rays as f64 / seconds / 1e6,
-                rmse,
-                max_abs,
-                differ_8bit,
-                vs_other_precision,
-            }
-        })
+        .map(
+            |((setting, precision, seconds, rays, frame), vs_other_precision)| {
+                let (rmse, max_abs, differ_8bit) = compare(&frame, &reference);
+                Row {
+                    scene: name.clone(),
+                    precision,
+                    setting,
+                    seconds,
+                    mrays: rays as f64 / seconds / 1e6,
+                    rmse,
+                    max_abs,
+                    differ_8bit,
+                    vs_other_precision,
+                }
+            },
+        )
         .collect())
 }
 
