@@ -110,14 +110,7 @@ fn width_and_height_override_the_camera() {
 
 #[test]
 fn check_accepts_every_shipped_scene() {
-    for name in [
-        "showcase.ron",
-        "directional.ron",
-        "point.ron",
-        "spot.ron",
-        "transmission.ron",
-        "mesh.ron",
-    ] {
+    for name in crate::util::SHIPPED_RON {
         let out = lumen(&["check", scene(name).to_str().unwrap()]);
         ok(&out);
         assert!(String::from_utf8_lossy(&out.stdout).contains("ok"));

@@ -86,14 +86,7 @@ fn overlay_draws_n_ld_and_dr_where_they_project() {
 
 #[test]
 fn the_five_term_images_add_up_to_the_beauty_image() {
-    for name in [
-        "showcase.ron",
-        "directional.ron",
-        "point.ron",
-        "spot.ron",
-        "transmission.ron",
-        "mesh.ron",
-    ] {
+    for name in crate::util::SHIPPED_RON {
         let mut world = world_of(&scene(name));
         let frame = render(&mut world);
         with_view(&world, |view| {

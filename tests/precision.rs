@@ -37,14 +37,7 @@ fn difference(a: &Frame, b: &Frame) -> (f32, f64) {
 /// pixels on edges, and within f32 rounding elsewhere.
 #[test]
 fn shipped_scenes_agree_in_f32_and_f64() {
-    for name in [
-        "showcase.ron",
-        "directional.ron",
-        "point.ron",
-        "spot.ron",
-        "transmission.ron",
-        "mesh.ron",
-    ] {
+    for name in crate::util::SHIPPED_RON {
         let mut world = world_of(&scene(name));
         let single = render(&mut world);
         set_precision(&mut world, Precision::F64);

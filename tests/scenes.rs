@@ -13,11 +13,13 @@ use crate::util::{assert_close, pixel_of, render, scene, with_view, world_from_t
 #[test]
 fn every_shipped_scene_renders() {
     let mut count = 0;
+    let mut names = Vec::new();
     for entry in std::fs::read_dir(crate::util::root().join("scenes")).unwrap() {
         let path = entry.unwrap().path();
         if path.extension().and_then(|e| e.to_str()) != Some("ron") {
             continue;
         }
+        names.push(path.file_name().unwrap().to_string_lossy().into_owned());
         let mut world = world_of(&path);
         let camera = *world.resource::<lumen_scene::Camera>();
         let frame = render(&mut world);
@@ -37,6 +39,14 @@ fn every_shipped_scene_renders() {
         count += 1;
     }
     assert!(count >= 6, "found only {count} scenes");
+    // The other tests walk `util::SHIPPED_RON`: it must name every shipped scene.
+    names.sort();
+    let mut listed: Vec<String> = crate::util::SHIPPED_RON
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    listed.sort();
+    assert_eq!(names, listed);
 }
 
 /// directional.ron: ambient 0.1 · 1.0 plus diffuse 0.8 · 1 · cos 60° = 0.1 + 0.4 = 0.5 on

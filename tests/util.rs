@@ -12,6 +12,17 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
+/// The RON scenes shipped in `scenes/` (`scenes::every_shipped_scene_renders` checks that
+/// this list is all of them).
+pub const SHIPPED_RON: [&str; 6] = [
+    "showcase.ron",
+    "directional.ron",
+    "point.ron",
+    "spot.ron",
+    "transmission.ron",
+    "mesh.ron",
+];
+
 /// A shipped scene's path.
 pub fn scene(name: &str) -> PathBuf {
     root().join("scenes").join(name)
