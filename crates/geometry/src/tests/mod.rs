@@ -2,6 +2,7 @@
 
 mod bvh_vs_brute;
 mod camera;
+mod normals;
 mod shadows;
 mod shapes;
 mod watertight;
