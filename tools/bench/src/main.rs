@@ -8,8 +8,8 @@
 //! cargo run --release -p lumen-bench -- --runs 3 --md docs/benchmarks.md --json target/bench/bench.json
 //! ```
 //!
-//! Each scene runs in a child process (`lumen-bench --child SCENE.ron`), so its peak memory
-//! (`VmHWM`) is its own. Generated files go to `--dir` (default `target/bench/`), never into
+//! Each run of a scene is a child process of its own (`lumen-bench --child SCENE.ron`), so
+//! its peak memory (`VmHWM`) is that of a fresh process. Generated files go to `--dir` (default `target/bench/`), never into
 //! the repository: the 4M-triangle OBJ is about 300 MB.
 //!
 //! How the phases are separated: the first `lumen_render::run` renders a 1x1 image, so it
@@ -373,7 +373,22 @@ fn child(scene: &Path, args: &Args) -> Result<String, String> {
     Ok(f.json())
 }
 
-/// Generates every scene, runs each in a child, prints and writes the table and the JSON.
+/// The medians of several runs' times; the largest of their peaks.
+fn combine(runs: Vec<Figures>) -> Option<Figures> {
+    let pick = |f: fn(&Figures) -> f64| median(runs.iter().map(f).collect());
+    let mut out = runs.first()?.clone();
+    out.runs = runs.len();
+    out.load_s = pick(|f| f.load_s);
+    out.build_s = pick(|f| f.build_s);
+    out.render_s = pick(|f| f.render_s);
+    out.write_s = pick(|f| f.write_s);
+    out.total_s = pick(|f| f.total_s);
+    out.peak_mb = runs.iter().map(|f| f.peak_mb).fold(0.0, f64::max);
+    Some(out)
+}
+
+/// Generates every scene, runs each in a child process per run, prints and writes the table
+/// and the JSON.
 fn parent(args: &Args) -> Result<(), String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let mut rows = Vec::new();
@@ -387,28 +402,32 @@ fn parent(args: &Args) -> Result<(), String> {
             args.runs
         );
         loads.push(load_average());
-        let mut cmd = Command::new(&exe);
-        cmd.arg("--child")
-            .arg(&ron)
-            .arg("--runs")
-            .arg(args.runs.to_string());
-        if let Some(t) = args.threads {
-            cmd.arg("--threads").arg(t.to_string());
+        // One process per run, so that each run's peak memory is that of a fresh process, as
+        // a user's `lumen render` would see it.
+        let mut runs = Vec::new();
+        for _ in 0..args.runs.max(1) {
+            let mut cmd = Command::new(&exe);
+            cmd.arg("--child").arg(&ron).arg("--runs").arg("1");
+            if let Some(t) = args.threads {
+                cmd.arg("--threads").arg(t.to_string());
+            }
+            let output = cmd
+                .output()
+                .map_err(|e| format!("{}: {e}", exe.display()))?;
+            if !output.status.success() {
+                return Err(format!(
+                    "{name}: {}",
+                    String::from_utf8_lossy(&output.stderr).trim()
+                ));
+            }
+            let text = String::from_utf8_lossy(&output.stdout);
+            let line = text.lines().last().unwrap_or_default();
+            let f =
+                Figures::from_json(line).ok_or(format!("{name}: unreadable result {line:?}"))?;
+            eprintln!("lumen-bench: {line}");
+            runs.push(f);
         }
-        let output = cmd
-            .output()
-            .map_err(|e| format!("{}: {e}", exe.display()))?;
-        if !output.status.success() {
-            return Err(format!(
-                "{name}: {}",
-                String::from_utf8_lossy(&output.stderr).trim()
-            ));
-        }
-        let text = String::from_utf8_lossy(&output.stdout);
-        let line = text.lines().last().unwrap_or_default();
-        let f = Figures::from_json(line).ok_or(format!("{name}: unreadable result {line:?}"))?;
-        eprintln!("lumen-bench: {line}");
-        rows.push(f);
+        rows.push(combine(runs).ok_or(format!("{name}: no run"))?);
     }
     let md = table(&rows, &loads, args);
     println!("{md}");
@@ -489,7 +508,7 @@ fn table(rows: &[Figures], loads: &[String], args: &Args) -> String {
         .threads
         .map_or("all cores".to_string(), |t| format!("{t} threads"));
     s.push_str(&format!(
-        "\nMedians of {} runs per scene, {threads}; each scene in its own process (peak MB = its VmHWM). \
+        "\nMedians of {} runs per scene, {threads}; each run in a process of its own (peak MB = the largest VmHWM of the runs). \
 Ray rates are rays / render s, with shading included. load avg = the machine's 1-minute load \
 average when the scene started (other jobs share the 2 cores).\n",
         args.runs
