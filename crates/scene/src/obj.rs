@@ -14,15 +14,24 @@
 //! indices count back from there), index 0 is an error, and every coordinate must be
 //! finite. The parser is our own so that every problem comes with its line number, no
 //! input can make it panic, and a million triangles load in a fraction of a second.
+//!
+//! Files over 1 MiB are parsed in parallel, in chunks of whole lines, with the
+//! same result and the same first error as the line-by-line parse (see `read_chunks`).
 
 use std::path::{Path, PathBuf};
 
 use lumen_geometry::{TriangleMesh, Vec3};
+use rayon::prelude::*;
 
 use crate::files::{read_limited, ReadError};
 
 /// Largest OBJ file [`load`] reads, in bytes (1 GiB).
 pub const MAX_MESH_BYTES: u64 = 1 << 30;
+
+/// Size of the chunks larger files are parsed in, in bytes: big enough that the work per
+/// chunk dwarfs rayon's overhead, small enough for an even share between threads.
+/// Files up to this size are parsed line by line on one thread.
+const CHUNK_BYTES: usize = 1 << 20;
 
 /// Why an OBJ file was rejected: `path:line: problem`, or `path: problem`.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
@@ -63,6 +72,18 @@ pub fn load(path: &Path, max_triangles: usize) -> Result<TriangleMesh, ObjError>
 
 /// Parses OBJ text with up to `max_triangles` triangles; `origin` names it in errors.
 pub fn parse(bytes: &[u8], origin: &Path, max_triangles: usize) -> Result<TriangleMesh, ObjError> {
+    let chunk_bytes = (bytes.len() > CHUNK_BYTES).then_some(CHUNK_BYTES);
+    parse_in_chunks(bytes, origin, max_triangles, chunk_bytes)
+}
+
+/// [`parse`], in parallel chunks of about `chunk_bytes` (whole lines), or line by line
+/// with `None`; the result is the same either way.
+fn parse_in_chunks(
+    bytes: &[u8],
+    origin: &Path,
+    max_triangles: usize,
+    chunk_bytes: Option<usize>,
+) -> Result<TriangleMesh, ObjError> {
     let error = |line: Option<usize>, message: String| ObjError {
         path: origin.to_path_buf(),
         line,
@@ -72,12 +93,11 @@ pub fn parse(bytes: &[u8], origin: &Path, max_triangles: usize) -> Result<Triang
         let message = format!("is a binary file, not OBJ text (a NUL byte at offset {at})");
         return Err(error(None, message));
     }
-    let mut parser = Parser::new(max_triangles);
-    for (i, line) in bytes.split(|&b| b == b'\n').enumerate() {
-        parser
-            .line(line)
-            .map_err(|message| error(Some(i + 1), message))?;
-    }
+    let parser = match chunk_bytes {
+        Some(size) => read_chunks(bytes, max_triangles, size),
+        None => read_lines(bytes, max_triangles),
+    };
+    let parser = parser.map_err(|(line, message)| error(Some(line), message))?;
     let mesh = parser.finish().map_err(|message| error(None, message))?;
     mesh.validate()
         .map_err(|e| error(None, format!("invalid mesh: {e}")))?;
@@ -87,8 +107,157 @@ pub fn parse(bytes: &[u8], origin: &Path, max_triangles: usize) -> Result<Triang
 /// No normal index for a corner.
 const NONE: u32 = u32::MAX;
 
-/// The state of a parse: what has been defined so far.
+/// The first problem of a parse: its line (from 1) and what is wrong.
+type LineError = (usize, String);
+
+/// Parses the whole text line by line.
+fn read_lines(bytes: &[u8], max_triangles: usize) -> Result<Parser, LineError> {
+    let mut parser = Parser::new(max_triangles, Counts::default());
+    parser.lines(bytes, 1)?;
+    Ok(parser)
+}
+
+/// Parses the text in parallel chunks of whole lines, with the result and first error of
+/// [`read_lines`].
+///
+/// What a line means depends on the lines before it only through how many vertices,
+/// normals, texture coordinates and triangles they defined (every `v`, `vn` and `vt` line
+/// defines one or is an error). So a cheap first pass counts the `v`, `vn` and `vt` lines
+/// of every chunk, and then every chunk is parsed knowing what the chunks before it
+/// define. Triangles are only known once those are parsed, so chunks are parsed as if
+/// none came before; a chunk whose parse fails, or whose triangles overflow the limit
+/// together with the earlier ones, is parsed again with the exact count, which finds the
+/// first problem as the line-by-line parse does. Any other chunk's parse is exact: every
+/// check it made passes (or fails) with the exact count too.
+fn read_chunks(
+    bytes: &[u8],
+    max_triangles: usize,
+    chunk_bytes: usize,
+) -> Result<Parser, LineError> {
+    let chunks = split_chunks(bytes, chunk_bytes);
+    let counts: Vec<(usize, Counts)> = chunks.par_iter().map(|chunk| count_lines(chunk)).collect();
+    // The first line of each chunk and what the chunks before it define.
+    let mut starts = Vec::with_capacity(chunks.len());
+    let (mut line, mut before) = (1, Counts::default());
+    for (lines, defined) in &counts {
+        starts.push((line, before));
+        line += lines;
+        before = before.plus(defined);
+    }
+    let parse = |chunk: &[u8], line: usize, before: Counts| {
+        let mut parser = Parser::new(max_triangles, before);
+        parser.lines(chunk, line).map(|()| parser)
+    };
+    let parsed: Vec<Result<Parser, LineError>> = chunks
+        .par_iter()
+        .zip(&starts)
+        .map(|(chunk, &(line, before))| {
+            let before = Counts {
+                triangles: 0,
+                ..before
+            };
+            parse(chunk, line, before)
+        })
+        .collect();
+    let mut merged = Parser::new(max_triangles, Counts::default());
+    merged.positions.reserve(before.positions);
+    merged.normals.reserve(before.normals);
+    let triangles = parsed.iter().flatten().map(|p| p.triangles.len()).sum();
+    merged.triangles.reserve(triangles);
+    for ((chunk, &(line, before)), result) in chunks.iter().zip(&starts).zip(parsed) {
+        let triangles = merged.triangles.len();
+        let part = match result {
+            Ok(part) if triangles.saturating_add(part.triangles.len()) <= max_triangles => part,
+            _ => parse(
+                chunk,
+                line,
+                Counts {
+                    triangles,
+                    ..before
+                },
+            )?,
+        };
+        merged.append(part);
+    }
+    Ok(merged)
+}
+
+/// Splits the text at the first `\n` at or after every `chunk_bytes` bytes, dropping
+/// those `\n`s: the lines of the chunks are the lines of the text.
+fn split_chunks(bytes: &[u8], chunk_bytes: usize) -> Vec<&[u8]> {
+    let mut chunks = Vec::new();
+    let mut rest = bytes;
+    loop {
+        let probe = chunk_bytes.saturating_sub(1).min(rest.len());
+        let end = rest
+            .get(probe..)
+            .and_then(|tail| tail.iter().position(|&b| b == b'\n'));
+        match end.map(|end| rest.split_at(probe + end)) {
+            Some((chunk, [_newline, tail @ ..])) => {
+                chunks.push(chunk);
+                rest = tail;
+            }
+            _ => {
+                chunks.push(rest);
+                return chunks;
+            }
+        }
+    }
+}
+
+/// The number of lines of a chunk and of its `v`, `vn` and `vt` lines (as
+/// [`Parser::line`] tells them apart).
+fn count_lines(chunk: &[u8]) -> (usize, Counts) {
+    let mut lines = 0;
+    let mut counts = Counts::default();
+    for line in chunk.split(|&b| b == b'\n') {
+        lines += 1;
+        match words(line).next() {
+            Some(b"v") => counts.positions += 1,
+            Some(b"vn") => counts.normals += 1,
+            Some(b"vt") => counts.texcoords += 1,
+            _ => {}
+        }
+    }
+    (lines, counts)
+}
+
+/// The words of a line.
+fn words(line: &[u8]) -> impl Iterator<Item = &[u8]> {
+    line.split(|b| b.is_ascii_whitespace())
+        .filter(|w| !w.is_empty())
+}
+
+/// How many of each thing the lines before a part of the file define.
+#[derive(Clone, Copy, Default)]
+struct Counts {
+    /// `v` lines.
+    positions: usize,
+    /// `vn` lines.
+    normals: usize,
+    /// `vt` lines.
+    texcoords: usize,
+    /// Triangles of faces.
+    triangles: usize,
+}
+
+impl Counts {
+    /// Both counts together.
+    fn plus(self, other: &Counts) -> Counts {
+        Counts {
+            positions: self.positions + other.positions,
+            normals: self.normals + other.normals,
+            texcoords: self.texcoords + other.texcoords,
+            triangles: self.triangles + other.triangles,
+        }
+    }
+}
+
+/// The state of a parse: what has been defined so far (in this part of the file, after
+/// what `before` counts).
 struct Parser {
+    /// What the lines before this part define (all zero for a whole file).
+    before: Counts,
     positions: Vec<Vec3>,
     normals: Vec<Vec3>,
     texcoords: usize,
@@ -106,8 +275,10 @@ struct Parser {
 }
 
 impl Parser {
-    fn new(max_triangles: usize) -> Self {
+    /// A parse of the part of a file after what `before` counts.
+    fn new(max_triangles: usize, before: Counts) -> Self {
         Parser {
+            before,
             positions: Vec::new(),
             normals: Vec::new(),
             texcoords: 0,
@@ -120,10 +291,17 @@ impl Parser {
         }
     }
 
+    /// Parses every line of `text`, the first of which is line `first` of the file.
+    fn lines(&mut self, text: &[u8], first: usize) -> Result<(), LineError> {
+        for (i, line) in text.split(|&b| b == b'\n').enumerate() {
+            self.line(line).map_err(|message| (first + i, message))?;
+        }
+        Ok(())
+    }
+
+    /// Parses one line.
     fn line(&mut self, line: &[u8]) -> Result<(), String> {
-        let mut words = line
-            .split(|b| b.is_ascii_whitespace())
-            .filter(|w| !w.is_empty());
+        let mut words = words(line);
         match words.next() {
             Some(b"v") => self.vertex(words),
             Some(b"vn") => self.normal(words),
@@ -133,6 +311,7 @@ impl Parser {
         }
     }
 
+    /// A `v` line.
     fn vertex<'a>(&mut self, mut words: impl Iterator<Item = &'a [u8]>) -> Result<(), String> {
         let p = three_numbers(&mut words, "vertex")?;
         let extra = [words.next(), words.next(), words.next(), words.next()];
@@ -151,17 +330,19 @@ impl Parser {
         if !p.is_finite() {
             return Err(format!("the vertex {p} is not finite"));
         }
-        push_limited(&mut self.positions, p, "vertices")
+        push_limited(&mut self.positions, self.before.positions, p, "vertices")
     }
 
+    /// A `vn` line.
     fn normal<'a>(&mut self, mut words: impl Iterator<Item = &'a [u8]>) -> Result<(), String> {
         let n = three_numbers(&mut words, "normal")?;
         if !n.is_finite() {
             return Err(format!("the normal {n} is not finite"));
         }
-        push_limited(&mut self.normals, n, "normals")
+        push_limited(&mut self.normals, self.before.normals, n, "normals")
     }
 
+    /// A `vt` line.
     fn texcoord<'a>(&mut self, mut words: impl Iterator<Item = &'a [u8]>) -> Result<(), String> {
         for _ in 0..2 {
             let word = words.next().ok_or("a texture coordinate needs u and v")?;
@@ -171,6 +352,7 @@ impl Parser {
         Ok(())
     }
 
+    /// An `f` or `l` line.
     fn face<'a>(&mut self, words: impl Iterator<Item = &'a [u8]>) -> Result<(), String> {
         let mut corners = std::mem::take(&mut self.corners);
         corners.clear();
@@ -200,22 +382,33 @@ impl Parser {
         }
         let v = parts.next().filter(|p| !p.is_empty());
         let v = v.ok_or_else(|| format!("face vertex `{}` has no position index", show(word)))?;
-        let v = resolve(v, self.positions.len(), "vertex", "vertices")?;
+        let v = resolve(
+            v,
+            self.before.positions + self.positions.len(),
+            "vertex",
+            "vertices",
+        )?;
         if let Some(vt) = parts.next().filter(|p| !p.is_empty()) {
             resolve(
                 vt,
-                self.texcoords,
+                self.before.texcoords + self.texcoords,
                 "texture coordinate",
                 "texture coordinates",
             )?;
         }
         let vn = match parts.next().filter(|p| !p.is_empty()) {
-            Some(vn) => resolve(vn, self.normals.len(), "normal", "normals")?,
+            Some(vn) => resolve(
+                vn,
+                self.before.normals + self.normals.len(),
+                "normal",
+                "normals",
+            )?,
             None => NONE,
         };
         Ok((v, vn))
     }
 
+    /// The triangles of a face's fan, within the limit.
     fn add_fan(&mut self, corners: &[(u32, u32)]) -> Result<(), String> {
         let (first, rest) = match corners {
             [] => return Err("a face needs vertices".to_string()),
@@ -223,7 +416,8 @@ impl Parser {
             [first, rest @ ..] => (*first, rest),
         };
         let new = rest.len() - 1;
-        if self.triangles.len().saturating_add(new) > self.max_triangles {
+        let before = self.before.triangles.saturating_add(self.triangles.len());
+        if before.saturating_add(new) > self.max_triangles {
             return Err(format!(
                 "more than {} triangles, the limit",
                 self.max_triangles
@@ -237,6 +431,7 @@ impl Parser {
         Ok(())
     }
 
+    /// One triangle, keeping its normal indices while every corner has one.
     fn add_triangle(&mut self, corners: [(u32, u32); 3]) {
         self.triangles.push(corners.map(|c| c.0));
         if !self.all_normals {
@@ -251,6 +446,23 @@ impl Parser {
         self.triangle_normals.push(corners.map(|c| c.1));
     }
 
+    /// Adds the parse of the next part of the file, as if its lines had been parsed here.
+    fn append(&mut self, mut part: Parser) {
+        self.positions.append(&mut part.positions);
+        self.normals.append(&mut part.normals);
+        self.texcoords += part.texcoords;
+        self.triangles.append(&mut part.triangles);
+        // `same_indices` matters only while every corner so far named a normal.
+        if self.all_normals && part.all_normals {
+            self.same_indices &= part.same_indices;
+            self.triangle_normals.append(&mut part.triangle_normals);
+        } else {
+            self.all_normals = false;
+            self.triangle_normals = Vec::new();
+        }
+    }
+
+    /// The mesh of the whole file, once every line is parsed.
     fn finish(self) -> Result<TriangleMesh, String> {
         if self.triangles.is_empty() {
             return Err("the file has no faces with three or more vertices".to_string());
@@ -297,6 +509,7 @@ impl<'a> Splitter<'a> {
     /// so that no file can make the split quadratic.
     const CHAIN: usize = 8;
 
+    /// No split vertices yet.
     fn new(source_positions: &'a [Vec3], source_normals: &'a [Vec3]) -> Self {
         Splitter {
             source_positions,
@@ -343,6 +556,7 @@ impl<'a> Splitter<'a> {
     }
 }
 
+/// The mesh of these parts.
 fn mesh(positions: Vec<Vec3>, normals: Option<Vec<Vec3>>, indices: Vec<[u32; 3]>) -> TriangleMesh {
     TriangleMesh {
         positions,
@@ -351,15 +565,22 @@ fn mesh(positions: Vec<Vec3>, normals: Option<Vec<Vec3>>, indices: Vec<[u32; 3]>
     }
 }
 
-/// Pushes `value` unless the list already has as many entries as a `u32` index can name.
-fn push_limited(list: &mut Vec<Vec3>, value: Vec3, what: &str) -> Result<(), String> {
-    if list.len() >= NONE as usize {
+/// Pushes `value` unless the list (after `before` entries in earlier parts of the file)
+/// already has as many entries as a `u32` index can name.
+fn push_limited(
+    list: &mut Vec<Vec3>,
+    before: usize,
+    value: Vec3,
+    what: &str,
+) -> Result<(), String> {
+    if before + list.len() >= NONE as usize {
         return Err(format!("more than {NONE} {what}"));
     }
     list.push(value);
     Ok(())
 }
 
+/// The next three words as the numbers of a `what`.
 fn three_numbers<'a>(
     words: &mut impl Iterator<Item = &'a [u8]>,
     what: &str,
@@ -374,6 +595,7 @@ fn three_numbers<'a>(
     Ok(Vec3::from_array(xyz))
 }
 
+/// A word as an `f32`, for a `what`.
 fn number(word: &[u8], what: &str) -> Result<f32, String> {
     std::str::from_utf8(word)
         .ok()
@@ -442,6 +664,147 @@ impl std::fmt::Display for Place<'_> {
         match self.1 {
             Some(line) => write!(f, "{}:{line}", self.0.display()),
             None => write!(f, "{}", self.0.display()),
+        }
+    }
+}
+
+/// The chunked parse against the line-by-line one.
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Parses `text` line by line and in chunks of every size `sizes` gives, and checks
+    /// that every chunked parse gives the same mesh or the same error.
+    fn check_chunked(text: &[u8], max_triangles: usize, sizes: impl Iterator<Item = usize>) {
+        let origin = Path::new("m.obj");
+        let lines = parse_in_chunks(text, origin, max_triangles, None);
+        for size in sizes {
+            let chunked = parse_in_chunks(text, origin, max_triangles, Some(size));
+            assert_eq!(
+                chunked,
+                lines,
+                "chunks of {size} bytes of\n{}",
+                String::from_utf8_lossy(text)
+            );
+        }
+    }
+
+    /// Every chunk size from 1 byte to the whole text.
+    fn every_size(text: &str, max_triangles: usize) -> Result<TriangleMesh, ObjError> {
+        check_chunked(text.as_bytes(), max_triangles, 0..=text.len() + 1);
+        parse_in_chunks(text.as_bytes(), Path::new("m.obj"), max_triangles, None)
+    }
+
+    /// Small texts, accepted and rejected, in chunks of every size.
+    #[test]
+    fn chunks_read_what_lines_read() {
+        let accepted = [
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+            // Negative indices, quads, comments, no newline at the end.
+            "# a quad\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf -4 -3 -2 -1\n# two\nv 0 0 1\nf 1 -1 2",
+            // Normals on every corner, with the positions' indices and not.
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvn 0 0 -1\nvn 1 0 0\nf 1//1 2//2 3//3\nf 1//3 3//2 2//1\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvn 0 0 -1\nvn 1 0 0\nf 1//1 2//2 3//3\nf -3//-1 -1//-2 -2//-3\n",
+            // Normals on some corners only, texture coordinates, CRLF line ends.
+            "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\nvt 0 0\r\nvn 0 0 1\r\nf 1/1/1 2/1/1 3/1/1\r\nf 1 2/1 3//1\r\n",
+            "v 0 0 0\r\nvn 0 0 1\r\nv 1 0 0\r\nv 0 1 0\r\nf 1//1 2 3//1\r\nv 1 1 0\r\nf 2//1 4//1 3//1",
+            // Colours, w, lines, points and other statements.
+            "o a\nv 0 0 0 1 0 0\nv 2 0 0 2\ng b\nv 0 1 0\nusemtl m\nl 1 2\nf 1\nf 1 2 3\n\n\n",
+        ];
+        for text in accepted {
+            assert!(every_size(text, 100).is_ok(), "{text}");
+        }
+        let rejected = [
+            // An error on the first, a middle and the last line.
+            "v 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+            "v 0 0 0\nv 1 0 0\nv 0 x 0\nf 1 2 3\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 3/4/5/6",
+            // Indices to later vertices, normals and texture coordinates; index 0.
+            "v 0 0 0\nv 1 0 0\nf 1 2 3\nv 0 1 0\nf 1 2 3\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1//1 2//1 3//1\nvn 0 0 1\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1 2/1 3/1\nvt 0 0\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\nv 1 1 0\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 0 1 2\n",
+            // Within one line: the first failing corner, and its parts in order.
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 9 x\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2/9/x 3\n",
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1 2/1/x 3\nf 9 1 2\n",
+            // No faces.
+            "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2\n",
+            "",
+            "\n",
+        ];
+        for text in rejected {
+            assert!(every_size(text, 100).is_err(), "{text}");
+        }
+        // Too many triangles: in one quad, over several faces, in a huge face.
+        let many =
+            "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 2 3 4\nf 1 2 3\nf 1 2 3 4 1 2 3 4\n";
+        for max in 0..8 {
+            let _ = every_size(many, max);
+        }
+        let late = "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\nf 1 2 3\nf 1 2 x\n";
+        assert!(every_size(late, 1).is_err());
+    }
+
+    /// Every OBJ file of the repository and the fuzz corpus, in chunks of many sizes.
+    #[test]
+    fn chunks_read_the_shipped_files_as_lines_do() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+        let mut files = Vec::new();
+        let mut folders = vec![
+            root.join("scenes"),
+            root.join("tests"),
+            root.join("fuzz/corpus/obj"),
+        ];
+        while let Some(folder) = folders.pop() {
+            let Ok(entries) = std::fs::read_dir(&folder) else {
+                continue;
+            };
+            for entry in entries.flatten() {
+                let path = entry.path();
+                if path.is_dir() {
+                    folders.push(path);
+                } else if path.extension().is_some_and(|e| e == "obj")
+                    || path.starts_with(root.join("fuzz/corpus/obj"))
+                {
+                    files.push(path);
+                }
+            }
+        }
+        assert!(files.len() > 10, "found {files:?}");
+        for path in files {
+            let text = std::fs::read(&path).unwrap_or_default();
+            let len = text.len();
+            let sizes = (1..64).chain([100, 1000, 10_000, len / 3, len / 2, len]);
+            check_chunked(&text, 100_000, sizes.clone());
+            check_chunked(&text, 10, sizes);
+        }
+    }
+
+    /// Checks and times the parse of a large file: `cargo test --release -p lumen-scene -- --ignored
+    /// --nocapture`.
+    #[test]
+    #[ignore]
+    fn time_a_large_file() {
+        let path =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/bench/blob_n289_s12345.obj");
+        let Ok(bytes) = std::fs::read(&path) else {
+            return;
+        };
+        let lines = parse_in_chunks(&bytes, &path, 10_000_000, None);
+        assert!(lines.is_ok());
+        assert!(parse_in_chunks(&bytes, &path, 10_000_000, Some(CHUNK_BYTES)) == lines);
+        for chunk_bytes in [None, Some(CHUNK_BYTES)] {
+            let mut times = Vec::new();
+            for _ in 0..5 {
+                let start = std::time::Instant::now();
+                let mesh = parse_in_chunks(&bytes, &path, 10_000_000, chunk_bytes);
+                times.push(start.elapsed());
+                assert!(mesh.is_ok());
+            }
+            times.sort();
+            println!("{chunk_bytes:?}: median {:?} of {times:?}", times[2]);
         }
     }
 }
