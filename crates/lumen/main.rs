@@ -266,9 +266,9 @@ fn render_world(world: &mut World, scene: &Path, progress: bool) -> Result<Frame
     if let Some(e) = world.get_resource::<lumen_render::RenderError>() {
         return Err(CliError::Render(format!("{}: {e}", scene.display())));
     }
+    // Taken out rather than cloned: a second 1080p frame would be 25 MB more at the peak.
     world
-        .get_resource::<Frame>()
-        .cloned()
+        .remove_resource::<Frame>()
         .ok_or_else(|| CliError::Render("the scene produced no image".into()))
 }
 
