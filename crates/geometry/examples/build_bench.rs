@@ -115,23 +115,6 @@ fn output_bytes(bvh: &Bvh2) -> u64 {
         + bvh.primitive_indices.capacity() * 4) as u64
 }
 
-/// SAH cost normalised by the root's half area: inner nodes cost `c_trav`, primitives 1.
-fn sah(bvh: &Bvh2, c_trav: f64) -> f64 {
-    let cost: f64 = bvh
-        .nodes
-        .iter()
-        .map(|n| {
-            let a = n.aabb.half_area() as f64;
-            if n.prim_count > 0 {
-                a * n.prim_count as f64
-            } else {
-                a * c_trav
-            }
-        })
-        .sum();
-    cost / bvh.nodes[0].aabb.half_area() as f64
-}
-
 /// CPU time of the whole process so far (user + system, all threads), from /proc/self/stat in
 /// clock ticks of 10 ms (0 when unavailable).
 fn cpu_seconds() -> f64 {
@@ -178,8 +161,8 @@ fn describe(name: &str, bvh: &Bvh2, peak: u64) {
     println!(
         "{name:>8}: SAH {:.2} (c_trav 1) {:.2} (c_trav 3), {} nodes, {} leaves ({:.2} prims/leaf), \
          depth {}",
-        sah(bvh, 1.0),
-        sah(bvh, 3.0),
+        binned::sah_cost(bvh, 1.0),
+        binned::sah_cost(bvh, 3.0),
         bvh.nodes.len(),
         leaves,
         prims as f64 / leaves as f64,
@@ -236,8 +219,8 @@ fn main() {
     describe("obvhs", &theirs, theirs_peak);
     println!(
         "SAH ratio binned / obvhs: {:.3} (c_trav 1), {:.3} (c_trav 3)",
-        sah(&ours, 1.0) / sah(&theirs, 1.0),
-        sah(&ours, 3.0) / sah(&theirs, 3.0)
+        binned::sah_cost(&ours, 1.0) / binned::sah_cost(&theirs, 1.0),
+        binned::sah_cost(&ours, 3.0) / binned::sah_cost(&theirs, 3.0)
     );
     drop((ours, theirs));
 

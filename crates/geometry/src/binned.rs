@@ -814,38 +814,41 @@ fn compact(nodes: &mut Vec<Bvh2Node>, mut root: Bvh2Node, regions: &[Region]) {
     nodes.shrink_to_fit();
 }
 
+/// SAH cost of `bvh` normalised by its root's half area: inner nodes cost `c_trav`, each
+/// primitive 1. Measures a tree's quality (the tests and `examples/build_bench.rs`).
+#[cfg_attr(not(test), allow(dead_code))]
+pub(crate) fn sah_cost(bvh: &Bvh2, c_trav: f64) -> f64 {
+    let cost: f64 = bvh
+        .nodes
+        .iter()
+        .map(|n| {
+            let a = n.aabb.half_area() as f64;
+            if n.prim_count > 0 {
+                a * n.prim_count as f64
+            } else {
+                a * c_trav
+            }
+        })
+        .sum();
+    cost / bvh.nodes[0].aabb.half_area() as f64
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::tests::Rng;
     use glam::Vec3;
     use std::collections::HashSet;
     use std::time::Duration;
 
-    /// xorshift64*: deterministic test data without dependencies.
-    struct Rng(u64);
-
-    impl Rng {
-        /// Uniform in [0, 1).
-        fn f32(&mut self) -> f32 {
-            self.0 ^= self.0 >> 12;
-            self.0 ^= self.0 << 25;
-            self.0 ^= self.0 >> 27;
-            (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40) as f32 / (1u64 << 24) as f32
-        }
-
-        /// Uniform in the unit cube.
-        fn vec(&mut self) -> Vec3 {
-            Vec3::new(self.f32(), self.f32(), self.f32())
-        }
-    }
-
     /// Boxes of `n` random triangles of side about `size` in the unit cube.
     fn triangles(n: usize, size: f32, seed: u64) -> Vec<Aabb> {
-        let mut rng = Rng(seed);
+        let mut rng = Rng::new(seed);
+        let mut unit = move || rng.vec_in_box(Vec3::ZERO, Vec3::ONE);
         (0..n)
             .map(|_| {
-                let c = rng.vec();
-                let v = [(); 3].map(|_| Vec3A::from(c + (rng.vec() - 0.5) * size));
+                let c = unit();
+                let v = [(); 3].map(|_| Vec3A::from(c + (unit() - 0.5) * size));
                 Aabb::from_points(&v)
             })
             .collect()
@@ -891,23 +894,6 @@ mod tests {
         assert!(prim_seen.iter().all(|&s| s));
         bvh.validate(boxes, false, true);
         leaves
-    }
-
-    /// SAH cost normalised by the root's area: inner nodes cost `c_trav`, primitives 1.
-    fn sah(bvh: &Bvh2, c_trav: f32) -> f64 {
-        let cost: f64 = bvh
-            .nodes
-            .iter()
-            .map(|n| {
-                let a = n.aabb.half_area() as f64;
-                if n.prim_count > 0 {
-                    a * n.prim_count as f64
-                } else {
-                    a * c_trav as f64
-                }
-            })
-            .sum();
-        cost / bvh.nodes[0].aabb.half_area() as f64
     }
 
     /// Builds on a pool of `threads` threads.
@@ -995,7 +981,7 @@ mod tests {
                 Aabb::new(Vec3A::new(x, 0.0, 0.0), Vec3A::new(x + 0.02, 0.01, 0.01))
             })
             .collect();
-        let mut rng = Rng(3);
+        let mut rng = Rng::new(3);
         let plane: Vec<Aabb> = (0..3000)
             .map(|_| {
                 let p = Vec3A::new(rng.f32(), rng.f32(), 0.5);
@@ -1034,7 +1020,7 @@ mod tests {
         let ours = build_bvh2(&boxes, 8);
         check(&ours, &boxes, 8);
         for c_trav in [1.0, 3.0] {
-            let (o, t) = (sah(&ours, c_trav), sah(&theirs, c_trav));
+            let (o, t) = (sah_cost(&ours, c_trav), sah_cost(&theirs, c_trav));
             assert!(o <= t * 1.05, "SAH (c_trav {c_trav}) {o} vs obvhs {t}");
         }
     }

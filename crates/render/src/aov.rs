@@ -253,17 +253,11 @@ pub fn false_colour(index: u32) -> Vec3 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use lumen_shading::Terms;
 
     fn trace(value: Vec3) -> PixelTrace {
         PixelTrace {
-            hit: None,
-            object: None,
-            normal: Vec3::ZERO,
-            flipped: false,
-            occluded_lights: 0,
-            terms: Terms::default(),
             value,
+            ..PixelTrace::default()
         }
     }
 

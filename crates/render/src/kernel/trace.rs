@@ -80,13 +80,8 @@ pub fn trace_observed(
     stats.primary_rays += 1;
     let Some(hit) = view.geometry.geometry.intersect(ray) else {
         return PixelTrace {
-            hit: None,
-            object: None,
-            normal: Vec3::ZERO,
-            flipped: false,
-            occluded_lights: 0,
-            terms: Terms::default(),
             value: view.camera.background,
+            ..PixelTrace::default()
         };
     };
     let object = view.geometry.object_of(hit.prim);
