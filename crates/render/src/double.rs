@@ -46,29 +46,6 @@ pub use trace::{
 
 use crate::RenderError;
 
-/// Widens an f32 light exactly, kind by kind.
-pub fn light(l: &lumen_shading::Light) -> shading::Light {
-    match *l {
-        lumen_shading::Light::Directional(d) => {
-            shading::Light::Directional(shading::DirectionalLight {
-                // Unit in f32; renormalised so the f64 path sees a unit direction.
-                direction: real3(d.direction).normalize(),
-                color: real3(d.color),
-            })
-        }
-        lumen_shading::Light::Point(p) => shading::Light::Point(p.into()),
-        lumen_shading::Light::Spot(s) => shading::Light::Spot(shading::SpotLight {
-            position: real3(s.position),
-            // Unit in f32; renormalised so the f64 path sees a unit axis.
-            direction: real3(s.direction).normalize(),
-            color: real3(s.color),
-            attenuation: s.attenuation.into(),
-            cos_cutoff: f64::from(s.cos_cutoff),
-            exponent: f64::from(s.exponent),
-        }),
-    }
-}
-
 /// The f32 tables, camera and colours of a world, widened to f64: everything of a
 /// [`SceneView`] but the geometry.
 pub struct Widened {
@@ -91,7 +68,7 @@ impl Widened {
     ) -> Result<Self, RenderError> {
         Ok(Widened {
             materials: materials.materials.iter().map(|&m| m.into()).collect(),
-            lights: lights.lights.iter().map(light).collect(),
+            lights: lights.lights.iter().map(|&l| l.into()).collect(),
             camera: RenderCamera::widen(camera, colours.ambient, colours.background)?,
         })
     }

@@ -1,8 +1,9 @@
 //! The model in f64: the reference path (`--precision f64`).
 //!
 //! The same source as [`crate::single`], compiled with `Real = f64`. The `From` conversions
-//! widen the scene's f32 values exactly; a spot light's cutoff cosine is best recomputed from
-//! its angle with [`SpotLight::new`], since widening the f32 cosine keeps its f32 rounding.
+//! widen the scene's f32 values exactly, and renormalise light directions (unit in f32 is not
+//! unit in f64). A spot light's cutoff cosine is widened as stored, with its f32 rounding:
+//! recompute it from the angle with [`SpotLight::new`] to get the f64 cosine instead.
 
 /// The working float type of this instantiation.
 pub type Real = f64;
@@ -39,11 +40,11 @@ impl From<crate::single::Attenuation> for Attenuation {
     }
 }
 
-/// Widens an f32 directional light exactly.
+/// Widens an f32 directional light, its direction renormalised in f64.
 impl From<crate::single::DirectionalLight> for DirectionalLight {
     fn from(l: crate::single::DirectionalLight) -> Self {
         DirectionalLight {
-            direction: l.direction.as_dvec3(),
+            direction: l.direction.as_dvec3().normalize(),
             color: l.color.as_dvec3(),
         }
     }
@@ -56,6 +57,31 @@ impl From<crate::single::PointLight> for PointLight {
             position: l.position.as_dvec3(),
             color: l.color.as_dvec3(),
             attenuation: l.attenuation.into(),
+        }
+    }
+}
+
+/// Widens an f32 spot light, its axis renormalised in f64 and its cutoff cosine as stored.
+impl From<crate::single::SpotLight> for SpotLight {
+    fn from(l: crate::single::SpotLight) -> Self {
+        SpotLight {
+            position: l.position.as_dvec3(),
+            direction: l.direction.as_dvec3().normalize(),
+            color: l.color.as_dvec3(),
+            attenuation: l.attenuation.into(),
+            cos_cutoff: f64::from(l.cos_cutoff),
+            exponent: f64::from(l.exponent),
+        }
+    }
+}
+
+/// Widens an f32 light, kind by kind.
+impl From<crate::single::Light> for Light {
+    fn from(l: crate::single::Light) -> Self {
+        match l {
+            crate::single::Light::Directional(d) => Light::Directional(d.into()),
+            crate::single::Light::Point(p) => Light::Point(p.into()),
+            crate::single::Light::Spot(s) => Light::Spot(s.into()),
         }
     }
 }
