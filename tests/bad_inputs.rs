@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-use crate::util::{lumen, root, tmp};
+use crate::util::{lumen, render_cli, root, tmp};
 
 /// Text that must never reach the user: panics and `Debug` dumps of Rust values.
 const FORBIDDEN: &[&str] = &[
@@ -312,14 +312,7 @@ fn image_sizes_over_the_limit_on_the_command_line_are_refused_clearly() {
         ("--height", "big", "'--height <HEIGHT>': invalid digit"),
         ("--width", "-3", "unexpected argument '-3'"),
     ] {
-        let r = lumen(&[
-            "render",
-            scene.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            flag,
-            value,
-        ]);
+        let r = render_cli(&scene, &out, &[flag, value]);
         let err = String::from_utf8_lossy(&r.stderr);
         // clap's usage error: status 2, the flag and the value it refused, and why.
         assert_eq!(r.status.code(), Some(2), "{flag} {value}: {err}");

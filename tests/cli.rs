@@ -121,12 +121,7 @@ fn check_accepts_every_shipped_scene() {
 fn an_unknown_output_extension_is_refused_before_rendering() {
     let dir = tmp();
     let out = dir.path().join("x.jpg");
-    let r = lumen(&[
-        "render",
-        scene("spot.ron").to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let r = render_cli(&scene("spot.ron"), &out, &[]);
     assert!(!r.status.success());
     assert!(String::from_utf8_lossy(&r.stderr).contains("unknown image format"));
     assert!(!out.exists());
@@ -150,13 +145,7 @@ fn a_failed_render_keeps_the_earlier_file() {
 fn a_missing_output_folder_is_a_clear_error() {
     let dir = tmp();
     let out = dir.path().join("no").join("such").join("x.png");
-    let r = lumen(&[
-        "render",
-        scene("spot.ron").to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "-q",
-    ]);
+    let r = render_cli(&scene("spot.ron"), &out, &["-q"]);
     assert!(!r.status.success());
     assert!(String::from_utf8_lossy(&r.stderr).contains("folder does not exist"));
 }

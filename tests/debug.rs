@@ -6,7 +6,7 @@ use lumen_render::aov::{render_aovs, Aov};
 use lumen_render::overlay::{draw_overlay, OverlayOptions};
 use lumen_render::{probe, Frame, RenderOptions};
 
-use crate::util::{lumen, render, scene, tmp, with_view, world_from_text, world_of};
+use crate::util::{lumen, render, render_cli, scene, tmp, with_view, world_from_text, world_of};
 
 /// A floor seen from 45° above, lit by a directional light falling along (-1, -1, 0):
 /// at the centre pixel n = +y points up on screen, the light comes from the right
@@ -268,20 +268,20 @@ fn debug_and_aov_commands_write_their_files() {
     assert!(!r.status.success());
     assert!(String::from_utf8_lossy(&r.stderr).contains("no light is named \"nosuch\""));
     let out = dir.path().join("b.png");
-    let r = lumen(&[
-        "render",
-        s,
-        "-o",
-        out.to_str().unwrap(),
-        "--width",
-        "64",
-        "--height",
-        "36",
-        "-q",
-        "--aov",
-        "diffuse,normal,object",
-        "--aov-per-light",
-    ]);
+    let r = render_cli(
+        std::path::Path::new(s),
+        &out,
+        &[
+            "--width",
+            "64",
+            "--height",
+            "36",
+            "-q",
+            "--aov",
+            "diffuse,normal,object",
+            "--aov-per-light",
+        ],
+    );
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     for f in [
         "b.diffuse.exr",

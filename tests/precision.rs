@@ -9,7 +9,7 @@ use glam::DVec3;
 use lumen_geometry::double::{Geometry, GeometryBuilder, Ray, Sphere, Triangle};
 use lumen_render::{Frame, Precision, RebuildCounts, RenderOptions, RenderSettings};
 
-use crate::util::{lumen, render, render_cli, root, scene, tmp, world_of};
+use crate::util::{render, render_cli, root, scene, tmp, world_of};
 
 fn set_precision(world: &mut World, precision: Precision) {
     world.insert_resource(RenderSettings {
@@ -112,14 +112,11 @@ fn cli_precision_f64() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--aov"));
     assert!(!dir.path().join("a.png").exists());
 
-    let o = lumen(&[
-        "render",
-        root().join("scenes/spot.ron").to_str().unwrap(),
-        "-o",
-        dir.path().join("b.png").to_str().unwrap(),
-        "--precision",
-        "f16",
-    ]);
+    let o = render_cli(
+        &root().join("scenes/spot.ron"),
+        &dir.path().join("b.png"),
+        &["--precision", "f16"],
+    );
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("f64"));
 }

@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::util::{lumen, tmp};
+use crate::util::{lumen, render_cli, tmp};
 
 const SCENE: &str = "#version HMCCS155FALL2005
 // one emissive sphere straight ahead, and a box lumen cannot draw
@@ -45,17 +45,11 @@ fn a_ray_file_renders_at_640x480_unless_told_and_reports_what_it_skips() {
     assert_eq!(image.get_pixel(0, 0).0, [0, 0, 255]);
 
     // --quiet: no warnings either.
-    let out = lumen(&[
-        "render",
-        &s,
-        "-o",
-        png.to_str().unwrap(),
-        "--quiet",
-        "--width",
-        "4",
-        "--height",
-        "4",
-    ]);
+    let out = render_cli(
+        std::path::Path::new(&s),
+        &png,
+        &["--quiet", "--width", "4", "--height", "4"],
+    );
     assert!(
         out.status.success() && out.stderr.is_empty(),
         "{}",
@@ -63,17 +57,11 @@ fn a_ray_file_renders_at_640x480_unless_told_and_reports_what_it_skips() {
     );
     let small = dir.path().join("small.png");
 
-    let out = lumen(&[
-        "render",
-        &s,
-        "-o",
-        small.to_str().unwrap(),
-        "--width",
-        "8",
-        "--height",
-        "6",
-        "--quiet",
-    ]);
+    let out = render_cli(
+        std::path::Path::new(&s),
+        &small,
+        &["--width", "8", "--height", "6", "--quiet"],
+    );
     assert!(out.status.success(), "{}", stderr(&out));
     assert_eq!(image::open(&small).unwrap().to_rgb8().dimensions(), (8, 6));
 }
@@ -82,13 +70,11 @@ fn a_ray_file_renders_at_640x480_unless_told_and_reports_what_it_skips() {
 fn strict_refuses_unsupported_features() {
     let dir = tmp();
     let s = write_scene(dir.path());
-    let out = lumen(&[
-        "render",
-        &s,
-        "-o",
-        dir.path().join("x.png").to_str().unwrap(),
-        "--strict",
-    ]);
+    let out = render_cli(
+        std::path::Path::new(&s),
+        &dir.path().join("x.png"),
+        &["--strict"],
+    );
     assert!(!out.status.success());
     assert!(
         stderr(&out).starts_with(&format!("lumen: error: {s}:7:1: #box \"crate\": boxes")),

@@ -8,7 +8,7 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::Duration;
 
-use crate::util::{lumen, scene, tmp};
+use crate::util::{render_cli, scene, tmp};
 
 const EARLIER: &[u8] = b"an earlier image";
 
@@ -88,17 +88,11 @@ fn an_interrupted_render_keeps_the_earlier_file_and_says_so() {
 
 /// Renders the small spot scene to `out` and returns (exit code, stderr).
 fn render_to(out: &Path, size: &str) -> (Option<i32>, String) {
-    let r = lumen(&[
-        "render",
-        scene("spot.ron").to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--width",
-        size,
-        "--height",
-        size,
-        "--quiet",
-    ]);
+    let r = render_cli(
+        &scene("spot.ron"),
+        out,
+        &["--width", size, "--height", size, "--quiet"],
+    );
     (
         r.status.code(),
         String::from_utf8_lossy(&r.stderr).into_owned(),
@@ -186,19 +180,19 @@ fn same_bytes_for_1_2_and_8_threads_and_across_runs() {
         let mut images = Vec::new();
         for (run, threads) in ["1", "2", "8", "8", "1"].iter().enumerate() {
             let out = dir.path().join(format!("run{run}.{ext}"));
-            let r = lumen(&[
-                "render",
-                s.to_str().unwrap(),
-                "-o",
-                out.to_str().unwrap(),
-                "--threads",
-                threads,
-                "--width",
-                "120",
-                "--height",
-                "90",
-                "--quiet",
-            ]);
+            let r = render_cli(
+                &s,
+                &out,
+                &[
+                    "--threads",
+                    threads,
+                    "--width",
+                    "120",
+                    "--height",
+                    "90",
+                    "--quiet",
+                ],
+            );
             assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
             images.push((threads, std::fs::read(&out).unwrap()));
         }

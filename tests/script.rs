@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use crate::util::{lumen, scene, tmp};
+use crate::util::{lumen, render_cli, scene, tmp};
 
 fn ok(out: &std::process::Output) {
     assert!(
@@ -42,19 +42,13 @@ fn the_shipped_script_has_the_objects_of_its_loop_and_renders() {
 
     let dir = tmp();
     let out = dir.path().join("spheres.png");
-    ok(&lumen(&[
-        "render",
-        path.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--width",
-        "64",
-        "--height",
-        "48",
-        "-D",
-        "count=5",
-        "--quiet",
-    ]));
+    ok(&render_cli(
+        &path,
+        &out,
+        &[
+            "--width", "64", "--height", "48", "-D", "count=5", "--quiet",
+        ],
+    ));
     let image = image::open(&out).unwrap().to_rgb8();
     assert_eq!(image.dimensions(), (64, 48));
 }
@@ -64,15 +58,11 @@ fn defines_reach_the_script() {
     let dir = tmp();
     let s = write(dir.path(), "bg.rhai", &background_script("red"));
     let out = dir.path().join("bg.png");
-    ok(&lumen(&[
-        "render",
-        &s,
-        "-o",
-        out.to_str().unwrap(),
-        "-D",
-        "red=0.2",
-        "--quiet",
-    ]));
+    ok(&render_cli(
+        std::path::Path::new(&s),
+        &out,
+        &["-D", "red=0.2", "--quiet"],
+    ));
     // round(255 * 0.2) = 51 everywhere.
     let image = image::open(&out).unwrap().to_rgb8();
     assert!(image.pixels().all(|p| p.0 == [51, 0, 0]));
@@ -84,14 +74,7 @@ fn defines_reach_the_script() {
         "{}",
         stderr(&missing)
     );
-    let ron = lumen(&[
-        "render",
-        scene("point.ron").to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "-D",
-        "a=1",
-    ]);
+    let ron = render_cli(&scene("point.ron"), &out, &["-D", "a=1"]);
     assert!(
         stderr(&ron).contains("-D parameters are for .rhai scripts only"),
         "{}",
@@ -114,12 +97,7 @@ fn defines_reach_the_script() {
 fn errors_carry_line_and_column() {
     let dir = tmp();
     let s = write(dir.path(), "bad.rhai", "let a = 1;\nlet b = a +;\n");
-    let out = lumen(&[
-        "render",
-        &s,
-        "-o",
-        dir.path().join("x.png").to_str().unwrap(),
-    ]);
+    let out = render_cli(std::path::Path::new(&s), &dir.path().join("x.png"), &[]);
     assert!(!out.status.success());
     let e = stderr(&out);
     assert!(e.starts_with(&format!("lumen: error: {s}:2:12: ")), "{e}");
@@ -156,17 +134,11 @@ fn frames_are_numbered_and_read_the_frame() {
     let out = dir.path().join("out.png");
     // Sequential (1 thread) and side by side (3 threads for 3 frames) give the same files.
     for threads in ["1", "3"] {
-        ok(&lumen(&[
-            "render",
-            &s,
-            "-o",
-            out.to_str().unwrap(),
-            "--frames",
-            "1..3",
-            "--threads",
-            threads,
-            "--quiet",
-        ]));
+        ok(&render_cli(
+            std::path::Path::new(&s),
+            &out,
+            &["--frames", "1..3", "--threads", threads, "--quiet"],
+        ));
         for (frame, red) in [(1, 51), (2, 102), (3, 153)] {
             let path = dir.path().join(format!("out_{frame:04}.png"));
             let image = image::open(&path).unwrap().to_rgb8();
@@ -188,15 +160,11 @@ fn frames_differ_when_the_script_moves_an_object() {
                 sphere(#{ center: [frame - 1.0, 0, 0], radius: 0.5, material: \"white\" });\n";
     let s = write(dir.path(), "move.rhai", text);
     let out = dir.path().join("m.png");
-    ok(&lumen(&[
-        "render",
-        &s,
-        "-o",
-        out.to_str().unwrap(),
-        "--frames",
-        "0..2",
-        "--quiet",
-    ]));
+    ok(&render_cli(
+        std::path::Path::new(&s),
+        &out,
+        &["--frames", "0..2", "--quiet"],
+    ));
     let images: Vec<_> = (0..3)
         .map(|f| {
             image::open(dir.path().join(format!("m_{f:04}.png")))
