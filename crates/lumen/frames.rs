@@ -10,9 +10,6 @@ use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use lumen_render::sampling::Sampling;
-use lumen_render::Precision;
-use lumen_render::RenderSettings;
 use rayon::prelude::*;
 
 use crate::load::load_scene_with;
@@ -73,23 +70,6 @@ pub fn frame_path(output: &Path, frame: i64) -> PathBuf {
     output.with_file_name(name)
 }
 
-/// Sets the antialiasing and precision the command line asks for (as for a single image).
-pub fn apply_options(world: &mut bevy_ecs::world::World, args: &RenderArgs) {
-    let mut settings = world.resource_mut::<RenderSettings>();
-    settings.options.sampling = match (args.adaptive, args.spp) {
-        (Some(threshold), spp) => Sampling::Adaptive {
-            max_spp: spp.unwrap_or(16),
-            threshold,
-        },
-        (None, Some(n)) if n > 1 => Sampling::Stratified(n),
-        (None, _) => Sampling::Center,
-    };
-    settings.options.precision = match args.precision {
-        crate::PrecisionArg::F32 => Precision::F32,
-        crate::PrecisionArg::F64 => Precision::F64,
-    };
-}
-
 /// Renders every frame of `frames` to its own file.
 pub fn render_frames(args: &RenderArgs, frames: Frames) -> Result<(), CliError> {
     if !args.aov.is_empty() {
@@ -108,7 +88,7 @@ pub fn render_frames(args: &RenderArgs, frames: Frames) -> Result<(), CliError> 
         let quiet = args.quiet || frame != frames.first;
         let desc = load_scene_with(&args.scene, &args.input.quiet(quiet), frame)?;
         let mut world = crate::world_for(&desc, args.width, args.height, Some(threads));
-        apply_options(&mut world, args);
+        crate::apply_options(&mut world, args);
         let image = crate::render_world(&mut world, &args.scene, false)?;
         let path = frame_path(&args.output, frame);
         lumen_render::output::write(&image, &path)?;

@@ -91,7 +91,7 @@ struct RenderArgs {
     #[arg(long, value_parser = parse_threshold)]
     adaptive: Option<f32>,
     /// The float type of the render: f32 (the default, fast) or f64 (the reference path: the
-    /// same code in double precision, several times slower; not with --aov).
+    /// same code in double precision, about 1.2-1.4x the time; not with --aov).
     #[arg(long, value_enum, default_value_t = PrecisionArg::F32)]
     precision: PrecisionArg,
     /// With --aov: also one diffuse/specular/transmission image per light (OUT.diffuse.L0.exr, ...).
@@ -225,7 +225,7 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     let start = Instant::now();
     let desc = load::load_scene_with(&args.scene, &args.input.quiet(args.quiet), 0)?;
     let mut world = world_for(&desc, args.width, args.height, args.threads);
-    frames::apply_options(&mut world, args);
+    apply_options(&mut world, args);
     let frame = render_world(&mut world, &args.scene, !args.quiet)?;
     output::write(&frame, &args.output)?;
     let mut written = vec![args.output.clone()];
@@ -323,6 +323,23 @@ fn parse_threshold(s: &str) -> Result<f32, String> {
         Ok(t) => Err(format!("{t} is not a threshold: use a finite number >= 0")),
         Err(e) => Err(format!("{s:?}: {e}")),
     }
+}
+
+/// Sets the antialiasing and precision the command line asks for (one image or each frame).
+fn apply_options(world: &mut World, args: &RenderArgs) {
+    let mut settings = world.resource_mut::<RenderSettings>();
+    settings.options.sampling = match (args.adaptive, args.spp) {
+        (Some(threshold), spp) => Sampling::Adaptive {
+            max_spp: spp.unwrap_or(16),
+            threshold,
+        },
+        (None, Some(n)) if n > 1 => Sampling::Stratified(n),
+        (None, _) => Sampling::Center,
+    };
+    settings.options.precision = match args.precision {
+        PrecisionArg::F32 => Precision::F32,
+        PrecisionArg::F64 => Precision::F64,
+    };
 }
 
 /// The scene's world with the command line's overrides applied.
