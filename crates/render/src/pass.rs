@@ -43,7 +43,8 @@ pub struct RenderStats {
 }
 
 impl RenderStats {
-    fn add(self, o: RenderStats) -> RenderStats {
+    /// The counts of two passes together.
+    pub(crate) fn add(self, o: RenderStats) -> RenderStats {
         RenderStats {
             primary_rays: self.primary_rays + o.primary_rays,
             shadow_rays: self.shadow_rays + o.shadow_rays,
@@ -58,7 +59,7 @@ const BAND_ROWS: usize = 8;
 const TILE_WIDTH: usize = 8;
 
 /// Runs `per_pixel(i, j, stats)` for every pixel of a `width × height` image (column `i`, row `j`), in parallel, and
-/// collects the results row by row from the top.
+/// returns the results row-major from the top.
 ///
 /// Bands of rows are independent work items and every pixel is computed from its own ray
 /// only, so the result is the same bit for bit whatever the number of threads. `rows_done`

@@ -166,16 +166,11 @@ pub fn render_frame(
         Sampling::Stratified(n) if n <= 1 => render_pass(view, options, rows_done, centre),
         Sampling::Stratified(n) => render_samples(view, options, rows_done, n, None),
         Sampling::Adaptive { max_spp, threshold } => {
-            let (first, mut stats) = render_pass(view, options, None, centre);
+            let (first, stats) = render_pass(view, options, None, centre);
             let marks = needs_more(&first, width, height, threshold);
             let (refined, more) =
                 render_samples(view, options, rows_done, max_spp, Some((&marks, &first)));
-            stats = RenderStats {
-                primary_rays: stats.primary_rays + more.primary_rays,
-                shadow_rays: stats.shadow_rays + more.shadow_rays,
-                shadow_rays_skipped: stats.shadow_rays_skipped + more.shadow_rays_skipped,
-            };
-            (refined, stats)
+            (refined, stats.add(more))
         }
     };
     let frame = Frame {
