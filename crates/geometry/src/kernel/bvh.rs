@@ -484,16 +484,17 @@ impl Bvh {
         let mut current = 0u32;
         loop {
             let node = &self.nodes[current as usize];
-            let (mut mask, t_near) = br.test(node, t_max);
-            let mut inner = [(0u32, 0.0); 4];
-            let mut n_inner = 0;
+            let (mut mask, _) = br.test(node, t_max);
             while mask != 0 {
                 let slot = mask.trailing_zeros() as usize;
                 mask &= mask - 1;
                 let meta = node.meta[slot];
                 if meta == INNER {
-                    inner[n_inner] = (node.child[slot], t_near[slot]);
-                    n_inner += 1;
+                    // Any order will do for a yes/no answer, so inner children go straight on
+                    // the stack (sorting them by distance measured slower: 1M-triangle scene,
+                    // 1.46 s against 1.41 s for the whole render). The distance is not needed.
+                    stack[len] = (node.child[slot], 0.0);
+                    len += 1;
                     continue;
                 }
                 let first = node.child[slot] as usize;
@@ -511,16 +512,6 @@ impl Bvh {
                         }
                     }
                 }
-            }
-            // Any order will do for a yes/no answer, and sorting the children by distance
-            // measured slower (1M-triangle scene: 1.46 s against 1.41 s for the whole render).
-            if n_inner > 0 {
-                for &e in &inner[..n_inner - 1] {
-                    stack[len] = e;
-                    len += 1;
-                }
-                current = inner[n_inner - 1].0;
-                continue;
             }
             if len == 0 {
                 return false;
