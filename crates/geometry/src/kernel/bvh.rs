@@ -20,7 +20,7 @@ use super::{f32_box, real3, BVec4, Real, Vec3, Vec4};
 use obvhs::{aabb::Aabb, bvh2::Bvh2};
 use rayon::prelude::*;
 
-use super::shapes::{sphere_t, triangle_t, PreparedRay};
+use super::shapes::{sphere_t, triangle_intersect, triangle_t, PreparedRay};
 use crate::PrimId;
 
 /// Box padding, in units of Real::EPSILON × the scene's largest coordinate magnitude (per axis).
@@ -35,8 +35,11 @@ const FAR_SLACK: Real = 1.0 + 4.0 * Real::EPSILON;
 /// scene, a cap of 4 traced as fast as 8 and built slightly faster.
 const MAX_LEAF: u32 = 4;
 
-/// Entries of the on-stack traversal stack; deeper trees use a heap stack (checked at build).
-const STACK_SIZE: usize = 96;
+thread_local! {
+    /// Each thread's traversal stack, kept from ray to ray: a fresh array per ray would be
+    /// zeroed every time (measured: 3.5 % of the instructions of a render).
+    static STACK: std::cell::Cell<Vec<(u32, Real)>> = const { std::cell::Cell::new(Vec::new()) };
+}
 
 /// `Node4::meta` of an inner child (and of an empty slot, whose box can never be hit).
 const INNER: u32 = 0;
@@ -377,14 +380,18 @@ impl Bvh {
         })
     }
 
-    /// Runs `f` with a traversal stack big enough for this tree: on the stack when it fits.
+    /// Runs `f` with a traversal stack big enough for this tree (the thread's own, reused).
     #[inline(always)]
     fn with_stack<R>(&self, f: impl FnOnce(&mut [(u32, Real)]) -> R) -> R {
-        if self.stack_need <= STACK_SIZE {
-            f(&mut [(0, 0.0); STACK_SIZE])
-        } else {
-            f(&mut vec![(0, 0.0); self.stack_need])
-        }
+        STACK.with(|cell| {
+            let mut stack = cell.take();
+            if stack.len() < self.stack_need {
+                stack.resize(self.stack_need, (0, 0.0));
+            }
+            let result = f(&mut stack);
+            cell.set(stack);
+            result
+        })
     }
 
     /// Lowers `(best_t, best_id)` to the nearest hit (ties: lowest PrimId, as brute force),
@@ -454,7 +461,7 @@ impl Bvh {
         let n_tri = (meta & 0xffff) as usize;
         let n_sph = (meta >> 16) as usize;
         for (k, p) in self.prims[first..first + n_tri].iter().enumerate() {
-            best.consider(triangle_t(r, &p.v), p.id, (first + k) as u32);
+            best.consider_triangle(triangle_intersect(r, &p.v), p.id, (first + k) as u32);
         }
         if n_sph > 0 {
             let spheres = &self.prims[first + n_tri..first + n_tri + n_sph];
@@ -574,12 +581,14 @@ fn sort_far_first(e: &mut [(u32, Real)]) {
     }
 }
 
-/// The nearest hit so far: distance, PrimId and (when it is in the BVH) leaf slot.
+/// The nearest hit so far: distance, PrimId, (when it is in the BVH) leaf slot, and (for a
+/// triangle) the barycentrics its test found, so the winner need not be tested again.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Best {
     pub(crate) t: Real,
     pub(crate) id: PrimId,
     pub(crate) slot: u32,
+    pub(crate) bary: [Real; 3],
 }
 
 /// `Best::slot` of a hit that is not in the BVH (a plane), or of no hit.
@@ -599,4 +608,30 @@ impl Best {
             self.slot = slot;
         }
     }
+
+    /// [`Best::consider`] for a triangle test's result, keeping its barycentrics.
+    #[inline(always)]
+    pub(crate) fn consider_triangle(
+        &mut self,
+        hit: Option<(Real, [Real; 3])>,
+        id: PrimId,
+        slot: u32,
+    ) {
+        if let Some((t, bary)) = hit {
+            if t < self.t || (t == self.t && t < Real::INFINITY && id < self.id) {
+                self.t = t;
+                self.id = id;
+                self.slot = slot;
+                self.bary = bary;
+            }
+        }
+    }
+
+    /// No hit yet.
+    pub(crate) const NONE: Best = Best {
+        t: Real::INFINITY,
+        id: PrimId::MAX,
+        slot: NO_SLOT,
+        bary: [0.0; 3],
+    };
 }

@@ -292,7 +292,8 @@ enum Surface<'a> {
     Sphere(Vec3, Real),
     Plane(Plane),
     Ellipsoid(&'a Ellipsoid),
-    Triangle(&'a [Vec3; 3], Option<[Vec3; 3]>),
+    /// Vertices, the barycentrics of the hit and the vertex normals.
+    Triangle(&'a [Vec3; 3], [Real; 3], Option<[Vec3; 3]>),
 }
 
 /// Spheres, planes and triangles with a BVH over the bounded ones; immutable, `Send + Sync`.
@@ -360,11 +361,7 @@ impl Geometry {
     /// Ties in t go to the lowest PrimId, so the result does not depend on traversal order.
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         let r = PreparedRay::new(ray.origin, ray.dir)?;
-        let mut best = Best {
-            t: Real::INFINITY,
-            id: NO_PRIM,
-            slot: NO_SLOT,
-        };
+        let mut best = Best::NONE;
         for (p, id) in &self.planes {
             best.consider(plane_t(&r, p.point, p.normal), *id, NO_SLOT);
         }
@@ -380,18 +377,18 @@ impl Geometry {
     /// Same as intersect, by testing every primitive (reference for tests).
     pub fn intersect_brute_force(&self, ray: &Ray) -> Option<Hit> {
         let r = PreparedRay::new(ray.origin, ray.dir)?;
-        let mut best = Best {
-            t: Real::INFINITY,
-            id: NO_PRIM,
-            slot: NO_SLOT,
-        };
+        let mut best = Best::NONE;
         for (id, prim) in self.prims.iter().enumerate() {
-            let slot = match prim {
-                Prim::Triangle { slot } => *slot,
-                Prim::Sphere { slot } => *slot | SPHERE_SLOT,
-                _ => NO_SLOT,
-            };
-            best.consider(self.prim_t(prim, &r), id as PrimId, slot);
+            let id = id as PrimId;
+            match (prim, &self.bvh) {
+                (Prim::Triangle { slot }, Some(bvh)) => {
+                    best.consider_triangle(triangle_intersect(&r, &bvh.prim(*slot).v), id, *slot)
+                }
+                (Prim::Sphere { slot }, _) => {
+                    best.consider(self.prim_t(prim, &r), id, *slot | SPHERE_SLOT)
+                }
+                _ => best.consider(self.prim_t(prim, &r), id, NO_SLOT),
+            }
         }
         self.finish(&r, best)
     }
@@ -434,7 +431,7 @@ impl Geometry {
                 if best.slot & SPHERE_SLOT != 0 {
                     Surface::Sphere(p.v[0], p.v[1].x)
                 } else {
-                    Surface::Triangle(&p.v, bvh.normals(slot))
+                    Surface::Triangle(&p.v, best.bary, bvh.normals(slot))
                 }
             }
             _ => match &self.prims[best.id as usize] {
@@ -554,11 +551,7 @@ impl Geometry {
                 let (point, n, error) = e.hit(r, t);
                 (point, n, n, error)
             }
-            Surface::Triangle(v, normals) => {
-                // Same test again for the barycentrics: deterministic, so the same t.
-                let bary = triangle_intersect(r, v).map_or([1.0 / 3.0; 3], |(_, b)| b);
-                triangle_hit(bary, v, normals.as_ref())
-            }
+            Surface::Triangle(v, bary, normals) => triangle_hit(bary, v, normals.as_ref()),
         };
         Hit {
             t,

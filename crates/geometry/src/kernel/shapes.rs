@@ -108,16 +108,28 @@ pub(crate) struct PreparedRay {
     /// |d|, for the relative parallel test of planes.
     pub d_len: Real,
     // Watertight test set-up (Woop et al. 2013): the axis of largest |d| becomes z.
-    kx: usize,
-    ky: usize,
-    kz: usize,
+    /// Which of the six axis permutations `(kx, ky, kz)` the ray uses: an index into `PERMS`.
+    perm: u8,
     sx: Real,
     sy: Real,
     sz: Real,
 }
 
+/// The ray-frame axes `(kx, ky, kz)` by `PreparedRay::perm`: kz is the axis of largest |d|,
+/// and kx, ky follow it cyclically, swapped when `d[kz] < 0` (which keeps the winding of the
+/// projected triangle, so a positive determinant means front-facing).
+const PERMS: [(usize, usize, usize); 6] = [
+    (1, 2, 0),
+    (2, 1, 0),
+    (2, 0, 1),
+    (0, 2, 1),
+    (0, 1, 2),
+    (1, 0, 2),
+];
+
 impl PreparedRay {
     /// None for a ray that cannot hit anything (non-finite, or zero direction).
+    #[inline]
     pub fn new(o: Vec3, d: Vec3) -> Option<PreparedRay> {
         if !(o.is_finite() && d.is_finite()) || d == Vec3::ZERO {
             return None;
@@ -130,22 +142,17 @@ impl PreparedRay {
         } else {
             2
         };
-        let mut kx = (kz + 1) % 3;
-        let mut ky = (kx + 1) % 3;
-        // Keeps the winding of the projected triangle, so a positive determinant means front-facing.
-        if d[kz] < 0.0 {
-            std::mem::swap(&mut kx, &mut ky);
-        }
+        let da = d.to_array();
+        let perm = 2 * kz + usize::from(da[kz] < 0.0);
+        let (kx, ky, kz) = PERMS[perm];
         Some(PreparedRay {
             o,
             d,
             d_len: d.length(),
-            kx,
-            ky,
-            kz,
-            sx: d[kx] / d[kz],
-            sy: d[ky] / d[kz],
-            sz: 1.0 / d[kz],
+            perm: perm as u8,
+            sx: da[kx] / da[kz],
+            sy: da[ky] / da[kz],
+            sz: 1.0 / da[kz],
         })
     }
 }
@@ -161,17 +168,18 @@ impl PreparedRay {
 pub(crate) fn triangle_intersect(r: &PreparedRay, v: &[Vec3; 3]) -> Option<(Real, [Real; 3])> {
     // Constant axes let every `a[kx]` compile to a plain field access instead of a run-time
     // indexed one (the permutation is fixed per ray, so the branch is predicted).
-    match (r.kx, r.ky, r.kz) {
-        (1, 2, 0) => triangle_intersect_k::<1, 2, 0>(r, v),
-        (2, 1, 0) => triangle_intersect_k::<2, 1, 0>(r, v),
-        (2, 0, 1) => triangle_intersect_k::<2, 0, 1>(r, v),
-        (0, 2, 1) => triangle_intersect_k::<0, 2, 1>(r, v),
-        (0, 1, 2) => triangle_intersect_k::<0, 1, 2>(r, v),
+    // (Arms in `PERMS` order.)
+    match r.perm {
+        0 => triangle_intersect_k::<1, 2, 0>(r, v),
+        1 => triangle_intersect_k::<2, 1, 0>(r, v),
+        2 => triangle_intersect_k::<2, 0, 1>(r, v),
+        3 => triangle_intersect_k::<0, 2, 1>(r, v),
+        4 => triangle_intersect_k::<0, 1, 2>(r, v),
         _ => triangle_intersect_k::<1, 0, 2>(r, v),
     }
 }
 
-/// [`triangle_intersect`] for the ray-frame axes `KX`, `KY`, `KZ` (`r.kx`, `r.ky`, `r.kz`).
+/// [`triangle_intersect`] for the ray-frame axes `KX`, `KY`, `KZ` (`PERMS[r.perm]`).
 #[inline(always)]
 fn triangle_intersect_k<const KX: usize, const KY: usize, const KZ: usize>(
     r: &PreparedRay,
