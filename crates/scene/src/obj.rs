@@ -597,10 +597,58 @@ fn three_numbers<'a>(
 
 /// A word as an `f32`, for a `what`.
 fn number(word: &[u8], what: &str) -> Result<f32, String> {
+    if let Some(x) = short_decimal(word) {
+        return Ok(x);
+    }
     std::str::from_utf8(word)
         .ok()
         .and_then(|s| s.parse().ok())
         .ok_or_else(|| format!("`{}` is not a number ({what})", show(word)))
+}
+
+/// The powers of ten [`short_decimal`] divides by, all exact in f32.
+const POW10: [f32; 8] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7];
+
+/// The value of a plain decimal `[+-]digits[.digits]` with at most 7 digits in all, or None
+/// for anything else (left to the standard parser).
+///
+/// Exact, so the same bits as `str::parse`: the digits make an integer below 2^24 and the
+/// power of ten is exact in f32, so the one division rounds correctly (Clinger's fast path,
+/// which the standard parser takes for these words too). This is what mesh files are made of,
+/// and it skips the UTF-8 check and the general parser's set-up, the larger part of reading a
+/// `v` line.
+#[inline]
+fn short_decimal(word: &[u8]) -> Option<f32> {
+    let (negative, rest) = match word {
+        [b'-', rest @ ..] => (true, rest),
+        [b'+', rest @ ..] => (false, rest),
+        _ => (false, word),
+    };
+    let mut mantissa: u32 = 0;
+    let mut digits = 0;
+    let mut fraction: Option<usize> = None;
+    for &b in rest {
+        match b {
+            b'0'..=b'9' => {
+                mantissa = mantissa * 10 + u32::from(b - b'0');
+                digits += 1;
+                if digits > 7 {
+                    return None;
+                }
+                if let Some(f) = &mut fraction {
+                    *f += 1;
+                }
+            }
+            b'.' if fraction.is_none() => fraction = Some(0),
+            _ => return None,
+        }
+    }
+    if digits == 0 {
+        return None;
+    }
+    // At most 7 digits: mantissa < 10^7 < 2^24, and at most 7 of them after the point.
+    let value = mantissa as f32 / POW10[fraction.unwrap_or(0)];
+    Some(if negative { -value } else { value })
 }
 
 /// The 0-based index an OBJ index (1-based, or negative counting back) refers to.
@@ -671,6 +719,71 @@ impl std::fmt::Display for Place<'_> {
 /// The chunked parse against the line-by-line one.
 #[cfg(test)]
 mod tests {
+    /// The fast path gives the standard parser's bits wherever it answers, and answers for
+    /// the plain decimals meshes are written with: every word of up to 4 characters over
+    /// `0-9 . - +`, and 200,000 seeded random decimals of up to 9 digits.
+    #[test]
+    fn short_decimal_matches_std_parse() {
+        let check = |w: &[u8]| {
+            let std = std::str::from_utf8(w)
+                .ok()
+                .and_then(|s| s.parse::<f32>().ok());
+            match super::short_decimal(w) {
+                Some(x) => {
+                    let std = std.unwrap_or_else(|| panic!("std rejects {w:?}"));
+                    assert_eq!(
+                        x.to_bits(),
+                        std.to_bits(),
+                        "{:?}",
+                        String::from_utf8_lossy(w)
+                    );
+                    true
+                }
+                None => false,
+            }
+        };
+        let alphabet = b"0123456789.-+";
+        let mut answered = 0;
+        let mut word = Vec::new();
+        for len in 1..=4u32 {
+            for mut code in 0..alphabet.len().pow(len) {
+                word.clear();
+                for _ in 0..len {
+                    word.push(alphabet[code % alphabet.len()]);
+                    code /= alphabet.len();
+                }
+                answered += check(&word) as u32;
+            }
+        }
+        assert!(answered > 10_000, "{answered}");
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let mut fast = 0;
+        for _ in 0..200_000 {
+            let r = next();
+            let digits = 1 + (r % 9) as usize;
+            let point = (r >> 8) as usize % (digits + 2);
+            word.clear();
+            if r >> 20 & 1 == 1 {
+                word.push(b'-');
+            }
+            for k in 0..digits {
+                if k == point {
+                    word.push(b'.');
+                }
+                word.push(b'0' + (next() % 10) as u8);
+            }
+            fast += check(&word) as u32;
+        }
+        // Words of at most 7 digits (7 of the 9 lengths) take the fast path.
+        assert!(fast > 140_000, "{fast}");
+    }
+
     use super::*;
 
     /// Parses `text` line by line and in chunks of every size `sizes` gives, and checks

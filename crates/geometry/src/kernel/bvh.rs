@@ -408,11 +408,13 @@ impl Bvh {
         loop {
             let node = &self.nodes[current as usize];
             let (mut mask, t_near) = br.test(node, best.t);
+            let t_near = t_near.to_array();
             // Inner children hit, to visit nearest first; leaves are tested right away.
             let mut inner = [(0u32, 0.0); 4];
             let mut n_inner = 0;
             while mask != 0 {
-                let slot = mask.trailing_zeros() as usize;
+                // `& 3` tells the compiler the slot is in range (the mask has four bits).
+                let slot = (mask.trailing_zeros() & 3) as usize;
                 mask &= mask - 1;
                 let meta = node.meta[slot];
                 if meta == INNER {
@@ -493,7 +495,8 @@ impl Bvh {
             let node = &self.nodes[current as usize];
             let (mut mask, _) = br.test(node, t_max);
             while mask != 0 {
-                let slot = mask.trailing_zeros() as usize;
+                // `& 3` tells the compiler the slot is in range (the mask has four bits).
+                let slot = (mask.trailing_zeros() & 3) as usize;
                 mask &= mask - 1;
                 let meta = node.meta[slot];
                 if meta == INNER {
