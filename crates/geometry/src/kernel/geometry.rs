@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use super::bvh::{Best, BoxRay, Bvh, BvhPrim, NO_NORMALS, NO_SLOT, SPHERE_SLOT};
 use super::float::{next_float_down, next_float_up};
 use super::shapes::{
-    face_normal, plane_hit, plane_t, sphere_hit, sphere_t, triangle_hit, triangle_intersect,
+    has_face_normal, plane_hit, plane_t, sphere_hit, sphere_t, triangle_hit, triangle_intersect,
     triangle_t, PreparedRay,
 };
 use super::{Ellipsoid, Hit, Plane, Ray, Sphere, Triangle};
@@ -162,8 +162,8 @@ impl GeometryBuilder {
             .par_iter()
             .map(|input| match *input {
                 Input::Sphere(s) => s.is_valid(),
-                Input::Face(idx) => face_normal(&face(idx)).is_some(),
-                Input::Triangle(k) => face_normal(&triangles[k as usize].v).is_some(),
+                Input::Face(idx) => has_face_normal(&face(idx)),
+                Input::Triangle(k) => has_face_normal(&triangles[k as usize].v),
                 Input::Ellipsoid(k) => input_ellipsoids[k as usize].is_valid(),
                 Input::Plane(_) | Input::Invalid => true,
             })

@@ -100,6 +100,33 @@ pub(crate) fn face_normal(v: &[Vec3; 3]) -> Option<Vec3> {
     (n.length_squared() > 0.5).then_some(n)
 }
 
+/// Whether [`face_normal`] finds a normal, mostly without its f64 arithmetic (the builder asks
+/// this of every face).
+///
+/// Accepts at once when a component of the cross product, computed in the working precision,
+/// is 1e-4 of the sum of its two products' magnitudes or more: its rounding error (edges and
+/// products, a few ulps of that sum) is then far smaller than the value, so the exact cross
+/// product, and the f64 one `face_normal` computes, is not zero either. The bound on the
+/// magnitude keeps underflowed products out of that argument. Everything else gets the full test.
+pub(crate) fn has_face_normal(v: &[Vec3; 3]) -> bool {
+    if v[0].is_finite() && v[1].is_finite() && v[2].is_finite() {
+        let a = v[1] - v[0];
+        let b = v[2] - v[0];
+        let pairs = [
+            (a.y * b.z, a.z * b.y),
+            (a.z * b.x, a.x * b.z),
+            (a.x * b.y, a.y * b.x),
+        ];
+        for (p, q) in pairs {
+            let c = (p - q).abs();
+            if c.is_finite() && c >= 1e-4 * (p.abs() + q.abs()) && c > 1e-30 {
+                return true;
+            }
+        }
+    }
+    face_normal(v).is_some()
+}
+
 /// A ray with everything the primitive tests precompute once per ray.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct PreparedRay {
@@ -379,4 +406,65 @@ pub(crate) fn plane_hit(r: &PreparedRay, t: Real, p0: Vec3, n: Vec3) -> (Vec3, V
     let an = n.abs();
     let error = gamma(2) * p.abs() + an * (gamma(4) * an.dot((p - p0).abs()));
     (p, error)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{face_normal, has_face_normal, Real, Vec3};
+    use crate::tests::Rng;
+
+    /// The quick test agrees with `face_normal` on random triangles at many scales, on
+    /// needles, slivers and nearly collinear points, and on exact degenerates.
+    #[test]
+    fn has_face_normal_agrees_with_face_normal() {
+        let mut rng = Rng::new(7);
+        let mut quick = 0;
+        let mut degenerate = 0;
+        for i in 0..200_000 {
+            let scale = (10.0 as Real).powi(rng.int(-30, 30));
+            let mut p = || {
+                Vec3::new(
+                    rng.range(-1.0, 1.0) as Real,
+                    rng.range(-1.0, 1.0) as Real,
+                    rng.range(-1.0, 1.0) as Real,
+                ) * scale
+            };
+            let (a, b) = (p(), p());
+            let c = match i % 5 {
+                // Random.
+                0 => p(),
+                // Nearly on the line ab, by a relative 1e-3 .. 1e-9.
+                1 => {
+                    let eps = (10.0 as Real).powi(-(3 + i / 5 % 7));
+                    a + (b - a) * 0.37 + p() * eps
+                }
+                // Exactly collinear (when the arithmetic is exact) or a repeated vertex.
+                2 => a + (b - a) * 0.5,
+                3 => a,
+                // A needle: c next to b.
+                _ => b + p() * 1e-6,
+            };
+            let v = [a, b, c];
+            let full = face_normal(&v).is_some();
+            assert_eq!(has_face_normal(&v), full, "{v:?}");
+            quick += full as u32;
+            degenerate += !full as u32;
+        }
+        assert!(
+            quick > 100_000 && degenerate > 30_000,
+            "{quick} {degenerate}"
+        );
+        for v in [
+            [Vec3::ZERO; 3],
+            [Vec3::ZERO, Vec3::X, Vec3::splat(Real::NAN)],
+            [Vec3::ZERO, Vec3::X, Vec3::splat(Real::INFINITY)],
+            [
+                Vec3::splat(Real::MAX),
+                -Vec3::splat(Real::MAX),
+                Vec3::new(Real::MAX, 0.0, 0.0),
+            ],
+        ] {
+            assert_eq!(has_face_normal(&v), face_normal(&v).is_some(), "{v:?}");
+        }
+    }
 }
