@@ -210,7 +210,7 @@ fn split_chunks(bytes: &[u8], chunk_bytes: usize) -> Vec<&[u8]> {
 fn count_lines(chunk: &[u8]) -> (usize, Counts) {
     let mut lines = 0;
     let mut counts = Counts::default();
-    for line in chunk.split(|&b| b == b'\n') {
+    for line in split_lines(chunk) {
         lines += 1;
         match words(line).next() {
             Some(b"v") => counts.positions += 1,
@@ -220,6 +220,22 @@ fn count_lines(chunk: &[u8]) -> (usize, Counts) {
         }
     }
     (lines, counts)
+}
+
+/// The lines of `text` (split at every `\n`, as `text.split(|&b| b == b'\n')` does: a final
+/// `\n` ends with an empty line), found with memchr.
+fn split_lines(text: &[u8]) -> impl Iterator<Item = &[u8]> {
+    let mut rest = Some(text);
+    std::iter::from_fn(move || {
+        let text = rest?;
+        match memchr::memchr(b'\n', text) {
+            Some(end) => {
+                rest = text.get(end + 1..);
+                text.get(..end)
+            }
+            None => rest.take(),
+        }
+    })
 }
 
 /// The words of a line.
@@ -293,7 +309,7 @@ impl Parser {
 
     /// Parses every line of `text`, the first of which is line `first` of the file.
     fn lines(&mut self, text: &[u8], first: usize) -> Result<(), LineError> {
-        for (i, line) in text.split(|&b| b == b'\n').enumerate() {
+        for (i, line) in split_lines(text).enumerate() {
             self.line(line).map_err(|message| (first + i, message))?;
         }
         Ok(())
@@ -373,13 +389,24 @@ impl Parser {
 
     /// One `v`, `v/vt`, `v//vn` or `v/vt/vn` of a face.
     fn corner(&self, word: &[u8]) -> Result<(u32, u32), String> {
-        let mut parts = word.split(|&b| b == b'/');
-        if parts.clone().skip(3).any(|p| !p.is_empty()) {
-            return Err(format!(
-                "face vertex `{}` has more than three indices",
-                show(word)
-            ));
+        // One pass over the `/`-separated parts: the first three, and whether a later one
+        // is not empty.
+        let mut first = [&word[..0]; 3];
+        let mut count = 0;
+        for part in word.split(|&b| b == b'/') {
+            match first.get_mut(count) {
+                Some(slot) => *slot = part,
+                None if !part.is_empty() => {
+                    return Err(format!(
+                        "face vertex `{}` has more than three indices",
+                        show(word)
+                    ))
+                }
+                None => {}
+            }
+            count += 1;
         }
+        let mut parts = first[..count.min(3)].iter().copied();
         let v = parts.next().filter(|p| !p.is_empty());
         let v = v.ok_or_else(|| format!("face vertex `{}` has no position index", show(word)))?;
         let v = resolve(
@@ -652,7 +679,22 @@ fn short_decimal(word: &[u8]) -> Option<f32> {
 }
 
 /// The 0-based index an OBJ index (1-based, or negative counting back) refers to.
+#[inline]
 fn resolve(word: &[u8], defined: usize, what: &str, plural: &str) -> Result<u32, String> {
+    // The usual case inline: a positive index in range (the full rules, and the messages,
+    // are in `resolve_any`, which gives the same result here).
+    if let Some(i) = integer(word) {
+        if i > 0 && i.unsigned_abs() <= defined as u64 && i - 1 <= i64::from(u32::MAX) {
+            return Ok((i - 1) as u32);
+        }
+    }
+    resolve_any(word, defined, what, plural)
+}
+
+/// [`resolve`] for any word.
+#[cold]
+#[inline(never)]
+fn resolve_any(word: &[u8], defined: usize, what: &str, plural: &str) -> Result<u32, String> {
     let index = integer(word).ok_or_else(|| format!("`{}` is not a {what} index", show(word)))?;
     let resolved = match index {
         0 => {
@@ -675,6 +717,7 @@ fn resolve(word: &[u8], defined: usize, what: &str, plural: &str) -> Result<u32,
 
 /// A decimal integer with an optional sign and at most 18 digits (so it cannot overflow;
 /// larger indices are out of range anyway).
+#[inline]
 fn integer(word: &[u8]) -> Option<i64> {
     let (negative, digits) = match word {
         [b'-', rest @ ..] => (true, rest),
