@@ -121,3 +121,45 @@ fn resizing_the_camera_renders_a_new_size() {
     assert_eq!(frame.pixels.len(), 17 * frame.height as usize);
     assert_eq!(counts(&world).geometry, 1);
 }
+
+/// A primitive's object is found from the objects' first PrimIds, also across objects that
+/// add no primitive at all (an empty mesh) and a degenerate one that keeps its PrimIds, with
+/// few objects (binary search) and with many (a table).
+#[test]
+fn every_primitive_maps_to_its_own_object() {
+    use lumen_geometry::{Sphere, Triangle, TriangleMesh};
+    use lumen_render::RenderGeometry;
+    use std::sync::Arc;
+    let mut world = World::new();
+    let quad = TriangleMesh {
+        positions: vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
+        normals: None,
+        indices: vec![[0, 1, 2], [0, 2, 3]],
+    };
+    let shapes = [
+        Shape::Sphere(Sphere::new(Vec3::ZERO, 1.0)),
+        Shape::Mesh(Arc::new(TriangleMesh::default())),
+        Shape::Mesh(Arc::new(quad)),
+        Shape::Triangle(Triangle::new(Vec3::ZERO, Vec3::X, Vec3::X * 2.0)),
+        Shape::Mesh(Arc::new(TriangleMesh::default())),
+        Shape::Sphere(Sphere::new(Vec3::X * 3.0, 1.0)),
+    ];
+    // Worked by hand: sphere, no faces, two faces, one (degenerate) triangle, none, sphere.
+    let per_object = [1, 0, 2, 1, 0, 1];
+    // Six objects, and the six repeated 20 times: 120 objects.
+    for repeats in [1, 20] {
+        let all: Vec<Shape> = (0..repeats).flat_map(|_| shapes.clone()).collect();
+        let entities: Vec<Entity> = all.iter().map(|s| world.spawn(s.clone()).id()).collect();
+        let objects = entities.iter().zip(&all).map(|(e, s)| (*e, s, None, None));
+        let g = RenderGeometry::extract(objects);
+        let mut prim = 0;
+        for (object, &count) in per_object.iter().cycle().take(all.len()).enumerate() {
+            assert_eq!(g.prims_of(object as u32), prim..prim + count);
+            for p in prim..prim + count {
+                assert_eq!(g.object_of(p), object as u32, "prim {p}, {repeats} repeats");
+            }
+            prim += count;
+        }
+        assert_eq!(g.geometry.prim_count(), prim as usize);
+    }
+}

@@ -176,13 +176,11 @@ fn mesh_scene_hits_the_mesh_and_shadows_the_floor() {
         let cam = &view.camera.camera;
         let centre = trace(view, &cam.pixel_ray(frame.width / 2, frame.height / 2));
         let object = centre.object.expect("the mesh is hit");
-        let mesh_prims = view
-            .geometry
-            .prim_object
-            .iter()
-            .filter(|o| **o == object)
-            .count();
-        assert_eq!(mesh_prims, 5808);
+        let mesh_prims = view.geometry.prims_of(object);
+        assert_eq!(mesh_prims.len(), 5808);
+        assert!(mesh_prims
+            .clone()
+            .all(|p| view.geometry.object_of(p) == object));
         // Smooth shading: along a row through the mesh, no jump larger than a few percent.
         let j = frame.height / 2;
         let row: Vec<Vec3> = (frame.width / 2 - 20..frame.width / 2 + 20)
