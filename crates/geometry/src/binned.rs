@@ -57,8 +57,18 @@ const SAH_DEPTH: u32 = 64;
 /// # Panics
 ///
 /// With 2^31 boxes or more (node indices would overflow u32).
+#[allow(dead_code)] // the builder's tests and examples/build_bench.rs use the slice form
 pub(crate) fn build_bvh2(boxes: &[Aabb], max_leaf: u32) -> Bvh2 {
-    let n = boxes.len();
+    build_bvh2_with(boxes.len(), |i| boxes[i], max_leaf)
+}
+
+/// [`build_bvh2`] over the `n` boxes `box_at(0..n)`, each asked for once (in parallel), so the
+/// caller need not hold them in an array of its own: the 32-byte records are the only copy.
+pub(crate) fn build_bvh2_with(
+    n: usize,
+    box_at: impl Fn(usize) -> Aabb + Sync,
+    max_leaf: u32,
+) -> Bvh2 {
     if n == 0 {
         return Bvh2::default();
     }
@@ -67,10 +77,9 @@ pub(crate) fn build_bvh2(boxes: &[Aabb], max_leaf: u32) -> Bvh2 {
         n < (u32::MAX / 2) as usize,
         "too many primitives for a Bvh2"
     );
-    let mut refs: Vec<Ref> = boxes
-        .par_iter()
-        .enumerate()
-        .map(|(i, b)| Ref::new(b, i as u32))
+    let mut refs: Vec<Ref> = (0..n)
+        .into_par_iter()
+        .map(|i| Ref::new(&box_at(i), i as u32))
         .collect();
     let span = span_of(&refs);
     // Zeroed by the allocator: the slots no subtree uses are never touched, so never mapped.

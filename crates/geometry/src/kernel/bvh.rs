@@ -17,7 +17,7 @@
 //! and zero direction components use an exact containment test instead of infinities.
 
 use super::{f32_box, real3, BVec4, Real, Vec3, Vec4};
-use obvhs::{aabb::Aabb, bvh2::Bvh2};
+use obvhs::bvh2::Bvh2;
 use rayon::prelude::*;
 
 use super::shapes::{sphere_t, triangle_intersect, triangle_t, PreparedRay};
@@ -317,27 +317,18 @@ impl Bvh {
         if count == 0 {
             return None;
         }
-        let boxes: Vec<Aabb> = (0..count)
-            .into_par_iter()
-            .map(|i| {
-                let (lo, hi) = prim_at(i).bounds();
-                f32_box(lo, hi)
-            })
-            .collect();
-        // From the f32 boxes (which contain the primitives): one pass over a flat array instead
-        // of a second gather of the primitives.
-        let magnitude = boxes
-            .par_iter()
-            .fold(
-                || glam::Vec3A::ZERO,
-                |m, b| m.max(b.min.abs()).max(b.max.abs()),
-            )
-            .reduce(|| glam::Vec3A::ZERO, glam::Vec3A::max);
-        // Relative to the scene, so no absolute epsilon; see PAD_ULPS. The leaf boxes are padded
-        // when the 4-wide nodes are written, so the build sees the exact boxes.
+        let box_at = |i: usize| {
+            let (lo, hi) = prim_at(i).bounds();
+            f32_box(lo, hi)
+        };
+        let mut bvh2 = crate::binned::build_bvh2_with(count, box_at, MAX_LEAF);
+        // The root box is the exact union of the f32 boxes (which contain the primitives), and
+        // every coordinate lies between its corners, so its corners hold the largest
+        // magnitudes. Relative to the scene, so no absolute epsilon; see PAD_ULPS. The leaf
+        // boxes are padded when the 4-wide nodes are written, so the build sees the exact boxes.
+        let root = bvh2.nodes[0].aabb;
+        let magnitude = root.min.abs().max(root.max.abs());
         let pad = real3(magnitude.into()) * (PAD_ULPS * Real::EPSILON);
-        let mut bvh2 = crate::binned::build_bvh2(&boxes, MAX_LEAF);
-        drop(boxes);
         let order = std::mem::take(&mut bvh2.primitive_indices);
         let mut c = Collapser {
             bvh: &bvh2,
