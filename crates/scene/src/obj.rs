@@ -646,11 +646,7 @@ const POW10: [f32; 8] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7];
 /// `v` line.
 #[inline]
 fn short_decimal(word: &[u8]) -> Option<f32> {
-    let (negative, rest) = match word {
-        [b'-', rest @ ..] => (true, rest),
-        [b'+', rest @ ..] => (false, rest),
-        _ => (false, word),
-    };
+    let (negative, rest) = split_sign(word);
     let mut mantissa: u32 = 0;
     let mut digits = 0;
     let mut fraction: Option<usize> = None;
@@ -715,15 +711,21 @@ fn resolve_any(word: &[u8], defined: usize, what: &str, plural: &str) -> Result<
     }
 }
 
+/// Whether a number's word starts with `-`, and the word after its sign (`-` or `+`).
+#[inline]
+fn split_sign(word: &[u8]) -> (bool, &[u8]) {
+    match word {
+        [b'-', rest @ ..] => (true, rest),
+        [b'+', rest @ ..] => (false, rest),
+        _ => (false, word),
+    }
+}
+
 /// A decimal integer with an optional sign and at most 18 digits (so it cannot overflow;
 /// larger indices are out of range anyway).
 #[inline]
 fn integer(word: &[u8]) -> Option<i64> {
-    let (negative, digits) = match word {
-        [b'-', rest @ ..] => (true, rest),
-        [b'+', rest @ ..] => (false, rest),
-        _ => (false, word),
-    };
+    let (negative, digits) = split_sign(word);
     if digits.is_empty() || digits.len() > 18 {
         return None;
     }
