@@ -18,6 +18,10 @@ use crate::{PrimId, TriangleMesh};
 /// No primitive (never a valid PrimId of a hit).
 const NO_PRIM: PrimId = PrimId::MAX;
 
+/// Meshes with at least this many vertices or faces are placed in parallel (below it, a
+/// parallel pass costs more than it saves).
+const PARALLEL_MESH: usize = 16 * 1024;
+
 /// What a builder was given, in PrimId order: 20 bytes (f32), everything but spheres and mesh
 /// faces kept out of line, so that a million-face mesh costs 20 MB here, not 80.
 #[derive(Clone, Copy, Debug)]
@@ -104,11 +108,13 @@ impl GeometryBuilder {
         // 4G vertices in all) keeps its PrimIds but is never hit.
         let fits = u32::try_from(base + mesh.positions.len()).is_ok();
         if fits {
-            self.positions.extend(
-                mesh.positions
-                    .iter()
-                    .map(|&p| transform.transform_point3(real3(p))),
-            );
+            let place = |&p: &glam::Vec3| transform.transform_point3(real3(p));
+            if mesh.positions.len() >= PARALLEL_MESH {
+                self.positions
+                    .par_extend(mesh.positions.par_iter().map(place));
+            } else {
+                self.positions.extend(mesh.positions.iter().map(place));
+            }
             let normals = mesh
                 .normals
                 .as_ref()
@@ -117,31 +123,38 @@ impl GeometryBuilder {
                 let normal_matrix: Mat3 = transform.matrix3.inverse().transpose();
                 // Earlier meshes without normals get zeros, which shade as no normals.
                 self.vertex_normals.resize(base, Vec3::ZERO);
-                self.vertex_normals.extend(
-                    normals
-                        .iter()
-                        .map(|&n| (normal_matrix * real3(n)).normalize_or_zero()),
-                );
+                let turn = |&n: &glam::Vec3| (normal_matrix * real3(n)).normalize_or_zero();
+                if normals.len() >= PARALLEL_MESH {
+                    self.vertex_normals.par_extend(normals.par_iter().map(turn));
+                } else {
+                    self.vertex_normals.extend(normals.iter().map(turn));
+                }
             } else if !self.vertex_normals.is_empty() {
                 self.vertex_normals.resize(self.positions.len(), Vec3::ZERO);
             }
         }
         let count = mesh.positions.len();
         let mirror = transform.matrix3.determinant() < 0.0;
-        self.inputs.reserve(mesh.indices.len());
-        for idx in &mesh.indices {
+        // The check `push` makes per primitive, once for the whole mesh: an `end` that fits
+        // u32 keeps the last PrimId below NO_PRIM.
+        let end = PrimId::try_from(self.inputs.len() + mesh.indices.len())
+            .expect("more than u32::MAX - 1 primitives");
+        let face = |idx: &[u32; 3]| {
             let [a, mut b, mut c] = *idx;
             if mirror {
                 std::mem::swap(&mut b, &mut c);
             }
             if !fits || a.max(b).max(c) as usize >= count {
-                self.push(Input::Invalid);
-                continue;
+                return Input::Invalid;
             }
             let at = |k: u32| (base + k as usize) as u32;
-            self.push(Input::Face([at(a), at(b), at(c)]));
+            Input::Face([at(a), at(b), at(c)])
+        };
+        if mesh.indices.len() >= PARALLEL_MESH {
+            self.inputs.par_extend(mesh.indices.par_iter().map(face));
+        } else {
+            self.inputs.extend(mesh.indices.iter().map(face));
         }
-        let end = PrimId::try_from(self.inputs.len()).expect("more than u32::MAX primitives");
         start..end
     }
 
