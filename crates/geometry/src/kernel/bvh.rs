@@ -341,9 +341,10 @@ impl Bvh {
             max_depth: 0,
         };
         c.node(0, 1);
-        let (mut nodes, order, depth) = (c.nodes, c.order, c.max_depth);
+        let (nodes, order, depth) = (c.nodes, c.order, c.max_depth);
         drop(bvh2);
-        nodes.shrink_to_fit();
+        // No `shrink_to_fit`: its realloc copied the nodes (15 ms for 1M triangles), while the
+        // unused tail of the estimate was never touched, so it holds no memory.
         // The gather into leaf order is random access into `prims`: done in parallel.
         let leaf = |i: u32| match prim_at(i as usize) {
             BvhPrim::Triangle { v, id, normals } => (LeafPrim { v, id }, normals),
@@ -556,7 +557,8 @@ impl Bvh {
 
     /// Bytes held by the tree, its leaf-ordered primitives and their normals.
     pub(crate) fn memory_bytes(&self) -> usize {
-        self.nodes.capacity() * std::mem::size_of::<Node4>()
+        // Nodes by length: the rest of their allocation is never touched (see `build`).
+        self.nodes.len() * std::mem::size_of::<Node4>()
             + self.prims.capacity() * std::mem::size_of::<LeafPrim>()
             + self.normals.capacity() * std::mem::size_of::<[u32; 3]>()
             + self.normal_pool.capacity() * std::mem::size_of::<Vec3>()
