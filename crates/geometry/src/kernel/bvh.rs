@@ -169,15 +169,7 @@ impl BoxRay {
         let mut t_far = Vec4::splat(t_max);
         if !self.any_zero {
             for axis in 0..3 {
-                // Direction-dependent planes (not min/max of both): an empty slot's inverted
-                // box then gives t_near = +inf > t_far = -inf and is never entered.
-                let (near, far) = if self.neg[axis] {
-                    (n.max[axis], n.min[axis])
-                } else {
-                    (n.min[axis], n.max[axis])
-                };
-                t_near = t_near.max((near - self.o[axis]) * self.inv[axis]);
-                t_far = t_far.min((far - self.o[axis]) * self.inv[axis]);
+                self.slab(n, axis, &mut t_near, &mut t_far);
             }
             return ((t_near.cmple(t_far * FAR_SLACK)).bitmask(), t_near);
         }
@@ -187,16 +179,24 @@ impl BoxRay {
                 // The ray never moves along this axis: the slab is all or nothing.
                 inside &= n.min[axis].cmple(self.o[axis]) & n.max[axis].cmpge(self.o[axis]);
             } else {
-                let (near, far) = if self.neg[axis] {
-                    (n.max[axis], n.min[axis])
-                } else {
-                    (n.min[axis], n.max[axis])
-                };
-                t_near = t_near.max((near - self.o[axis]) * self.inv[axis]);
-                t_far = t_far.min((far - self.o[axis]) * self.inv[axis]);
+                self.slab(n, axis, &mut t_near, &mut t_far);
             }
         }
         ((t_near.cmple(t_far * FAR_SLACK) & inside).bitmask(), t_near)
+    }
+
+    /// Narrows the four children's `[t_near, t_far]` to their slabs on `axis`.
+    #[inline(always)]
+    fn slab(&self, n: &Node4, axis: usize, t_near: &mut Vec4, t_far: &mut Vec4) {
+        // Direction-dependent planes (not min/max of both): an empty slot's inverted box then
+        // gives t_near = +inf > t_far = -inf and is never entered.
+        let (near, far) = if self.neg[axis] {
+            (n.max[axis], n.min[axis])
+        } else {
+            (n.min[axis], n.max[axis])
+        };
+        *t_near = t_near.max((near - self.o[axis]) * self.inv[axis]);
+        *t_far = t_far.min((far - self.o[axis]) * self.inv[axis]);
     }
 }
 
@@ -587,6 +587,9 @@ pub(crate) struct Best {
     pub(crate) bary: [Real; 3],
 }
 
+/// No primitive (never a valid PrimId of a hit): `Best::id` before any hit.
+pub(crate) const NO_PRIM: PrimId = PrimId::MAX;
+
 /// `Best::slot` of a hit that is not in the BVH (a plane), or of no hit.
 pub(crate) const NO_SLOT: u32 = u32::MAX;
 
@@ -626,7 +629,7 @@ impl Best {
     /// No hit yet.
     pub(crate) const NONE: Best = Best {
         t: Real::INFINITY,
-        id: PrimId::MAX,
+        id: NO_PRIM,
         slot: NO_SLOT,
         bary: [0.0; 3],
     };

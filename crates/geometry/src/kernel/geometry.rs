@@ -6,7 +6,7 @@ use super::{real3, Affine, Mat3, Real, Vec3};
 
 use rayon::prelude::*;
 
-use super::bvh::{Best, BoxRay, Bvh, BvhPrim, NO_NORMALS, NO_SLOT, SPHERE_SLOT};
+use super::bvh::{Best, BoxRay, Bvh, BvhPrim, NO_NORMALS, NO_PRIM, NO_SLOT, SPHERE_SLOT};
 use super::float::{next_float_down, next_float_up};
 use super::shapes::{
     has_face_normal, plane_hit, plane_t, sphere_hit, sphere_t, triangle_hit, triangle_intersect,
@@ -14,9 +14,6 @@ use super::shapes::{
 };
 use super::{Ellipsoid, Hit, Plane, Ray, Sphere, Triangle};
 use crate::{PrimId, TriangleMesh};
-
-/// No primitive (never a valid PrimId of a hit).
-const NO_PRIM: PrimId = PrimId::MAX;
 
 /// Meshes with at least this many vertices or faces are placed in parallel (below it, a
 /// parallel pass costs more than it saves).
