@@ -19,6 +19,19 @@ use crate::{PrimId, TriangleMesh};
 /// parallel pass costs more than it saves).
 const PARALLEL_MESH: usize = 16 * 1024;
 
+/// Appends `f` of every item to `out`, in order; in parallel from [`PARALLEL_MESH`] items.
+fn extend_mapped<T: Sync, U: Send>(
+    out: &mut Vec<U>,
+    items: &[T],
+    f: impl Fn(&T) -> U + Sync + Send,
+) {
+    if items.len() >= PARALLEL_MESH {
+        out.par_extend(items.par_iter().map(f));
+    } else {
+        out.extend(items.iter().map(f));
+    }
+}
+
 /// What a builder was given, in PrimId order: 20 bytes (f32), everything but spheres and mesh
 /// faces kept out of line, so that a million-face mesh costs 20 MB here, not 80.
 #[derive(Clone, Copy, Debug)]
@@ -106,12 +119,7 @@ impl GeometryBuilder {
         let fits = u32::try_from(base + mesh.positions.len()).is_ok();
         if fits {
             let place = |&p: &glam::Vec3| transform.transform_point3(real3(p));
-            if mesh.positions.len() >= PARALLEL_MESH {
-                self.positions
-                    .par_extend(mesh.positions.par_iter().map(place));
-            } else {
-                self.positions.extend(mesh.positions.iter().map(place));
-            }
+            extend_mapped(&mut self.positions, &mesh.positions, place);
             let normals = mesh
                 .normals
                 .as_ref()
@@ -121,11 +129,7 @@ impl GeometryBuilder {
                 // Earlier meshes without normals get zeros, which shade as no normals.
                 self.vertex_normals.resize(base, Vec3::ZERO);
                 let turn = |&n: &glam::Vec3| (normal_matrix * real3(n)).normalize_or_zero();
-                if normals.len() >= PARALLEL_MESH {
-                    self.vertex_normals.par_extend(normals.par_iter().map(turn));
-                } else {
-                    self.vertex_normals.extend(normals.iter().map(turn));
-                }
+                extend_mapped(&mut self.vertex_normals, normals, turn);
             } else if !self.vertex_normals.is_empty() {
                 self.vertex_normals.resize(self.positions.len(), Vec3::ZERO);
             }
@@ -147,11 +151,7 @@ impl GeometryBuilder {
             let at = |k: u32| (base + k as usize) as u32;
             Input::Face([at(a), at(b), at(c)])
         };
-        if mesh.indices.len() >= PARALLEL_MESH {
-            self.inputs.par_extend(mesh.indices.par_iter().map(face));
-        } else {
-            self.inputs.extend(mesh.indices.iter().map(face));
-        }
+        extend_mapped(&mut self.inputs, &mesh.indices, face);
         start..end
     }
 
