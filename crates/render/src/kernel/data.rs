@@ -46,31 +46,25 @@ impl RenderGeometry {
         let mut object_starts = Vec::new();
         let mut ids = Vec::new();
         for (entity, shape, placement, general) in objects {
-            // PrimIds are u32, so the builder's count is one.
+            // The builder hands out u32 PrimIds (it refuses more), so its count fits.
             let start = builder.prim_count();
             object_starts.push(start as u32);
             let added = add_object(&mut builder, shape, placement, general);
             debug_assert_eq!(builder.prim_count(), start + added);
             ids.push(entity);
         }
-        let geometry = builder.build();
-        let prim_object = if object_starts.len() > SEARCH_OBJECTS {
-            let ends = object_starts.iter().skip(1).copied();
-            let ends = ends.chain([geometry.prim_count() as u32]);
-            let runs = object_starts.iter().zip(ends).enumerate();
-            runs.flat_map(|(object, (&start, end))| {
-                std::iter::repeat_n(object as u32, (end - start) as usize)
-            })
-            .collect()
-        } else {
-            Vec::new()
-        };
-        RenderGeometry {
-            geometry,
+        let mut extracted = RenderGeometry {
+            geometry: builder.build(),
             object_starts,
-            prim_object,
+            prim_object: Vec::new(),
             objects: ids,
+        };
+        if extracted.objects.len() > SEARCH_OBJECTS {
+            let objects = 0..extracted.objects.len() as u32;
+            let runs = objects.map(|o| std::iter::repeat_n(o, extracted.prims_of(o).len()));
+            extracted.prim_object = runs.flatten().collect();
         }
+        extracted
     }
 
     /// The object index of a primitive (of a valid PrimId of this geometry).
