@@ -677,21 +677,28 @@ fn short_decimal(word: &[u8]) -> Option<f32> {
 /// The 0-based index an OBJ index (1-based, or negative counting back) refers to.
 #[inline]
 fn resolve(word: &[u8], defined: usize, what: &str, plural: &str) -> Result<u32, String> {
-    // The usual case inline: a positive index in range (the full rules, and the messages,
-    // are in `resolve_any`, which gives the same result here).
-    if let Some(i) = integer(word) {
-        if i > 0 && i.unsigned_abs() <= defined as u64 && i - 1 <= i64::from(u32::MAX) {
-            return Ok((i - 1) as u32);
+    let index = integer(word);
+    match index {
+        // The usual case inline: a positive index in range.
+        Some(i) if i > 0 && i.unsigned_abs() <= defined as u64 && i - 1 <= i64::from(u32::MAX) => {
+            Ok((i - 1) as u32)
         }
+        _ => resolve_other(word, index, defined, what, plural),
     }
-    resolve_any(word, defined, what, plural)
 }
 
-/// [`resolve`] for any word.
+/// [`resolve`] of every other word, `index` being its [`integer`]: the full rules and the
+/// messages (a positive index in range gives the same result as the inline case).
 #[cold]
 #[inline(never)]
-fn resolve_any(word: &[u8], defined: usize, what: &str, plural: &str) -> Result<u32, String> {
-    let index = integer(word).ok_or_else(|| format!("`{}` is not a {what} index", show(word)))?;
+fn resolve_other(
+    word: &[u8],
+    index: Option<i64>,
+    defined: usize,
+    what: &str,
+    plural: &str,
+) -> Result<u32, String> {
+    let index = index.ok_or_else(|| format!("`{}` is not a {what} index", show(word)))?;
     let resolved = match index {
         0 => {
             return Err(format!(
