@@ -18,7 +18,7 @@ pub type Affine = glam::DAffine3;
 pub(crate) type Mat3 = glam::DMat3;
 /// The 3-vector the matrices multiply.
 pub(crate) type Vec3A = glam::DVec3;
-/// Four lanes of [`Real`]: one plane of a BVH node's four child boxes.
+/// Four lanes of [`Real`]: one plane of four of a BVH node's child boxes.
 pub(crate) type Vec4 = glam::DVec4;
 /// The mask of a [`Vec4`] comparison.
 pub(crate) type BVec4 = glam::BVec4;

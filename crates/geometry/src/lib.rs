@@ -7,7 +7,7 @@
 //! * Primitives: [`Sphere`], infinite [`Plane`], [`Triangle`] (optionally with vertex normals)
 //!   and indexed [`TriangleMesh`]es placed by an affine transform.
 //! * [`GeometryBuilder`] collects them (PrimIds in insertion order) and builds a [`Geometry`]:
-//!   a 4-wide BVH (collapsed from our parallel binned-SAH binary tree) over spheres and triangles, planes
+//!   an 8-wide BVH (collapsed from our parallel binned-SAH binary tree) over spheres and triangles, planes
 //!   tested beside it.
 //! * Robustness: watertight triangle test, cancellation-free sphere test, hit points carrying a
 //!   per-axis error bound that [`Geometry::occluded`] uses to leave surfaces without any fixed

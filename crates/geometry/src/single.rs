@@ -14,7 +14,7 @@ pub type Affine = glam::Affine3A;
 pub(crate) type Mat3 = glam::Mat3A;
 /// The SIMD-aligned 3-vector the matrices multiply.
 pub(crate) type Vec3A = glam::Vec3A;
-/// Four lanes of [`Real`]: one plane of a BVH node's four child boxes.
+/// Four lanes of [`Real`]: one plane of four of a BVH node's child boxes.
 pub(crate) type Vec4 = glam::Vec4;
 /// The mask of a [`Vec4`] comparison.
 pub(crate) type BVec4 = glam::BVec4A;
