@@ -485,10 +485,32 @@ impl Bvh {
         }
     }
 
-    /// Whether any primitive other than `skip` is hit with t < t_max; stops at the first one.
+    /// The leaf slot of a primitive other than `skip` hit with t < t_max, or `NO_SLOT`; stops at
+    /// the first one (its slot carries `SPHERE_SLOT` for a sphere).
     #[inline]
-    pub(crate) fn any(&self, r: &PreparedRay, br: &BoxRay, t_max: Real, skip: PrimId) -> bool {
+    pub(crate) fn any(&self, r: &PreparedRay, br: &BoxRay, t_max: Real, skip: PrimId) -> u32 {
         self.with_stack(|stack| self.any_in(r, br, t_max, skip, stack))
+    }
+
+    /// Whether the primitive in leaf slot `slot` (as [`Bvh::any`] returns it), if it is one of
+    /// ours and not `skip`, is hit with t < t_max: the same test traversal would make of it.
+    #[inline]
+    pub(crate) fn slot_blocks(
+        &self,
+        slot: u32,
+        r: &PreparedRay,
+        t_max: Real,
+        skip: PrimId,
+    ) -> bool {
+        let Some(p) = self.prims.get((slot & !SPHERE_SLOT) as usize) else {
+            return false;
+        };
+        let t = if slot & SPHERE_SLOT != 0 {
+            sphere_t(r, p.v[0], p.v[1].x)
+        } else {
+            triangle_t(r, &p.v)
+        };
+        p.id != skip && t < t_max
     }
 
     #[inline(always)]
@@ -499,7 +521,7 @@ impl Bvh {
         t_max: Real,
         skip: PrimId,
         stack: &mut [(u32, Real)],
-    ) -> bool {
+    ) -> u32 {
         let mut len = 0;
         let mut current = 0u32;
         loop {
@@ -521,21 +543,22 @@ impl Bvh {
                 let first = node.child[slot] as usize;
                 let n_tri = (meta & 0xffff) as usize;
                 let n_sph = (meta >> 16) as usize;
-                for p in &self.prims[first..first + n_tri] {
+                for (k, p) in self.prims[first..first + n_tri].iter().enumerate() {
                     if p.id != skip && triangle_t(r, &p.v) < t_max {
-                        return true;
+                        return (first + k) as u32;
                     }
                 }
                 if n_sph > 0 {
-                    for p in &self.prims[first + n_tri..first + n_tri + n_sph] {
+                    let spheres = &self.prims[first + n_tri..first + n_tri + n_sph];
+                    for (k, p) in spheres.iter().enumerate() {
                         if p.id != skip && sphere_t(r, p.v[0], p.v[1].x) < t_max {
-                            return true;
+                            return (first + n_tri + k) as u32 | SPHERE_SLOT;
                         }
                     }
                 }
             }
             if len == 0 {
-                return false;
+                return NO_SLOT;
             }
             len -= 1;
             current = stack[len].0;

@@ -306,6 +306,17 @@ enum Surface<'a> {
     Triangle(&'a [Vec3; 3], [Real; 3], Option<[Vec3; 3]>),
 }
 
+/// The primitive that last blocked a shadow ray, for [`Geometry::occluded_hinted`] to test
+/// first (a leaf slot of the BVH; the default names none).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OccluderHint(pub(crate) u32);
+
+impl Default for OccluderHint {
+    fn default() -> OccluderHint {
+        OccluderHint(NO_SLOT)
+    }
+}
+
 /// Spheres, planes and triangles with a BVH over the bounded ones; immutable, `Send + Sync`.
 #[derive(Clone)]
 pub struct Geometry {
@@ -469,10 +480,25 @@ impl Geometry {
     /// inwards still hits its far side. If the segment ends on a surface (an area light), pass a
     /// `t_max` slightly short of it.
     pub fn occluded(&self, from: &Hit, dir: Vec3, t_max: Real) -> bool {
+        self.occluded_hinted(from, dir, t_max, &mut OccluderHint::default())
+    }
+
+    /// [`Geometry::occluded`], trying the primitive named by `hint` before any traversal, and
+    /// setting `hint` to the blocker found. The answer is the same whatever the hint holds (a
+    /// stale or foreign one costs one primitive test); what it saves is the search when
+    /// neighbouring shadow rays towards one light are blocked by the same primitive, as they
+    /// mostly are. Keep one hint per light.
+    pub fn occluded_hinted(
+        &self,
+        from: &Hit,
+        dir: Vec3,
+        t_max: Real,
+        hint: &mut OccluderHint,
+    ) -> bool {
         let Some(s) = self.shadow_ray(from, dir, t_max, true) else {
             return false;
         };
-        self.any_hit(&s)
+        self.any_hit(&s, hint)
     }
 
     /// Same as occluded, by testing every primitive (reference for tests).
@@ -483,7 +509,7 @@ impl Geometry {
         self.any_hit_brute_force(&s)
     }
 
-    fn any_hit(&self, s: &ShadowRay) -> bool {
+    fn any_hit(&self, s: &ShadowRay, hint: &mut OccluderHint) -> bool {
         for (p, id) in &self.planes {
             if *id != s.skip && plane_t(&s.r, p.point, p.normal) < s.t_max {
                 return true;
@@ -494,10 +520,17 @@ impl Geometry {
                 return true;
             }
         }
-        match &self.bvh {
-            Some(bvh) => bvh.any(&s.r, &BoxRay::new(&s.r), s.t_max, s.skip),
-            None => false,
+        let Some(bvh) = &self.bvh else {
+            return false;
+        };
+        if hint.0 != NO_SLOT && bvh.slot_blocks(hint.0, &s.r, s.t_max, s.skip) {
+            return true;
         }
+        let slot = bvh.any(&s.r, &BoxRay::new(&s.r), s.t_max, s.skip);
+        if slot != NO_SLOT {
+            hint.0 = slot;
+        }
+        slot != NO_SLOT
     }
 
     fn any_hit_brute_force(&self, s: &ShadowRay) -> bool {
@@ -512,7 +545,7 @@ impl Geometry {
     #[allow(dead_code)] // used by the f32 tests only
     pub(crate) fn occluded_without_self_skip(&self, from: &Hit, dir: Vec3, t_max: Real) -> bool {
         self.shadow_ray(from, dir, t_max, false)
-            .is_some_and(|s| self.any_hit(&s))
+            .is_some_and(|s| self.any_hit(&s, &mut OccluderHint::default()))
     }
 
     fn shadow_ray(&self, from: &Hit, dir: Vec3, t_max: Real, skip_self: bool) -> Option<ShadowRay> {

@@ -3,7 +3,9 @@
 use glam::{Affine3A, Vec3};
 
 use super::{place, Rng};
-use crate::{Geometry, GeometryBuilder, Hit, Plane, Ray, Sphere, Triangle, TriangleMesh};
+use crate::{
+    Geometry, GeometryBuilder, Hit, OccluderHint, Plane, Ray, Sphere, Triangle, TriangleMesh,
+};
 
 /// Integer-cornered boxes (12 triangles each): their faces lie on integer planes, which the
 /// in-plane rays below run along exactly.
@@ -177,6 +179,10 @@ fn bvh_matches_brute_force_at_all_scales() {
         let xf = place(scale, offset);
         let (g, boxes) = random_scene(&mut rng, xf, scale);
         let (mut hits, mut occ, mut free) = (0, 0, 0);
+        // One hint carried from query to query, as the renderer keeps one per light, and
+        // counts of the queries it answered before any traversal.
+        let mut carried = OccluderHint::default();
+        let mut answered_by_hint = 0;
         for ray in rays(&mut rng, &boxes) {
             let ray = Ray {
                 origin: xf.transform_point3(ray.origin),
@@ -203,6 +209,19 @@ fn bvh_matches_brute_force_at_all_scales() {
                     o1, o2,
                     "scale {scale}: occluded from {h:?} along {dir} to {t_max}"
                 );
+                // Hints change only the work: a carried one, and any slot at all (stale,
+                // a sphere's, out of range).
+                let before = carried;
+                assert_eq!(g.occluded_hinted(&h, dir, t_max, &mut carried), o2);
+                let mut fresh = OccluderHint::default();
+                g.occluded_hinted(&h, dir, t_max, &mut fresh);
+                // The BVH holds a blocker (no plane answered first), yet the carried hint did
+                // not move: it was the one tested first.
+                if o2 && fresh != OccluderHint::default() && carried == before {
+                    answered_by_hint += 1;
+                }
+                let mut junk = OccluderHint(rng.next_u64() as u32);
+                assert_eq!(g.occluded_hinted(&h, dir, t_max, &mut junk), o2);
                 if o1 {
                     occ += 1
                 } else {
@@ -223,8 +242,8 @@ fn bvh_matches_brute_force_at_all_scales() {
             );
         }
         assert!(
-            hits > 4000 && occ > 1000 && free > 1000,
-            "{hits} {occ} {free}"
+            hits > 4000 && occ > 1000 && free > 1000 && answered_by_hint > 0,
+            "{hits} {occ} {free} {answered_by_hint}"
         );
     }
 }

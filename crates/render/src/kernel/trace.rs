@@ -5,10 +5,11 @@
 //! of each pixel (an observer closure sees every light's evaluation), so they cannot drift
 //! apart.
 
+use std::cell::Cell;
 use std::sync::atomic::AtomicU64;
 
 use super::data::SceneView;
-use super::geometry::{Hit, Ray};
+use super::geometry::{Hit, OccluderHint, Ray};
 use super::shading::{face_forward, light_terms, reflect, shade, LightSample, LightTerms, Terms};
 use super::{to_f32, Real, Vec3};
 use crate::frame::Frame;
@@ -62,6 +63,14 @@ impl LightEval {
     }
 }
 
+thread_local! {
+    /// Each thread's last blocker of each light (by index), kept from pixel to pixel: the shadow
+    /// rays of neighbouring pixels towards one light are mostly blocked by the same primitive,
+    /// which is then found without a search. Hints only save time; the answers do not depend on
+    /// them.
+    static OCCLUDERS: Cell<Vec<OccluderHint>> = const { Cell::new(Vec::new()) };
+}
+
 /// Traces one camera ray and computes the luminance where it lands.
 pub fn trace(view: &SceneView<'_>, ray: &Ray) -> PixelTrace {
     trace_observed(view, ray, &mut RenderStats::default(), |_| {})
@@ -89,6 +98,10 @@ pub fn trace_observed(
     let v = ray.dir;
     let n = face_forward(hit.normal, v);
     let mut occluded_lights = 0;
+    let mut hints = OCCLUDERS.take();
+    if hints.len() < view.lights.len() {
+        hints.resize(view.lights.len(), OccluderHint::default());
+    }
     let lit = view.lights.iter().enumerate().filter_map(|(index, light)| {
         let mut eval = LightEval {
             light: index,
@@ -107,10 +120,12 @@ pub fn trace_observed(
             } else {
                 stats.shadow_rays += 1;
                 eval.shadow_ray = true;
-                eval.occluded = view
-                    .geometry
-                    .geometry
-                    .occluded(&hit, -sample.ld, sample.distance);
+                eval.occluded = view.geometry.geometry.occluded_hinted(
+                    &hit,
+                    -sample.ld,
+                    sample.distance,
+                    &mut hints[index],
+                );
                 occluded_lights += eval.occluded as u32;
             }
         }
@@ -118,6 +133,7 @@ pub fn trace_observed(
         (eval.shadow_ray && !eval.occluded).then_some(eval.terms)
     });
     let terms = shade(m, view.camera.ambient, lit);
+    OCCLUDERS.set(hints);
     PixelTrace {
         hit: Some(hit),
         object: Some(object),
