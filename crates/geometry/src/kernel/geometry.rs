@@ -369,6 +369,7 @@ impl Geometry {
     pub fn memory_bytes(&self) -> usize {
         self.prims.capacity() * std::mem::size_of::<Prim>()
             + self.planes.capacity() * std::mem::size_of::<(Plane, PrimId)>()
+            + self.ellipsoids.capacity() * std::mem::size_of::<(Ellipsoid, PrimId)>()
             + self.bvh.as_ref().map_or(0, Bvh::memory_bytes)
     }
 

@@ -164,3 +164,26 @@ fn icosphere_is_closed() {
     );
     assert_eq!(e.len() * 2, m.indices.len() * 3);
 }
+
+#[test]
+fn memory_bytes_counts_every_table() {
+    use crate::{Ellipsoid, GeometryBuilder, Plane, Sphere};
+    let base = GeometryBuilder::new().build().memory_bytes();
+    // Each kind alone: its own table plus one 8-byte PrimId entry per primitive, at least.
+    let per_ellipsoid = std::mem::size_of::<(Ellipsoid, u32)>() + 8;
+    let mut b = GeometryBuilder::new();
+    for k in 0..100 {
+        let s = Sphere::new(Vec3::new(3.0 * k as f32, 0.0, 0.0), 1.0);
+        b.ellipsoid(Ellipsoid::new(
+            s,
+            Affine3A::from_scale(Vec3::new(1.0, 2.0, 3.0)),
+        ));
+    }
+    assert!(b.build().memory_bytes() - base >= 100 * per_ellipsoid);
+    let mut b = GeometryBuilder::new();
+    for k in 0..100 {
+        b.plane(Plane::new(Vec3::new(0.0, k as f32, 0.0), Vec3::Y));
+    }
+    let per_plane = std::mem::size_of::<(Plane, u32)>() + 8;
+    assert!(b.build().memory_bytes() - base >= 100 * per_plane);
+}
