@@ -1,6 +1,7 @@
 //! The scene's geometry: builder, nearest-hit and occlusion queries.
 
 use std::ops::Range;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use super::{real3, Affine, Mat3, Real, Vec3};
 
@@ -277,6 +278,7 @@ impl GeometryBuilder {
             prims,
             planes,
             ellipsoids,
+            build: NEXT_BUILD.fetch_add(1, Ordering::Relaxed),
         }
     }
 }
@@ -307,15 +309,31 @@ enum Surface<'a> {
 }
 
 /// The primitive that last blocked a shadow ray, for [`Geometry::occluded_hinted`] to test
-/// first (a leaf slot of the BVH; the default names none).
+/// first: a leaf slot of the BVH of the geometry build that found it (the default names none).
+/// A hint from another build is ignored, because its slot could hold another kind of
+/// primitive there.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct OccluderHint(pub(crate) u32);
+pub struct OccluderHint {
+    /// [`Geometry::build`] number of the geometry the slot belongs to.
+    pub(crate) build: u64,
+    /// The leaf slot (with `SPHERE_SLOT` for a sphere).
+    pub(crate) slot: u32,
+}
 
 impl Default for OccluderHint {
     fn default() -> OccluderHint {
-        OccluderHint(NO_SLOT)
+        OccluderHint {
+            build: NO_BUILD,
+            slot: NO_SLOT,
+        }
     }
 }
+
+/// No geometry build has this number (builds count from 1).
+const NO_BUILD: u64 = 0;
+
+/// The number the next geometry build gets.
+static NEXT_BUILD: AtomicU64 = AtomicU64::new(1);
 
 /// Spheres, planes and triangles with a BVH over the bounded ones; immutable, `Send + Sync`.
 #[derive(Clone)]
@@ -326,6 +344,8 @@ pub struct Geometry {
     /// Ellipsoids, also tested in a loop beside the BVH.
     ellipsoids: Vec<(Ellipsoid, PrimId)>,
     bvh: Option<Bvh>,
+    /// This build's number (clones share it, and their contents): what hints are checked against.
+    build: u64,
 }
 
 impl std::fmt::Debug for Geometry {
@@ -524,12 +544,15 @@ impl Geometry {
         let Some(bvh) = &self.bvh else {
             return false;
         };
-        if hint.0 != NO_SLOT && bvh.slot_blocks(hint.0, &s.r, s.t_max, s.skip) {
+        if hint.build == self.build && bvh.slot_blocks(hint.slot, &s.r, s.t_max, s.skip) {
             return true;
         }
         let slot = bvh.any(&s.r, &BoxRay::new(&s.r), s.t_max, s.skip);
         if slot != NO_SLOT {
-            hint.0 = slot;
+            *hint = OccluderHint {
+                build: self.build,
+                slot,
+            };
         }
         slot != NO_SLOT
     }

@@ -174,6 +174,7 @@ fn bvh_matches_brute_force_at_all_scales() {
         (1e4, Vec3::new(1e5, -1e5, 1e5)),
         (1e-3, Vec3::new(-3.0, 2.0, 1.0)),
     ];
+    let mut carried_over = OccluderHint::default();
     for (ci, (scale, offset)) in configs.into_iter().enumerate() {
         let mut rng = Rng::new(1000 + ci as u64);
         let xf = place(scale, offset);
@@ -181,6 +182,7 @@ fn bvh_matches_brute_force_at_all_scales() {
         let (mut hits, mut occ, mut free) = (0, 0, 0);
         // One hint carried from query to query, as the renderer keeps one per light, and
         // counts of the queries it answered before any traversal.
+        let mut foreign = carried_over;
         let mut carried = OccluderHint::default();
         let mut answered_by_hint = 0;
         for ray in rays(&mut rng, &boxes) {
@@ -209,8 +211,9 @@ fn bvh_matches_brute_force_at_all_scales() {
                     o1, o2,
                     "scale {scale}: occluded from {h:?} along {dir} to {t_max}"
                 );
-                // Hints change only the work: a carried one, and any slot at all (stale,
-                // a sphere's, out of range).
+                // Hints change only the work: a carried one, one carried over from the
+                // previous scale's geometry (whose slots hold other primitives, spheres where
+                // this one has triangles), and any build and slot at all.
                 let before = carried;
                 assert_eq!(g.occluded_hinted(&h, dir, t_max, &mut carried), o2);
                 let mut fresh = OccluderHint::default();
@@ -220,7 +223,11 @@ fn bvh_matches_brute_force_at_all_scales() {
                 if o2 && fresh != OccluderHint::default() && carried == before {
                     answered_by_hint += 1;
                 }
-                let mut junk = OccluderHint(rng.next_u64() as u32);
+                assert_eq!(g.occluded_hinted(&h, dir, t_max, &mut foreign), o2);
+                let mut junk = OccluderHint {
+                    build: rng.next_u64(),
+                    slot: rng.next_u64() as u32,
+                };
                 assert_eq!(g.occluded_hinted(&h, dir, t_max, &mut junk), o2);
                 if o1 {
                     occ += 1
@@ -245,6 +252,7 @@ fn bvh_matches_brute_force_at_all_scales() {
             hits > 4000 && occ > 1000 && free > 1000 && answered_by_hint > 0,
             "{hits} {occ} {free} {answered_by_hint}"
         );
+        carried_over = carried;
     }
 }
 

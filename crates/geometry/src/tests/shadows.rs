@@ -3,7 +3,7 @@
 use glam::{DVec3, Vec3};
 
 use super::{icosphere, place, Rng};
-use crate::{Geometry, GeometryBuilder, Hit, Plane, Ray, Sphere, Triangle};
+use crate::{Geometry, GeometryBuilder, Hit, OccluderHint, Plane, Ray, Sphere, Triangle};
 
 /// Distance from `c` to the ray `o + t d` (t ≥ 0), in f64.
 fn ray_point_distance(o: Vec3, d: Vec3, c: Vec3) -> f64 {
@@ -274,4 +274,35 @@ fn hit_error_is_relative_to_the_coordinates() {
         ratio.cmpgt(DVec3::splat(0.5)).all() && ratio.cmplt(DVec3::splat(2.0)).all(),
         "{a} {b}"
     );
+}
+
+#[test]
+fn a_hint_from_another_geometry_is_ignored() {
+    // A: a floor and a sphere over the origin, which blocks the way up; its slot 0 is the sphere.
+    let mut a = GeometryBuilder::new();
+    a.plane(Plane::new(Vec3::ZERO, Vec3::Y));
+    a.sphere(Sphere::new(Vec3::new(0.0, 3.0, 0.0), 1.0));
+    let a = a.build();
+    // B: the same floor and, at slot 0, a triangle beside the way up. Read as a sphere (first
+    // vertex as the centre, the x of the second as the radius), it would block it.
+    let mut b = GeometryBuilder::new();
+    b.plane(Plane::new(Vec3::ZERO, Vec3::Y));
+    b.triangle(Triangle::new(
+        Vec3::new(0.5, 3.0, 0.0),
+        Vec3::new(2.0, 3.0, 0.0),
+        Vec3::new(2.0, 3.0, 1.0),
+    ));
+    let b = b.build();
+    let down = Ray::new(Vec3::new(0.0, 1.0, 0.0), -Vec3::Y);
+    let on_a = a.intersect(&down).unwrap();
+    let mut hint = OccluderHint::default();
+    assert!(a.occluded_hinted(&on_a, Vec3::Y, f32::INFINITY, &mut hint));
+    assert_ne!(hint, OccluderHint::default(), "the sphere is the hint now");
+    let on_b = b.intersect(&down).unwrap();
+    assert!(!b.occluded_brute_force(&on_b, Vec3::Y, f32::INFINITY));
+    assert!(!b.occluded_hinted(&on_b, Vec3::Y, f32::INFINITY, &mut hint));
+    // A hint B found itself is used by B: still the same answers.
+    let mut own = OccluderHint::default();
+    assert!(!b.occluded_hinted(&on_b, Vec3::Y, f32::INFINITY, &mut own));
+    assert_eq!(own, OccluderHint::default(), "nothing blocked, so no hint");
 }
