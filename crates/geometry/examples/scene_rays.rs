@@ -54,14 +54,17 @@ fn main() {
     let blob = read_obj(&args[1]);
     let ground = read_obj(&args[2]);
     let mut builds = Vec::new();
+    let mut bvh_builds = Vec::new();
     let mut geometry = None;
     for _ in 0..3 {
         let mut b = GeometryBuilder::new();
         b.mesh(&ground, Affine3A::IDENTITY);
         b.mesh(&blob, Affine3A::IDENTITY);
         let start = Instant::now();
-        geometry = Some(b.build());
+        let g = b.build();
         builds.push(start.elapsed().as_secs_f64());
+        bvh_builds.push(g.build_times().bvh.as_secs_f64());
+        geometry = Some(g);
     }
     let g = geometry.unwrap();
     println!(
@@ -69,9 +72,10 @@ fn main() {
         g.memory_bytes() as f64 / g.prim_count() as f64
     );
     println!(
-        "{} prims, build median {:.3} s of {builds:.3?}",
+        "{} prims, build median {:.3} s of {builds:.3?} (the BVH part: median {:.3} s of {bvh_builds:.3?})",
         g.prim_count(),
-        median(builds.clone())
+        median(builds.clone()),
+        median(bvh_builds.clone())
     );
     if repeats == 0 {
         // Where the build time goes: obvhs' PLOC alone on the same boxes.

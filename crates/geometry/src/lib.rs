@@ -80,8 +80,8 @@ mod tests;
 pub use glam::Vec3;
 pub use mesh::{MeshError, TriangleMesh};
 pub use single::{
-    CameraError, Ellipsoid, Geometry, GeometryBuilder, Hit, OccluderHint, PinholeCamera, Plane,
-    Ray, Sphere, Triangle,
+    BuildTimes, CameraError, Ellipsoid, Geometry, GeometryBuilder, Hit, OccluderHint,
+    PinholeCamera, Plane, Ray, Sphere, Triangle,
 };
 
 /// Index of a primitive in a [`Geometry`], in the order the primitives were added.

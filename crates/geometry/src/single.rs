@@ -66,6 +66,6 @@ mod shapes;
 
 pub use camera::{CameraError, PinholeCamera};
 pub use ellipsoid::Ellipsoid;
-pub use geometry::{Geometry, GeometryBuilder, OccluderHint};
+pub use geometry::{BuildTimes, Geometry, GeometryBuilder, OccluderHint};
 pub use ray::{Hit, Ray};
 pub use shapes::{Plane, Sphere, Triangle};

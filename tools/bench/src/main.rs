@@ -1,7 +1,7 @@
 //! `lumen-bench`: generates the benchmark scenes deterministically, renders each through the
 //! library path (`lumen_scene::load` → `SceneDesc::to_world` → `lumen_render::run`, the ECS
-//! schedule, then `output::write`), and reports per scene the load, build, render, write and
-//! total times (medians of `--runs`), the ray rates, the shadow rays skipped, the peak memory
+//! schedule, then `output::write`), and reports per scene the load, build (and its BVH part),
+//! render, write and total times (medians of `--runs`), the ray rates, the shadow rays skipped, the peak memory
 //! and the geometry's bytes per primitive, as a markdown table and JSON.
 //!
 //! ```text
@@ -203,6 +203,8 @@ struct Figures {
     runs: usize,
     load_s: f64,
     build_s: f64,
+    /// The BVH part of the build (`Geometry::build_times`).
+    bvh_s: f64,
     render_s: f64,
     write_s: f64,
     total_s: f64,
@@ -218,7 +220,7 @@ impl Figures {
         let rate = |n: u64| n as f64 / self.render_s / 1e6;
         format!(
             "{{\"scene\":\"{}\",\"prims\":{},\"width\":{},\"height\":{},\"runs\":{},\
-\"load_s\":{:.4},\"build_s\":{:.4},\"render_s\":{:.4},\"write_s\":{:.4},\"total_s\":{:.4},\
+\"load_s\":{:.4},\"build_s\":{:.4},\"bvh_s\":{:.4},\"render_s\":{:.4},\"write_s\":{:.4},\"total_s\":{:.4},\
 \"primary_rays\":{},\"shadow_rays\":{},\"shadow_rays_skipped\":{},\
 \"primary_mrays_s\":{:.3},\"shadow_mrays_s\":{:.3},\"all_mrays_s\":{:.3},\
 \"peak_mb\":{:.1},\"geometry_bytes\":{},\"geometry_bytes_per_prim\":{:.1}}}",
@@ -229,6 +231,7 @@ impl Figures {
             self.runs,
             self.load_s,
             self.build_s,
+            self.bvh_s,
             self.render_s,
             self.write_s,
             self.total_s,
@@ -261,6 +264,7 @@ impl Figures {
             runs: num("runs")? as usize,
             load_s: num("load_s")?,
             build_s: num("build_s")?,
+            bvh_s: num("bvh_s")?,
             render_s: num("render_s")?,
             write_s: num("write_s")?,
             total_s: num("total_s")?,
@@ -313,8 +317,14 @@ fn child(scene: &Path, args: &Args) -> Result<String, String> {
         runs: args.runs,
         ..Figures::default()
     };
-    let (mut load, mut build, mut render, mut write, mut total) =
-        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut load, mut build, mut bvh, mut render, mut write, mut total) = (
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+    );
     for _ in 0..args.runs {
         let t0 = Instant::now();
         let desc = lumen_scene::load(scene).map_err(|e| e.to_string())?;
@@ -353,6 +363,7 @@ fn child(scene: &Path, args: &Args) -> Result<String, String> {
         let geometry = world.resource::<RenderGeometry>();
         f.prims = geometry.geometry.prim_count();
         f.geometry_bytes = geometry.geometry.memory_bytes();
+        bvh.push(geometry.geometry.build_times().bvh.as_secs_f64());
         f.width = frame.width;
         f.height = frame.height;
         f.primary_rays = stats.primary_rays;
@@ -366,6 +377,7 @@ fn child(scene: &Path, args: &Args) -> Result<String, String> {
     }
     f.load_s = median(load);
     f.build_s = median(build);
+    f.bvh_s = median(bvh);
     f.render_s = median(render);
     f.write_s = median(write);
     f.total_s = median(total);
@@ -380,6 +392,7 @@ fn combine(runs: Vec<Figures>) -> Option<Figures> {
     out.runs = runs.len();
     out.load_s = pick(|f| f.load_s);
     out.build_s = pick(|f| f.build_s);
+    out.bvh_s = pick(|f| f.bvh_s);
     out.render_s = pick(|f| f.render_s);
     out.write_s = pick(|f| f.write_s);
     out.total_s = pick(|f| f.total_s);
@@ -478,19 +491,20 @@ fn document(table: &str, args: &Args) -> Result<String, String> {
 fn table(rows: &[Figures], loads: &[String], args: &Args) -> String {
     let mut s = String::new();
     s.push_str(
-        "| scene | prims | image | load s | build s | render s | write s | total s | primary Mrays/s | shadow Mrays/s | all Mrays/s | shadow cast | shadow skipped | peak MB | geometry B/prim | load avg |\n\
-|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| scene | prims | image | load s | build s | (of which BVH s) | render s | write s | total s | primary Mrays/s | shadow Mrays/s | all Mrays/s | shadow cast | shadow skipped | peak MB | geometry B/prim | load avg |\n\
+|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for (f, load) in rows.iter().zip(loads) {
         let rate = |n: u64| n as f64 / f.render_s / 1e6;
         s.push_str(&format!(
-            "| {} | {} | {}x{} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} | {} | {} | {:.0} | {:.0} | {} |\n",
+            "| {} | {} | {}x{} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.2} | {:.2} | {:.2} | {} | {} | {:.0} | {:.0} | {} |\n",
             f.scene,
             f.prims,
             f.width,
             f.height,
             f.load_s,
             f.build_s,
+            f.bvh_s,
             f.render_s,
             f.write_s,
             f.total_s,
@@ -509,6 +523,8 @@ fn table(rows: &[Figures], loads: &[String], args: &Args) -> String {
         .map_or("all cores".to_string(), |t| format!("{t} threads"));
     s.push_str(&format!(
         "\nMedians of {} runs per scene, {threads}; each run in a process of its own (peak MB = the largest VmHWM of the runs). \
+build s is the whole build phase (ECS extraction and geometry); BVH s is its BVH part \
+(binned SAH, collapse to 8-wide nodes, leaf order), timed inside the geometry build. \
 Ray rates are rays / render s, with shading included. load avg = the machine's 1-minute load \
 average when the scene started (other jobs share the 2 cores).\n",
         args.runs

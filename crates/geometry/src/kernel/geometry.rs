@@ -2,6 +2,7 @@
 
 use std::ops::Range;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
 use super::{real3, Affine, Mat3, Real, Vec3};
 
@@ -159,6 +160,7 @@ impl GeometryBuilder {
     /// Builds the geometry: the BVH over its spheres and triangles (binned SAH, see
     /// `binned.rs`), planes and ellipsoids beside it.
     pub fn build(self) -> Geometry {
+        let start = Instant::now();
         let GeometryBuilder {
             inputs,
             planes: input_planes,
@@ -261,7 +263,9 @@ impl GeometryBuilder {
             }
         };
         let kinds = (has_tris, has_spheres);
+        let bvh_start = Instant::now();
         let bvh = Bvh::build(bounded.len(), kinds, prim_at, normal_pool);
+        let bvh_time = bvh_start.elapsed();
         drop((inputs, bounded, positions, triangles, triangle_normals));
         if let Some(bvh) = &bvh {
             // Primitives are stored once, in the BVH's leaf order; the PrimId table points there.
@@ -279,6 +283,10 @@ impl GeometryBuilder {
             planes,
             ellipsoids,
             build: NEXT_BUILD.fetch_add(1, Ordering::Relaxed),
+            times: BuildTimes {
+                bvh: bvh_time,
+                total: start.elapsed(),
+            },
         }
     }
 }
@@ -346,6 +354,17 @@ pub struct Geometry {
     bvh: Option<Bvh>,
     /// This build's number (clones share it, and their contents): what hints are checked against.
     build: u64,
+    times: BuildTimes,
+}
+
+/// How long [`GeometryBuilder::build`] took, and its BVH part (for benchmarks).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BuildTimes {
+    /// The BVH: the binned-SAH binary tree, its collapse into 8-wide nodes, and the primitives
+    /// written in leaf order.
+    pub bvh: Duration,
+    /// The whole build: also the degeneracy test of every input and the PrimId table.
+    pub total: Duration,
 }
 
 impl std::fmt::Debug for Geometry {
@@ -391,6 +410,11 @@ impl Geometry {
             + self.planes.capacity() * std::mem::size_of::<(Plane, PrimId)>()
             + self.ellipsoids.capacity() * std::mem::size_of::<(Ellipsoid, PrimId)>()
             + self.bvh.as_ref().map_or(0, Bvh::memory_bytes)
+    }
+
+    /// How long this geometry's build took.
+    pub fn build_times(&self) -> BuildTimes {
+        self.times
     }
 
     /// Number of primitives, degenerate ones included (PrimIds are `0..prim_count()`).

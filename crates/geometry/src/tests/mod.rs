@@ -187,3 +187,19 @@ fn memory_bytes_counts_every_table() {
     let per_plane = std::mem::size_of::<(Plane, u32)>() + 8;
     assert!(b.build().memory_bytes() - base >= 100 * per_plane);
 }
+
+#[test]
+fn build_times_are_parts_of_the_build() {
+    use crate::GeometryBuilder;
+    let mut b = GeometryBuilder::new();
+    b.mesh(&icosphere(3), Affine3A::IDENTITY);
+    let g = b.build();
+    let t = g.build_times();
+    // Measured inside the build: the BVH is a part of the whole, and it did take some time.
+    assert!(
+        t.bvh > std::time::Duration::ZERO && t.bvh <= t.total,
+        "{t:?}"
+    );
+    // A clone is the same geometry, built once.
+    assert_eq!(g.clone().build_times(), t);
+}
