@@ -1,8 +1,9 @@
 //! `lumen-bench`: generates the benchmark scenes deterministically, renders each through the
 //! library path (`lumen_scene::load` → `SceneDesc::to_world` → `lumen_render::run`, the ECS
 //! schedule, then `output::write`), and reports per scene the load, build (and its BVH part),
-//! render, write and total times (medians of `--runs`), the ray rates, the shadow rays skipped, the peak memory
-//! and the geometry's bytes per primitive, as a markdown table and JSON.
+//! render, write and total times (medians of `--runs`), the ray rates, the shadow rays
+//! skipped, the peak memory and the geometry's bytes per primitive, as a markdown table and
+//! JSON.
 //!
 //! ```text
 //! cargo run --release -p lumen-bench -- --runs 3 --md docs/benchmarks.md --json target/bench/bench.json

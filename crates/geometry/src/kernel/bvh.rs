@@ -92,6 +92,20 @@ pub(crate) struct LeafPrim {
     pub(crate) id: PrimId,
 }
 
+impl LeafPrim {
+    /// The any-hit test of a shadow ray: the primitive (a sphere if `sphere`) is not `skip` and
+    /// is hit with t < t_max.
+    #[inline(always)]
+    fn blocks(&self, sphere: bool, r: &PreparedRay, t_max: Real, skip: PrimId) -> bool {
+        self.id != skip
+            && if sphere {
+                sphere_t(r, self.v[0], self.v[1].x) < t_max
+            } else {
+                triangle_t(r, &self.v) < t_max
+            }
+    }
+}
+
 /// Children per node.
 const WIDTH: usize = 8;
 
@@ -502,15 +516,9 @@ impl Bvh {
         t_max: Real,
         skip: PrimId,
     ) -> bool {
-        let Some(p) = self.prims.get((slot & !SPHERE_SLOT) as usize) else {
-            return false;
-        };
-        let t = if slot & SPHERE_SLOT != 0 {
-            sphere_t(r, p.v[0], p.v[1].x)
-        } else {
-            triangle_t(r, &p.v)
-        };
-        p.id != skip && t < t_max
+        self.prims
+            .get((slot & !SPHERE_SLOT) as usize)
+            .is_some_and(|p| p.blocks(slot & SPHERE_SLOT != 0, r, t_max, skip))
     }
 
     #[inline(always)]
@@ -544,14 +552,14 @@ impl Bvh {
                 let n_tri = (meta & 0xffff) as usize;
                 let n_sph = (meta >> 16) as usize;
                 for (k, p) in self.prims[first..first + n_tri].iter().enumerate() {
-                    if p.id != skip && triangle_t(r, &p.v) < t_max {
+                    if p.blocks(false, r, t_max, skip) {
                         return (first + k) as u32;
                     }
                 }
                 if n_sph > 0 {
                     let spheres = &self.prims[first + n_tri..first + n_tri + n_sph];
                     for (k, p) in spheres.iter().enumerate() {
-                        if p.id != skip && sphere_t(r, p.v[0], p.v[1].x) < t_max {
+                        if p.blocks(true, r, t_max, skip) {
                             return (first + n_tri + k) as u32 | SPHERE_SLOT;
                         }
                     }
@@ -643,7 +651,7 @@ impl Best {
     /// Keeps the nearest of (t, id), ties to the lowest id (the order brute force would give).
     #[inline(always)]
     pub(crate) fn consider(&mut self, t: Real, id: PrimId, slot: u32) {
-        if t < self.t || (t == self.t && t < Real::INFINITY && id < self.id) {
+        if self.beaten_by(t, id) {
             self.t = t;
             self.id = id;
             self.slot = slot;
@@ -659,13 +667,19 @@ impl Best {
         slot: u32,
     ) {
         if let Some((t, bary)) = hit {
-            if t < self.t || (t == self.t && t < Real::INFINITY && id < self.id) {
+            if self.beaten_by(t, id) {
                 self.t = t;
                 self.id = id;
                 self.slot = slot;
                 self.bary = bary;
             }
         }
+    }
+
+    /// Whether a hit at `t` of primitive `id` is nearer, or as near with a lower PrimId.
+    #[inline(always)]
+    fn beaten_by(&self, t: Real, id: PrimId) -> bool {
+        t < self.t || (t == self.t && t < Real::INFINITY && id < self.id)
     }
 
     /// No hit yet.

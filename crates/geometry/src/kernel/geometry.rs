@@ -530,9 +530,9 @@ impl Geometry {
 
     /// [`Geometry::occluded`], trying the primitive named by `hint` before any traversal, and
     /// setting `hint` to the blocker found. The answer is the same whatever the hint holds (a
-    /// stale or foreign one costs one primitive test); what it saves is the search when
-    /// neighbouring shadow rays towards one light are blocked by the same primitive, as they
-    /// mostly are. Keep one hint per light.
+    /// stale one costs one primitive test, one from another build is ignored); what it saves is
+    /// the search when neighbouring shadow rays towards one light are blocked by the same
+    /// primitive, as they mostly are. Keep one hint per light.
     pub fn occluded_hinted(
         &self,
         from: &Hit,
