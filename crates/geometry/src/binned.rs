@@ -7,12 +7,17 @@
 //!
 //! Node layout: the descendants of a node with `m` primitives get a reserved range of `2m - 2`
 //! slots (its two children first, then the left child's range, then the right child's), so
-//! subtrees are written in parallel without knowing each other's size. Subtrees below
-//! [`PAR_BUILD`] fill their range from its start; one final in-place pass closes the unused
-//! tails. Every choice depends on the input only, never on the scheduling, so the tree is the
-//! same whatever the thread count. The reserved node array comes zeroed from the allocator
-//! (lazily mapped), so its unused tails cost no memory; the only other temporary is the
-//! primitive array (32 bytes per primitive).
+//! subtrees are written in parallel, with final indices, without knowing each other's size.
+//! Subtrees below [`PAR_BUILD`] fill their range from its start and leave its tail unused.
+//! Every choice depends on the input only, never on the scheduling, so the tree is the same
+//! whatever the thread count. The reserved node array comes zeroed from the allocator (lazily
+//! mapped), so its unused tails cost no memory; the only other temporary is the primitive
+//! array (32 bytes per primitive).
+//!
+//! The tree is left with those gaps (unreachable slots) for the collapse into 8-wide nodes,
+//! which only follows child indices: closing them was a sequential copy of the whole array
+//! that faulted in fresh pages (35 ms of a 1M-triangle build). [`build_bvh2`] closes them, for
+//! the tests and for anything that needs a dense obvhs tree.
 
 use glam::Vec3A;
 use obvhs::aabb::Aabb;
@@ -59,44 +64,74 @@ const SAH_DEPTH: u32 = 64;
 /// With 2^31 boxes or more (node indices would overflow u32).
 #[allow(dead_code)] // the builder's tests and examples/build_bench.rs use the slice form
 pub(crate) fn build_bvh2(boxes: &[Aabb], max_leaf: u32) -> Bvh2 {
-    build_bvh2_with(boxes.len(), |i| boxes[i], max_leaf)
+    let mut bvh = build_bvh2_with(boxes.len(), |i| boxes[i], max_leaf).0;
+    close_gaps(&mut bvh);
+    bvh
 }
 
 /// [`build_bvh2`] over the `n` boxes `box_at(0..n)`, each asked for once (in parallel), so the
 /// caller need not hold them in an array of its own: the 32-byte records are the only copy.
+///
+/// The node array keeps the unused tails of the reserved ranges (see the module doc): nodes
+/// not reachable from the root, which is all that differs from [`build_bvh2`]'s tree. Also
+/// returns the number of reachable nodes.
 pub(crate) fn build_bvh2_with(
     n: usize,
     box_at: impl Fn(usize) -> Aabb + Sync,
     max_leaf: u32,
-) -> Bvh2 {
+) -> (Bvh2, usize) {
     if n == 0 {
-        return Bvh2::default();
+        return (Bvh2::default(), 0);
     }
     // Node indices (up to 2n - 1) are u32.
     assert!(
         n < (u32::MAX / 2) as usize,
         "too many primitives for a Bvh2"
     );
-    let mut refs: Vec<Ref> = (0..n)
-        .into_par_iter()
-        .map(|i| Ref::new(&box_at(i), i as u32))
-        .collect();
+    let mut refs: Vec<Ref> = lumen_pages::vec_with_capacity(n);
+    refs.par_extend(
+        (0..n)
+            .into_par_iter()
+            .map(|i| Ref::new(&box_at(i), i as u32)),
+    );
     let span = span_of(&refs);
     // Zeroed by the allocator: the slots no subtree uses are never touched, so never mapped.
     let mut bvh = Bvh2::zeroed(n);
+    // Not advised to use huge pages: its unused tails would then be backed too (measured:
+    // 35 MB more at the peak of a 1M-triangle build, and slower).
     let builder = Builder {
         max_leaf: max_leaf.clamp(1, 255) as usize,
     };
-    let (root, regions, depth) = builder.par(span, &mut refs, 0, 0, &mut bvh.nodes[1..], 1);
+    let (root, used, depth) = builder.par(span, &mut refs, 0, 0, &mut bvh.nodes[1..], 1);
+    bvh.nodes[0] = root;
     bvh.primitive_indices
         .par_iter_mut()
         .zip(refs.par_iter())
         .for_each(|(o, r)| *o = r.index);
     drop(refs);
-    compact(&mut bvh.nodes, root, &regions);
     bvh.max_depth = DEFAULT_MAX_STACK_DEPTH.max(depth as usize + 1);
     bvh.children_are_ordered_after_parents = true;
-    bvh
+    (bvh, 1 + used)
+}
+
+/// Drops the unreachable slots of a tree from [`build_bvh2_with`], children still adjacent
+/// and after their parents (breadth first).
+fn close_gaps(bvh: &mut Bvh2) {
+    if bvh.nodes.is_empty() {
+        return;
+    }
+    let mut dense = vec![bvh.nodes[0]];
+    let mut next = 0;
+    while next < dense.len() {
+        let node = dense[next];
+        if node.prim_count == 0 {
+            let f = node.first_index as usize;
+            dense[next].first_index = dense.len() as u32;
+            dense.extend([bvh.nodes[f], bvh.nodes[f + 1]]);
+        }
+        next += 1;
+    }
+    bvh.nodes = dense;
 }
 
 /// A primitive as the build moves it around: its box and its index, 32 bytes.
@@ -431,32 +466,6 @@ enum Split {
     Inner(usize, Span, Span),
 }
 
-/// A piece of the reserved node array, in the order the final array puts them.
-#[derive(Clone, Copy, Debug)]
-enum Region {
-    /// The two children of a node built in parallel; an inner one's `first_index` is the offset
-    /// (in the region list, from this region) of the region that starts with its children.
-    Pair([Bvh2Node; 2]),
-    /// A subtree's descendants built sequentially: `used` nodes from reserved slot `start`,
-    /// `first_index`es relative to `start`.
-    Task {
-        /// Index of the first slot in the node array.
-        start: usize,
-        /// Slots written.
-        used: usize,
-    },
-}
-
-impl Region {
-    /// Nodes in the final array.
-    fn len(&self) -> usize {
-        match self {
-            Region::Pair(_) => 2,
-            Region::Task { used, .. } => *used,
-        }
-    }
-}
-
 /// Bins reused by every node of a task, one set per size class (small nodes only clear the few
 /// bins they use).
 struct Scratch {
@@ -656,8 +665,8 @@ impl Builder {
     }
 
     /// Builds the subtree over `refs` (the primitives from `prim_base` on) into `out`, its
-    /// descendants' reserved range (`2 len - 2` slots from slot `out_start`): returns its root,
-    /// the regions written (the root's children start the first one) and its deepest depth.
+    /// descendants' reserved range (`2 len - 2` slots from slot `out_start`, the root's
+    /// children first): returns its root, the number of slots written and its deepest depth.
     fn par(
         &self,
         span: Span,
@@ -666,29 +675,27 @@ impl Builder {
         depth: u32,
         out: &mut [Bvh2Node],
         out_start: usize,
-    ) -> (Bvh2Node, Vec<Region>, u32) {
+    ) -> (Bvh2Node, usize, u32) {
         let n = refs.len();
         if n <= PAR_BUILD {
             let mut task = Task {
                 out,
+                base: out_start as u32,
                 used: 0,
                 max_depth: depth,
                 scratch: Scratch::new(),
             };
             let root = self.seq(span, refs, prim_base, depth, &mut task);
-            let region = Region::Task {
-                start: out_start,
-                used: task.used,
-            };
-            return (root, vec![region], task.max_depth);
+            return (root, task.used, task.max_depth);
         }
         let Split::Inner(k, ls, rs) = self.split(&span, refs, depth, &mut Scratch::new()) else {
             // Not reached (a parallel node is larger than any leaf), but harmless.
-            return (leaf(&span, n, prim_base), Vec::new(), depth);
+            return (leaf(&span, n, prim_base), 0, depth);
         };
         let (l, r) = refs.split_at_mut(k);
-        let (lo, ro) = out[2..].split_at_mut(2 * k - 2);
-        let ((mut ln, lr, ld), (mut rn, rr, rd)) = rayon::join(
+        let (pair, rest) = out.split_at_mut(2);
+        let (lo, ro) = rest.split_at_mut(2 * k - 2);
+        let ((ln, lu, ld), (rn, ru, rd)) = rayon::join(
             || self.par(ls, l, prim_base, depth + 1, lo, out_start + 2),
             || {
                 self.par(
@@ -701,23 +708,15 @@ impl Builder {
                 )
             },
         );
-        // Children's children start the region after this pair and the one after the left's.
-        if ln.prim_count == 0 {
-            ln.first_index = 1;
-        }
-        if rn.prim_count == 0 {
-            rn.first_index = 1 + lr.len() as u32;
-        }
-        let mut regions = Vec::with_capacity(1 + lr.len() + rr.len());
-        regions.push(Region::Pair([ln, rn]));
-        regions.extend(lr);
-        regions.extend(rr);
-        let root = Bvh2Node::new(span.bounds.aabb(), 0, 0);
-        (root, regions, ld.max(rd))
+        // The children's own children start their ranges, which is where they point already.
+        pair[0] = ln;
+        pair[1] = rn;
+        let root = Bvh2Node::new(span.bounds.aabb(), 0, out_start as u32);
+        (root, 2 + lu + ru, ld.max(rd))
     }
 
     /// Builds the subtree over `refs` sequentially, appending its descendants to `task.out`
-    /// (children adjacent, `first_index` relative to `task.out`); returns its root.
+    /// (children adjacent); returns its root.
     fn seq(
         &self,
         span: Span,
@@ -735,7 +734,7 @@ impl Builder {
                 let (l, r) = refs.split_at_mut(k);
                 task.out[first] = self.seq(ls, l, prim_base, depth + 1, task);
                 task.out[first + 1] = self.seq(rs, r, prim_base + k as u32, depth + 1, task);
-                Bvh2Node::new(span.bounds.aabb(), 0, first as u32)
+                Bvh2Node::new(span.bounds.aabb(), 0, task.base + first as u32)
             }
         }
     }
@@ -745,6 +744,8 @@ impl Builder {
 struct Task<'a> {
     /// Its descendants' reserved slots.
     out: &'a mut [Bvh2Node],
+    /// Index of `out[0]` in the whole node array (child indices are written final).
+    base: u32,
     /// Slots written so far.
     used: usize,
     /// Deepest node so far.
@@ -779,48 +780,6 @@ fn median_split(span: &Span, refs: &mut [Ref]) -> Split {
         a.centroid2()[axis].total_cmp(&b.centroid2()[axis])
     });
     Split::Inner(k, span_of(&refs[..k]), span_of(&refs[k..]))
-}
-
-/// Moves the regions of the reserved array `nodes` together after `nodes[0] = root` (in place:
-/// no region moves right), resolves their `first_index`es and drops the unused tail.
-fn compact(nodes: &mut Vec<Bvh2Node>, mut root: Bvh2Node, regions: &[Region]) {
-    let mut starts = Vec::with_capacity(regions.len());
-    let mut total = 1;
-    for r in regions {
-        starts.push(total);
-        total += r.len();
-    }
-    for (k, (r, &to)) in regions.iter().zip(&starts).enumerate() {
-        match *r {
-            Region::Task { start, used } => {
-                // Moved in blocks, each resolved while in cache (forwards is safe: nothing
-                // moves right).
-                for b in (0..used).step_by(256) {
-                    let len = 256.min(used - b);
-                    nodes.copy_within(start + b..start + b + len, to + b);
-                    for node in &mut nodes[to + b..to + b + len] {
-                        if node.prim_count == 0 {
-                            node.first_index += to as u32;
-                        }
-                    }
-                }
-            }
-            Region::Pair(pair) => {
-                for (i, mut node) in pair.into_iter().enumerate() {
-                    if node.prim_count == 0 {
-                        node.first_index = starts[k + node.first_index as usize] as u32;
-                    }
-                    nodes[to + i] = node;
-                }
-            }
-        }
-    }
-    if root.prim_count == 0 {
-        root.first_index = starts[0] as u32;
-    }
-    nodes[0] = root;
-    nodes.truncate(total);
-    nodes.shrink_to_fit();
 }
 
 /// SAH cost of `bvh` normalised by its root's half area: inner nodes cost `c_trav`, each
@@ -930,6 +889,11 @@ mod tests {
             let bvh = build_bvh2(&boxes, max_leaf);
             let leaves = check(&bvh, &boxes, max_leaf);
             assert_eq!(leaves.iter().sum::<u32>() as usize, n);
+            // The tree the collapse reads is this one with gaps: as many reachable nodes.
+            let (gapped, reachable) = build_bvh2_with(n, |i| boxes[i], max_leaf);
+            assert_eq!(reachable, bvh.nodes.len());
+            assert_eq!(gapped.nodes.len(), 2 * n - 1);
+            assert_eq!(gapped.primitive_indices, bvh.primitive_indices);
         }
     }
 

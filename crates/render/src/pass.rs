@@ -78,7 +78,8 @@ where
     let (w, h) = (width as usize, height as usize);
     let pass = || {
         // Written in place: the image is the only pixel buffer (no per-row vectors to join).
-        let mut pixels: Vec<T> = std::iter::repeat_with(T::default).take(w * h).collect();
+        let mut pixels: Vec<T> = lumen_pages::vec_with_capacity(w * h);
+        pixels.extend(std::iter::repeat_with(T::default).take(w * h));
         if w == 0 {
             return (pixels, RenderStats::default());
         }

@@ -81,6 +81,8 @@ fn read_in_parts(file: &File, len: usize) -> io::Result<Option<Vec<u8>>> {
     use rayon::prelude::*;
     use std::os::unix::fs::FileExt;
     let mut bytes = vec![0u8; len];
+    // Untouched yet (fresh zero pages): the parallel read faults them in as huge pages.
+    lumen_pages::advise(&mut bytes);
     let read = bytes
         .par_chunks_mut(PART)
         .enumerate()

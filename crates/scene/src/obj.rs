@@ -135,11 +135,12 @@ fn read_chunks(
     chunk_bytes: usize,
 ) -> Result<Parser, LineError> {
     let chunks = split_chunks(bytes, chunk_bytes);
-    let counts: Vec<(usize, Counts)> = chunks.par_iter().map(|chunk| count_lines(chunk)).collect();
+    let counts: Vec<(usize, Counts, usize)> =
+        chunks.par_iter().map(|chunk| count_lines(chunk)).collect();
     // The first line of each chunk and what the chunks before it define.
     let mut starts = Vec::with_capacity(chunks.len());
     let (mut line, mut before) = (1, Counts::default());
-    for (lines, defined) in &counts {
+    for (lines, defined, _) in &counts {
         starts.push((line, before));
         line += lines;
         before = before.plus(defined);
@@ -151,19 +152,25 @@ fn read_chunks(
     let parsed: Vec<Result<Parser, LineError>> = chunks
         .par_iter()
         .zip(&starts)
-        .map(|(chunk, &(line, before))| {
+        .zip(&counts)
+        .map(|((chunk, &(line, before)), (_, defined, faces))| {
             let before = Counts {
                 triangles: 0,
                 ..before
             };
-            parse(chunk, line, before)
+            let mut parser = Parser::new(max_triangles, before);
+            // Sized from the count pass (a face makes at least one triangle), so the arrays
+            // are not regrown, copied and faulted in again as they fill.
+            parser.reserve(defined.positions, defined.normals, *faces);
+            parser.lines(chunk, line).map(|()| parser)
         })
         .collect();
     let mut merged = Parser::new(max_triangles, Counts::default());
-    merged.positions.reserve(before.positions);
-    merged.normals.reserve(before.normals);
+    lumen_pages::reserve(&mut merged.positions, before.positions);
+    lumen_pages::reserve(&mut merged.normals, before.normals);
     let triangles = parsed.iter().flatten().map(|p| p.triangles.len()).sum();
-    merged.triangles.reserve(triangles);
+    lumen_pages::reserve(&mut merged.triangles, triangles);
+    lumen_pages::reserve(&mut merged.triangle_normals, triangles);
     for ((chunk, &(line, before)), result) in chunks.iter().zip(&starts).zip(parsed) {
         let triangles = merged.triangles.len();
         let part = match result {
@@ -205,21 +212,23 @@ fn split_chunks(bytes: &[u8], chunk_bytes: usize) -> Vec<&[u8]> {
     }
 }
 
-/// The number of lines of a chunk and of its `v`, `vn` and `vt` lines (as
-/// [`Parser::line`] tells them apart).
-fn count_lines(chunk: &[u8]) -> (usize, Counts) {
+/// The number of lines of a chunk, of its `v`, `vn` and `vt` lines (as [`Parser::line`]
+/// tells them apart) and of its `f` lines.
+fn count_lines(chunk: &[u8]) -> (usize, Counts, usize) {
     let mut lines = 0;
     let mut counts = Counts::default();
+    let mut faces = 0;
     for line in split_lines(chunk) {
         lines += 1;
         match words(line).next() {
             Some(b"v") => counts.positions += 1,
             Some(b"vn") => counts.normals += 1,
             Some(b"vt") => counts.texcoords += 1,
+            Some(b"f") => faces += 1,
             _ => {}
         }
     }
-    (lines, counts)
+    (lines, counts, faces)
 }
 
 /// The lines of `text` (split at every `\n`, as `text.split(|&b| b == b'\n')` does: a final
@@ -305,6 +314,14 @@ impl Parser {
             max_triangles,
             corners: Vec::new(),
         }
+    }
+
+    /// Makes room for this many positions, normals and triangles.
+    fn reserve(&mut self, positions: usize, normals: usize, triangles: usize) {
+        self.positions.reserve(positions);
+        self.normals.reserve(normals);
+        self.triangles.reserve(triangles);
+        self.triangle_normals.reserve(triangles);
     }
 
     /// Parses every line of `text`, the first of which is line `first` of the file.

@@ -353,7 +353,7 @@ impl Bvh {
             let (lo, hi) = prim_at(i).bounds();
             f32_box(lo, hi)
         };
-        let mut bvh2 = crate::binned::build_bvh2_with(count, box_at, MAX_LEAF);
+        let (mut bvh2, bvh2_nodes) = crate::binned::build_bvh2_with(count, box_at, MAX_LEAF);
         // The root box is the exact union of the f32 boxes (which contain the primitives), and
         // every coordinate lies between its corners, so its corners hold the largest
         // magnitudes. Relative to the scene, so no absolute epsilon; see PAD_ULPS. The leaf
@@ -371,7 +371,7 @@ impl Bvh {
             pad,
             // Every node opens at least one inner binary node (or is the single-leaf root), so
             // this bound is never passed: no growth copies. Its untouched tail holds no memory.
-            nodes: Vec::with_capacity(bvh2.nodes.len() / 2 + 1),
+            nodes: lumen_pages::vec_with_capacity(bvh2_nodes / 2 + 1),
             max_depth: 0,
         };
         c.node(0, 1);
@@ -392,11 +392,16 @@ impl Bvh {
         };
         // One gather (random access into the caller's table) for both arrays when there are
         // normals to keep.
-        let (leaf_prims, leaf_normals): (Vec<LeafPrim>, Vec<[u32; 3]>) = if normal_pool.is_empty() {
-            (order.par_iter().map(|&i| leaf(i).0).collect(), Vec::new())
+        let mut leaf_prims: Vec<LeafPrim> = lumen_pages::vec_with_capacity(order.len());
+        let mut leaf_normals: Vec<[u32; 3]> = Vec::new();
+        if normal_pool.is_empty() {
+            leaf_prims.par_extend(order.par_iter().map(|&i| leaf(i).0));
         } else {
-            order.par_iter().map(|&i| leaf(i)).unzip()
-        };
+            leaf_normals = lumen_pages::vec_with_capacity(order.len());
+            let mut both = (leaf_prims, leaf_normals);
+            both.par_extend(order.par_iter().map(|&i| leaf(i)));
+            (leaf_prims, leaf_normals) = both;
+        }
         Some(Bvh {
             nodes,
             prims: leaf_prims,

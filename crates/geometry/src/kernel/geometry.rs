@@ -27,6 +27,7 @@ fn extend_mapped<T: Sync, U: Send>(
     items: &[T],
     f: impl Fn(&T) -> U + Sync + Send,
 ) {
+    lumen_pages::reserve(out, items.len());
     if items.len() >= PARALLEL_MESH {
         out.par_extend(items.par_iter().map(f));
     } else {
@@ -181,11 +182,11 @@ impl GeometryBuilder {
                 Input::Plane(_) | Input::Invalid => true,
             })
             .collect();
-        let mut prims = Vec::with_capacity(inputs.len());
+        let mut prims = lumen_pages::vec_with_capacity(inputs.len());
         let mut planes = Vec::new();
         let mut ellipsoids = Vec::new();
         // PrimIds of the primitives the BVH bounds; the BVH reads them from `inputs` itself.
-        let mut bounded: Vec<PrimId> = Vec::new();
+        let mut bounded: Vec<PrimId> = lumen_pages::vec_with_capacity(inputs.len());
         let (mut has_tris, mut has_spheres) = (false, false);
         for (id, (input, &keep)) in inputs.iter().zip(&keep).enumerate() {
             let id = id as PrimId;
