@@ -24,6 +24,7 @@ pub struct Material {
 
 impl Material {
     /// The exponent of the specular term, `128 · k_spec`.
+    #[inline]
     pub fn specular_exponent(&self) -> Real {
         128.0 * self.k_spec
     }
@@ -51,6 +52,7 @@ impl Attenuation {
     }
 
     /// `A` at distance `d`.
+    #[inline]
     pub fn factor(&self, d: Real) -> Real {
         1.0 / (self.constant + self.linear * d + self.quadratic * d * d)
     }
@@ -122,6 +124,7 @@ impl SpotLight {
     }
 
     /// `SP`: 0 outside the cone (`ld · lo < cos CO`), else `max(0, ld · lo)^(128·DO)`.
+    #[inline]
     pub fn spot_factor(&self, ld: Vec3) -> Real {
         let c = ld.dot(self.direction);
         if c < self.cos_cutoff {
@@ -160,6 +163,7 @@ pub struct LightSample {
 
 impl LightSample {
     /// `A · SP · l`: the intensity arriving before the surface's response.
+    #[inline]
     pub fn arriving(&self) -> Rgb {
         self.attenuation * self.spot * self.color
     }
@@ -177,6 +181,7 @@ impl Light {
 
     /// The light seen from point `p`; `None` when a point or spot light sits exactly at `p`
     /// (it contributes nothing there, by the contract).
+    #[inline]
     pub fn sample(&self, p: Vec3) -> Option<LightSample> {
         match self {
             Light::Directional(l) => Some(LightSample {
@@ -216,6 +221,7 @@ impl Light {
 }
 
 /// Unit vector from `from` to `to` and the distance, or `None` if they coincide.
+#[inline]
 fn towards(from: Vec3, to: Vec3) -> Option<(Vec3, Real)> {
     let delta = to - from;
     let d = delta.length();
@@ -225,6 +231,7 @@ fn towards(from: Vec3, to: Vec3) -> Option<(Vec3, Real)> {
 
 /// `max(0, x)^e` as the contract defines it: 0 whenever `x <= 0` (even for `e = 0`),
 /// 1 for `x > 0` and `e = 0`.
+#[inline]
 pub fn pow_pos(x: Real, e: Real) -> Real {
     if x <= 0.0 {
         0.0
@@ -236,6 +243,7 @@ pub fn pow_pos(x: Real, e: Real) -> Real {
 }
 
 /// The normal turned to face the incoming ray: `-n` if `n · v > 0`.
+#[inline]
 pub fn face_forward(n: Vec3, v: Vec3) -> Vec3 {
     if n.dot(v) > 0.0 {
         -n
@@ -245,6 +253,7 @@ pub fn face_forward(n: Vec3, v: Vec3) -> Vec3 {
 }
 
 /// `dr = ld + 2(-ld · n) n`: `ld` mirrored about the surface with unit normal `n`.
+#[inline]
 pub fn reflect(ld: Vec3, n: Vec3) -> Vec3 {
     ld + 2.0 * (-ld).dot(n) * n
 }
@@ -262,6 +271,7 @@ pub struct LightTerms {
 
 impl LightTerms {
     /// True when the light adds nothing here, so its occlusion need not be tested.
+    #[inline]
     pub fn is_zero(&self) -> bool {
         self.diffuse == Vec3::ZERO && self.specular == Vec3::ZERO && self.transmission == Vec3::ZERO
     }
@@ -270,6 +280,7 @@ impl LightTerms {
 /// `R_D`, `R_S` and `R_T` of one unoccluded light.
 ///
 /// `n` is the face-forwarded unit normal, `v` the unit direction of the incoming ray.
+#[inline]
 pub fn light_terms(m: &Material, n: Vec3, v: Vec3, s: &LightSample) -> LightTerms {
     let arriving = s.arriving();
     let cos = n.dot(-s.ld);
@@ -316,6 +327,7 @@ pub struct Terms {
 
 impl Terms {
     /// The luminance: `me + a·ma + (1 - k_trans)·Σ R_D + Σ R_S + Σ R_T`, summed in that order.
+    #[inline]
     pub fn total(&self) -> Rgb {
         self.emission + self.ambient + self.diffuse + self.specular + self.transmission
     }
@@ -325,6 +337,7 @@ impl Terms {
 ///
 /// `lights` yields the [`LightTerms`] of every light that is not occluded (occluded lights
 /// contribute nothing and are simply left out); they are summed in the order given.
+#[inline]
 pub fn shade(
     m: &Material,
     ambient_light: Rgb,
