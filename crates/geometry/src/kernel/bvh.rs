@@ -167,6 +167,7 @@ pub(crate) struct BoxRay {
 }
 
 impl BoxRay {
+    #[inline]
     pub(crate) fn new(r: &PreparedRay) -> BoxRay {
         let inv = r.d.recip();
         let zero = [!inv.x.is_finite(), !inv.y.is_finite(), !inv.z.is_finite()];

@@ -105,6 +105,7 @@ impl PinholeCamera {
     ///
     /// Direction: `normalize(-w + (2x/width - 1)·h·aspect·u + (1 - 2y/height)·h·v)`, evaluated in
     /// exactly this order in f32 so that other implementations of the contract agree bit for bit.
+    #[inline]
     pub fn ray_at(&self, x: Real, y: Real) -> Ray {
         let sx = 2.0 * x / self.width as Real - 1.0;
         let sy = 1.0 - 2.0 * y / self.height as Real;
@@ -116,6 +117,7 @@ impl PinholeCamera {
     }
 
     /// Ray through the centre of pixel column i, row j.
+    #[inline]
     pub fn pixel_ray(&self, i: u32, j: u32) -> Ray {
         self.ray_at(i as Real + 0.5, j as Real + 0.5)
     }

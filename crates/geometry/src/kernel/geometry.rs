@@ -380,6 +380,7 @@ impl std::fmt::Debug for Geometry {
 
 /// pbrt-v4's OffsetRayOrigin: moves `p` along ±`n` (the side `dir` leaves to) just past its error
 /// box, then one more ulp away, so a ray from there cannot re-hit the surface `p` came from.
+#[inline]
 fn offset_ray_origin(p: Vec3, error: Vec3, n: Vec3, dir: Vec3) -> Vec3 {
     let d = n.abs().dot(error);
     let mut offset = d * n;
@@ -485,6 +486,7 @@ impl Geometry {
     }
 
     /// The hit record of the winner, if any.
+    #[inline]
     fn finish(&self, r: &PreparedRay, best: Best) -> Option<Hit> {
         if best.id == NO_PRIM {
             return None;
@@ -597,6 +599,7 @@ impl Geometry {
             .is_some_and(|s| self.any_hit(&s, &mut OccluderHint::default()))
     }
 
+    #[inline]
     fn shadow_ray(&self, from: &Hit, dir: Vec3, t_max: Real, skip_self: bool) -> Option<ShadowRay> {
         if !(t_max > 0.0) {
             return None;
@@ -629,6 +632,7 @@ impl Geometry {
         self.bvh.as_ref().map(|bvh| bvh.prim(slot).v[0])
     }
 
+    #[inline]
     fn make_hit(&self, r: &PreparedRay, t: Real, id: PrimId, surface: Surface<'_>) -> Hit {
         let (point, normal, geometric_normal, error) = match surface {
             Surface::Sphere(center, radius) => {

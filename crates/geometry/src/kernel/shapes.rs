@@ -285,6 +285,7 @@ pub(crate) fn triangle_t(r: &PreparedRay, v: &[Vec3; 3]) -> Real {
 ///
 /// The point is the barycentric combination of the vertices (not `o + t d`), whose error bound
 /// (pbrt-v4: γ7 Σ|b_i v_i|) does not grow with the ray length.
+#[inline]
 pub(crate) fn triangle_hit(
     bary: [Real; 3],
     v: &[Vec3; 3],
@@ -356,6 +357,7 @@ pub(crate) fn sphere_t(r: &PreparedRay, center: Vec3, radius: Real) -> Real {
 /// The point is reprojected onto the sphere (centre + r·n) which removes the error along the normal
 /// that `o + t d` carries; the bound is pbrt's γ5|p - c| for the reprojection plus the rounding of
 /// the final addition of the centre.
+#[inline]
 pub(crate) fn sphere_hit(
     r: &PreparedRay,
     t: Real,
@@ -400,6 +402,7 @@ pub(crate) fn plane_t(r: &PreparedRay, point: Vec3, normal: Vec3) -> Real {
 ///
 /// `o + t d` is projected back onto the plane so that its error along the normal no longer scales
 /// with `t`; the bound covers the projection's dot product and the final rounding.
+#[inline]
 pub(crate) fn plane_hit(r: &PreparedRay, t: Real, p0: Vec3, n: Vec3) -> (Vec3, Vec3) {
     let p = r.o + t * r.d;
     let p = p - n * n.dot(p - p0);
