@@ -36,12 +36,14 @@ pub fn vec_filled<T: Clone>(len: usize, value: T) -> Vec<T> {
 }
 
 /// Makes room for `additional` more items in `v` as [`vec_with_capacity`] would: when `v`
-/// must grow, into a new advised allocation (its items moved there).
+/// must grow, into a new advised allocation (its items moved there) at least twice as large,
+/// so that many calls cost amortised constant time per item, as `Vec::reserve` does.
 pub fn reserve<T>(v: &mut Vec<T>, additional: usize) {
     if v.capacity() - v.len() >= additional {
         return;
     }
-    let mut grown = vec_with_capacity(v.len().saturating_add(additional));
+    let needed = v.len().saturating_add(additional);
+    let mut grown = vec_with_capacity(needed.max(v.capacity().saturating_mul(2)));
     grown.append(v);
     *v = grown;
 }
@@ -95,6 +97,17 @@ mod tests {
         reserve(&mut v, 2 * MIN_BYTES / 8);
         assert_eq!(v, (0..1000).collect::<Vec<u64>>());
         assert!(v.capacity() >= 1000 + 2 * MIN_BYTES / 8);
+        // Growing by a little at a time doubles the capacity (no copy per call).
+        let mut g: Vec<u32> = Vec::new();
+        let mut moves = 0;
+        for k in 0..10_000u32 {
+            let before = g.as_ptr();
+            reserve(&mut g, 1);
+            moves += usize::from(before != g.as_ptr());
+            g.push(k);
+        }
+        assert!(moves <= 16, "{moves} moves");
+        assert_eq!(g, (0..10_000).collect::<Vec<u32>>());
         // Enough room already: the allocation stays.
         let before = v.as_ptr();
         reserve(&mut v, 10);
