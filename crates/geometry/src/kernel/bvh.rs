@@ -106,6 +106,13 @@ impl LeafPrim {
     }
 }
 
+/// Most primitives in a merged leaf slot: an inner binary node whose two children are leaves
+/// of at most this many primitives together becomes one leaf slot of its 8-wide parent rather
+/// than a node of two leaves (half the nodes at 1M triangles were such). Measured on the
+/// 1M-triangle scene: 20 MB less and the render 2 % faster, the smaller scenes unchanged; up
+/// to 6 or 8, the smaller scenes rendered 2–8 % slower.
+const MERGED: u32 = 5;
+
 /// Children per node.
 const WIDTH: usize = 8;
 
@@ -250,10 +257,7 @@ struct Collapser<'a, P> {
 
 impl<P: Fn(usize) -> BvhPrim> Collapser<'_, P> {
     /// A leaf's (child, meta): its range of `order`, triangles put first.
-    fn leaf(&mut self, b2: usize) -> (u32, u32) {
-        let node = &self.bvh.nodes[b2];
-        let first = node.first_index;
-        let count = node.prim_count;
+    fn leaf(&mut self, (first, count): (u32, u32)) -> (u32, u32) {
         let (n_tri, n_sph) = match (self.has_tris, self.has_spheres) {
             (true, false) => (count, 0),
             (false, true) => (0, count),
@@ -268,8 +272,24 @@ impl<P: Fn(usize) -> BvhPrim> Collapser<'_, P> {
                 (n_tri, count - n_tri)
             }
         };
-        // Leaves hold at most MAX_LEAF primitives, so both counts fit 16 bits.
+        // Leaf slots hold at most MERGED primitives, so both counts fit 16 bits.
         (first, n_tri | (n_sph << 16))
+    }
+
+    /// The primitives (first, count) of binary node `k` if it becomes a leaf slot: a leaf, or
+    /// an inner node whose two children are leaves of at most [`MERGED`] primitives together.
+    fn leaf_range(&self, k: usize) -> Option<(u32, u32)> {
+        let node = &self.bvh.nodes[k];
+        if node.prim_count > 0 {
+            return Some((node.first_index, node.prim_count));
+        }
+        let f = node.first_index as usize;
+        let (a, b) = (&self.bvh.nodes[f], &self.bvh.nodes[f + 1]);
+        let merge = a.prim_count > 0
+            && b.prim_count > 0
+            && a.prim_count + b.prim_count <= MERGED
+            && a.first_index + a.prim_count == b.first_index;
+        merge.then_some((a.first_index, a.prim_count + b.prim_count))
     }
 
     /// The node's box, padded (in the working precision; the f32 build boxes contain the
@@ -302,7 +322,7 @@ impl<P: Fn(usize) -> BvhPrim> Collapser<'_, P> {
             let mut best = None;
             let mut best_area = f32::NEG_INFINITY;
             for (i, &k) in kids[..n_kids].iter().enumerate() {
-                if nodes[k].prim_count == 0 && nodes[k].aabb.half_area() > best_area {
+                if self.leaf_range(k).is_none() && nodes[k].aabb.half_area() > best_area {
                     best_area = nodes[k].aabb.half_area();
                     best = Some(i);
                 }
@@ -316,8 +336,8 @@ impl<P: Fn(usize) -> BvhPrim> Collapser<'_, P> {
         for (slot, &k) in kids[..n_kids].iter().enumerate() {
             let b = self.padded(k);
             self.nodes[index].set_box(slot, b);
-            if self.bvh.nodes[k].prim_count > 0 {
-                let (child, meta) = self.leaf(k);
+            if let Some(range) = self.leaf_range(k) {
+                let (child, meta) = self.leaf(range);
                 let n = &mut self.nodes[index];
                 n.child[slot] = child;
                 n.meta[slot] = meta;
