@@ -307,36 +307,38 @@ impl<P: Fn(usize) -> BvhPrim> Collapser<'_, P> {
         let index = self.nodes.len();
         self.nodes.push(Node8::EMPTY);
         // Open the largest inner child until there are eight (the usual BVH2 -> BVH8 collapse).
+        // Each kid's leaf range (None for one still to open) is found once, when it is added.
         let nodes = &self.bvh.nodes;
-        let mut kids = [0usize; WIDTH];
+        let mut kids = [(0usize, None); WIDTH];
         let mut n_kids = if nodes[b2].prim_count > 0 {
-            kids[0] = b2;
+            kids[0] = (b2, self.leaf_range(b2));
             1
         } else {
             let f = nodes[b2].first_index as usize;
-            kids[0] = f;
-            kids[1] = f + 1;
+            kids[0] = (f, self.leaf_range(f));
+            kids[1] = (f + 1, self.leaf_range(f + 1));
             2
         };
         while n_kids < WIDTH {
             let mut best = None;
             let mut best_area = f32::NEG_INFINITY;
-            for (i, &k) in kids[..n_kids].iter().enumerate() {
-                if self.leaf_range(k).is_none() && nodes[k].aabb.half_area() > best_area {
-                    best_area = nodes[k].aabb.half_area();
+            for (i, &(k, range)) in kids[..n_kids].iter().enumerate() {
+                let area = nodes[k].aabb.half_area();
+                if range.is_none() && area > best_area {
+                    best_area = area;
                     best = Some(i);
                 }
             }
             let Some(i) = best else { break };
-            let f = nodes[kids[i]].first_index as usize;
-            kids[i] = f;
-            kids[n_kids] = f + 1;
+            let f = nodes[kids[i].0].first_index as usize;
+            kids[i] = (f, self.leaf_range(f));
+            kids[n_kids] = (f + 1, self.leaf_range(f + 1));
             n_kids += 1;
         }
-        for (slot, &k) in kids[..n_kids].iter().enumerate() {
+        for (slot, &(k, range)) in kids[..n_kids].iter().enumerate() {
             let b = self.padded(k);
             self.nodes[index].set_box(slot, b);
-            if let Some(range) = self.leaf_range(k) {
+            if let Some(range) = range {
                 let (child, meta) = self.leaf(range);
                 let n = &mut self.nodes[index];
                 n.child[slot] = child;
