@@ -2,8 +2,9 @@
 //!
 //! Why: a 1M-triangle render touches about 400 MB of fresh memory (the mesh text, the parse,
 //! the build's temporaries, the BVH, the image), and on this kind of machine (a VM) every
-//! 4 KiB page fault costs a few microseconds: about 100,000 faults, 0.2 s of CPU time. Backed
-//! by 2 MiB pages, the same buffers take a few hundred faults.
+//! 4 KiB page fault costs a few microseconds: about 100,000 faults, 0.2 s of CPU time. With
+//! the large dense buffers advised, the process takes 28,000 (the rest are small or sparse
+//! allocations, which are left alone).
 //!
 //! This is the workspace's one `unsafe` call: `madvise(MADV_HUGEPAGE)` over whole 2 MiB pages
 //! inside an allocation we own. It is only a hint: it changes neither the contents nor the

@@ -145,24 +145,24 @@ fn read_chunks(
         line += lines;
         before = before.plus(defined);
     }
-    let parse = |chunk: &[u8], line: usize, before: Counts| {
-        let mut parser = Parser::new(max_triangles, before);
-        parser.lines(chunk, line).map(|()| parser)
-    };
+    // A chunk's arrays are sized from its counts (a face makes at least one triangle), so they
+    // are not regrown, copied and faulted in again as they fill.
+    let parse =
+        |chunk: &[u8], line: usize, before: Counts, (_, defined, faces): &(_, Counts, _)| {
+            let mut parser = Parser::new(max_triangles, before);
+            parser.reserve(defined.positions, defined.normals, *faces);
+            parser.lines(chunk, line).map(|()| parser)
+        };
     let parsed: Vec<Result<Parser, LineError>> = chunks
         .par_iter()
         .zip(&starts)
         .zip(&counts)
-        .map(|((chunk, &(line, before)), (_, defined, faces))| {
+        .map(|((chunk, &(line, before)), sizes)| {
             let before = Counts {
                 triangles: 0,
                 ..before
             };
-            let mut parser = Parser::new(max_triangles, before);
-            // Sized from the count pass (a face makes at least one triangle), so the arrays
-            // are not regrown, copied and faulted in again as they fill.
-            parser.reserve(defined.positions, defined.normals, *faces);
-            parser.lines(chunk, line).map(|()| parser)
+            parse(chunk, line, before, sizes)
         })
         .collect();
     let mut merged = Parser::new(max_triangles, Counts::default());
@@ -170,8 +170,12 @@ fn read_chunks(
     lumen_pages::reserve(&mut merged.normals, before.normals);
     let triangles = parsed.iter().flatten().map(|p| p.triangles.len()).sum();
     lumen_pages::reserve(&mut merged.triangles, triangles);
-    lumen_pages::reserve(&mut merged.triangle_normals, triangles);
-    for ((chunk, &(line, before)), result) in chunks.iter().zip(&starts).zip(parsed) {
+    if before.normals > 0 {
+        lumen_pages::reserve(&mut merged.triangle_normals, triangles);
+    }
+    for (((chunk, &(line, before)), sizes), result) in
+        chunks.iter().zip(&starts).zip(&counts).zip(parsed)
+    {
         let triangles = merged.triangles.len();
         let part = match result {
             Ok(part) if triangles.saturating_add(part.triangles.len()) <= max_triangles => part,
@@ -182,6 +186,7 @@ fn read_chunks(
                     triangles,
                     ..before
                 },
+                sizes,
             )?,
         };
         merged.append(part);
@@ -321,7 +326,10 @@ impl Parser {
         self.positions.reserve(positions);
         self.normals.reserve(normals);
         self.triangles.reserve(triangles);
-        self.triangle_normals.reserve(triangles);
+        // Faces name normals only where some were defined, here or before.
+        if self.before.normals + normals > 0 {
+            self.triangle_normals.reserve(triangles);
+        }
     }
 
     /// Parses every line of `text`, the first of which is line `first` of the file.
