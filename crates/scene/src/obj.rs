@@ -170,9 +170,6 @@ fn read_chunks(
     lumen_pages::reserve(&mut merged.normals, before.normals);
     let triangles = parsed.iter().flatten().map(|p| p.triangles.len()).sum();
     lumen_pages::reserve(&mut merged.triangles, triangles);
-    if before.normals > 0 {
-        lumen_pages::reserve(&mut merged.triangle_normals, triangles);
-    }
     for (((chunk, &(line, before)), sizes), result) in
         chunks.iter().zip(&starts).zip(&counts).zip(parsed)
     {
@@ -293,7 +290,8 @@ struct Parser {
     texcoords: usize,
     /// Position indices of the triangles.
     triangles: Vec<[u32; 3]>,
-    /// Normal indices of the triangles, while every corner so far had one.
+    /// Normal indices of the triangles, while every corner so far had one; empty while
+    /// `same_indices` holds (they are then `triangles`: 12 bytes a triangle not written twice).
     triangle_normals: Vec<[u32; 3]>,
     /// Whether every corner so far named a normal.
     all_normals: bool,
@@ -326,10 +324,6 @@ impl Parser {
         self.positions.reserve(positions);
         self.normals.reserve(normals);
         self.triangles.reserve(triangles);
-        // Faces name normals only where some were defined, here or before.
-        if self.before.normals + normals > 0 {
-            self.triangle_normals.reserve(triangles);
-        }
     }
 
     /// Parses every line of `text`, the first of which is line `first` of the file.
@@ -494,23 +488,51 @@ impl Parser {
             self.triangle_normals = Vec::new();
             return;
         }
-        self.same_indices &= corners.iter().all(|c| c.0 == c.1);
+        if self.same_indices {
+            if corners.iter().all(|c| c.0 == c.1) {
+                // Still the position indices: `triangles` holds them.
+                return;
+            }
+            self.same_indices = false;
+            let earlier = &self.triangles[..self.triangles.len() - 1];
+            self.triangle_normals = Vec::with_capacity(self.triangles.capacity());
+            self.triangle_normals.extend_from_slice(earlier);
+        }
         self.triangle_normals.push(corners.map(|c| c.1));
     }
 
     /// Adds the parse of the next part of the file, as if its lines had been parsed here.
     fn append(&mut self, mut part: Parser) {
-        self.positions.append(&mut part.positions);
-        self.normals.append(&mut part.normals);
-        self.texcoords += part.texcoords;
-        self.triangles.append(&mut part.triangles);
         // `same_indices` matters only while every corner so far named a normal.
         if self.all_normals && part.all_normals {
+            if self.same_indices && !part.same_indices {
+                self.triangle_normals = self.triangles.clone();
+            }
+            if !self.same_indices || !part.same_indices {
+                part.materialize_normals();
+                self.triangle_normals.append(&mut part.triangle_normals);
+            }
             self.same_indices &= part.same_indices;
-            self.triangle_normals.append(&mut part.triangle_normals);
         } else {
             self.all_normals = false;
             self.triangle_normals = Vec::new();
+        }
+        // The two largest copies side by side.
+        rayon::join(
+            || {
+                self.positions.append(&mut part.positions);
+                self.normals.append(&mut part.normals);
+            },
+            || self.triangles.append(&mut part.triangles),
+        );
+        self.texcoords += part.texcoords;
+    }
+
+    /// Writes out `triangle_normals` when they are the position indices (kept implicit
+    /// while `same_indices` holds, as in most files).
+    fn materialize_normals(&mut self) {
+        if self.all_normals && self.same_indices {
+            self.triangle_normals = self.triangles.clone();
         }
     }
 
@@ -525,7 +547,9 @@ impl Parser {
         if self.same_indices && self.normals.len() == self.positions.len() {
             return Ok(mesh(self.positions, Some(self.normals), self.triangles));
         }
-        Ok(self.split_vertices())
+        let mut parser = self;
+        parser.materialize_normals();
+        Ok(parser.split_vertices())
     }
 
     /// One vertex per distinct (position, normal) pair, as `tobj`'s `single_index` does.
