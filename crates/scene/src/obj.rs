@@ -407,7 +407,61 @@ impl Parser {
     }
 
     /// One `v`, `v/vt`, `v//vn` or `v/vt/vn` of a face.
+    #[inline]
     fn corner(&self, word: &[u8]) -> Result<(u32, u32), String> {
+        match self.plain_corner(word) {
+            Some(corner) => Ok(corner),
+            None => self.any_corner(word),
+        }
+    }
+
+    /// [`Parser::corner`] of the words mesh files are made of: unsigned indices of at most 9
+    /// digits, all in range, in one of the four forms (one scan, no splitting). None for
+    /// anything else, which [`Parser::any_corner`] reads with the full rules and messages; on
+    /// what this accepts, both give the same corner.
+    #[inline(always)]
+    fn plain_corner(&self, word: &[u8]) -> Option<(u32, u32)> {
+        // An index of 1 to 9 digits at `word[at..]`, in 1..=defined: (0-based index, end).
+        let index = |at: usize, defined: usize| -> Option<(u32, usize)> {
+            let mut n: u64 = 0;
+            let mut end = at;
+            while let Some(&d) = word.get(end) {
+                if !d.is_ascii_digit() {
+                    break;
+                }
+                if end - at == 9 {
+                    return None;
+                }
+                n = n * 10 + u64::from(d - b'0');
+                end += 1;
+            }
+            let ok = end > at && n >= 1 && n <= defined as u64;
+            ok.then(|| ((n - 1) as u32, end))
+        };
+        let b = &self.before;
+        let (v, end) = index(0, b.positions + self.positions.len())?;
+        match word.get(end) {
+            None => return Some((v, NONE)),
+            Some(b'/') => {}
+            _ => return None,
+        }
+        let vn_at = if word.get(end + 1) == Some(&b'/') {
+            end + 2
+        } else {
+            let (_, end) = index(end + 1, b.texcoords + self.texcoords)?;
+            match word.get(end) {
+                None => return Some((v, NONE)),
+                Some(b'/') => end + 1,
+                _ => return None,
+            }
+        };
+        let (vn, end) = index(vn_at, b.normals + self.normals.len())?;
+        (end == word.len()).then_some((v, vn))
+    }
+
+    /// [`Parser::corner`] of any word.
+    #[inline(never)]
+    fn any_corner(&self, word: &[u8]) -> Result<(u32, u32), String> {
         // One pass over the `/`-separated parts: the first three, and whether a later one
         // is not empty.
         let mut first = [&word[..0]; 3];
@@ -823,6 +877,64 @@ mod tests {
     /// The fast path gives the standard parser's bits wherever it answers, and answers for
     /// the plain decimals meshes are written with: every word of up to 4 characters over
     /// `0-9 . - +`, and 200,000 seeded random decimals of up to 9 digits.
+    #[test]
+    fn plain_corner_matches_the_full_rules() {
+        // Every word of up to 6 characters over a small alphabet, against a parse that defined
+        // 12 positions, 3 texture coordinates and no normals or 5 (in this part and before
+        // it): wherever the fast path answers, the full rules give the same corner.
+        let alphabet = b"0129/-+ x";
+        let mut word = Vec::new();
+        for (normals_before, normals_here) in [(0, 0), (3, 2)] {
+            let before = Counts {
+                positions: 10,
+                normals: normals_before,
+                texcoords: 1,
+                triangles: 0,
+            };
+            let mut p = Parser::new(100, before);
+            p.positions = vec![Vec3::ZERO; 2];
+            p.normals = vec![Vec3::ZERO; normals_here];
+            p.texcoords = 2;
+            let mut answered = 0;
+            for len in 1..=6u32 {
+                for mut code in 0..alphabet.len().pow(len) {
+                    word.clear();
+                    for _ in 0..len {
+                        word.push(alphabet[code % alphabet.len()]);
+                        code /= alphabet.len();
+                    }
+                    if let Some(corner) = p.plain_corner(&word) {
+                        let full = p.any_corner(&word);
+                        assert_eq!(Ok(corner), full, "{:?}", String::from_utf8_lossy(&word));
+                        answered += 1;
+                    }
+                }
+            }
+            assert!(answered > 100, "{answered}");
+            // The usual forms are answered (0-based indices out); a normal index with no
+            // normals defined is left to the full rules, which report it.
+            let vn = |n: u32| if normals_here > 0 { Some(n) } else { None };
+            let usual = [
+                ("12", Some((11, NONE))),
+                ("2/3", Some((1, NONE))),
+                ("9//5", vn(4).map(|n| (8, n))),
+                ("10/1/5", vn(4).map(|n| (9, n))),
+            ];
+            for (w, expected) in usual {
+                assert_eq!(p.plain_corner(w.as_bytes()), expected, "{w}");
+            }
+            // Beyond 9 digits the full rules decide (and nothing overflows).
+            for w in [
+                "1234567890",
+                "00000000001",
+                "99999999999999999999999",
+                "1/1/12345678901",
+            ] {
+                assert_eq!(p.plain_corner(w.as_bytes()), None, "{w}");
+            }
+        }
+    }
+
     #[test]
     fn short_decimal_matches_std_parse() {
         let check = |w: &[u8]| {
