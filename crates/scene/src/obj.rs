@@ -282,6 +282,7 @@ impl Counts {
 
 /// The state of a parse: what has been defined so far (in this part of the file, after
 /// what `before` counts).
+#[derive(Clone)]
 struct Parser {
     /// What the lines before this part define (all zero for a whole file).
     before: Counts,
@@ -335,7 +336,88 @@ impl Parser {
     }
 
     /// Parses one line.
+    #[inline]
     fn line(&mut self, line: &[u8]) -> Result<(), String> {
+        if self.plain_line(line) {
+            return Ok(());
+        }
+        self.any_line(line)
+    }
+
+    /// [`Parser::line`] of the lines mesh files are made of, in one scan and without splitting
+    /// words: `v x y z`, `vn x y z` and `f` with corners [`Parser::scan_corner`] reads, words
+    /// separated by spaces, tabs or a final `\r`, numbers that [`scan_decimal`] reads, within
+    /// every limit. Returns false, having changed nothing, for anything else, which
+    /// [`Parser::any_line`] reads with the full rules and messages; on what this accepts, both
+    /// make the same change.
+    #[inline(always)]
+    fn plain_line(&mut self, line: &[u8]) -> bool {
+        match line {
+            [b'v', b' ', ..] => self.plain_vector(line, 2, false),
+            [b'v', b'n', b' ', ..] => self.plain_vector(line, 3, true),
+            [b'f', b' ', ..] => self.plain_face(line),
+            _ => false,
+        }
+    }
+
+    /// [`Parser::plain_line`] of a `v` (or with `normal`, a `vn`) line whose numbers start
+    /// at `at`.
+    #[inline(always)]
+    fn plain_vector(&mut self, line: &[u8], mut at: usize, normal: bool) -> bool {
+        let mut xyz = [0.0f32; 3];
+        for x in &mut xyz {
+            at = skip_separators(line, at);
+            let Some((value, end)) = scan_decimal(line, at) else {
+                return false;
+            };
+            if !ends_word(line, end) {
+                return false;
+            }
+            *x = value;
+            at = end;
+        }
+        let (list, before) = if normal {
+            (&mut self.normals, self.before.normals)
+        } else {
+            (&mut self.positions, self.before.positions)
+        };
+        if skip_separators(line, at) != line.len() || before + list.len() >= NONE as usize {
+            return false;
+        }
+        list.push(Vec3::from_array(xyz));
+        true
+    }
+
+    /// [`Parser::plain_line`] of an `f` line.
+    #[inline(always)]
+    fn plain_face(&mut self, line: &[u8]) -> bool {
+        let mut corners = std::mem::take(&mut self.corners);
+        corners.clear();
+        let mut at = 1;
+        let plain = loop {
+            at = skip_separators(line, at);
+            if at == line.len() {
+                // `add_fan` checks the count and the limit before it changes anything.
+                break self.add_fan(&corners).is_ok();
+            }
+            match self.scan_corner(line, at) {
+                Some((corner, end)) if ends_word(line, end) => {
+                    corners.push(corner);
+                    at = end;
+                }
+                _ => break false,
+            }
+            if corners.len() > self.max_triangles.saturating_add(2) {
+                break false;
+            }
+        };
+        self.corners = corners;
+        plain
+    }
+
+    /// [`Parser::line`] of any line.
+    #[inline(never)]
+    fn any_line(&mut self, line: &[u8]) -> Result<(), String> {
         let mut words = words(line);
         match words.next() {
             Some(b"v") => self.vertex(words),
@@ -409,23 +491,23 @@ impl Parser {
     /// One `v`, `v/vt`, `v//vn` or `v/vt/vn` of a face.
     #[inline]
     fn corner(&self, word: &[u8]) -> Result<(u32, u32), String> {
-        match self.plain_corner(word) {
-            Some(corner) => Ok(corner),
-            None => self.any_corner(word),
+        match self.scan_corner(word, 0) {
+            Some((corner, end)) if end == word.len() => Ok(corner),
+            _ => self.any_corner(word),
         }
     }
 
-    /// [`Parser::corner`] of the words mesh files are made of: unsigned indices of at most 9
-    /// digits, all in range, in one of the four forms (one scan, no splitting). None for
-    /// anything else, which [`Parser::any_corner`] reads with the full rules and messages; on
-    /// what this accepts, both give the same corner.
+    /// The corner at `text[at..]` and where it ends, for the corners mesh files are made of:
+    /// unsigned indices of at most 9 digits, all in range, in one of the four forms, read in
+    /// one scan. None for anything else, which [`Parser::any_corner`] reads with the full
+    /// rules and messages; on a word this reads to its end, both give the same corner.
     #[inline(always)]
-    fn plain_corner(&self, word: &[u8]) -> Option<(u32, u32)> {
-        // An index of 1 to 9 digits at `word[at..]`, in 1..=defined: (0-based index, end).
+    fn scan_corner(&self, text: &[u8], at: usize) -> Option<((u32, u32), usize)> {
+        // An index of 1 to 9 digits at `text[at..]`, in 1..=defined: (0-based index, end).
         let index = |at: usize, defined: usize| -> Option<(u32, usize)> {
             let mut n: u64 = 0;
             let mut end = at;
-            while let Some(&d) = word.get(end) {
+            while let Some(&d) = text.get(end) {
                 if !d.is_ascii_digit() {
                     break;
                 }
@@ -439,24 +521,21 @@ impl Parser {
             ok.then(|| ((n - 1) as u32, end))
         };
         let b = &self.before;
-        let (v, end) = index(0, b.positions + self.positions.len())?;
-        match word.get(end) {
-            None => return Some((v, NONE)),
-            Some(b'/') => {}
-            _ => return None,
+        let (v, end) = index(at, b.positions + self.positions.len())?;
+        if text.get(end) != Some(&b'/') {
+            return Some(((v, NONE), end));
         }
-        let vn_at = if word.get(end + 1) == Some(&b'/') {
+        let vn_at = if text.get(end + 1) == Some(&b'/') {
             end + 2
         } else {
             let (_, end) = index(end + 1, b.texcoords + self.texcoords)?;
-            match word.get(end) {
-                None => return Some((v, NONE)),
-                Some(b'/') => end + 1,
-                _ => return None,
+            if text.get(end) != Some(&b'/') {
+                return Some(((v, NONE), end));
             }
+            end + 1
         };
         let (vn, end) = index(vn_at, b.normals + self.normals.len())?;
-        (end == word.len()).then_some((v, vn))
+        Some(((v, vn), end))
     }
 
     /// [`Parser::corner`] of any word.
@@ -749,11 +828,23 @@ const POW10: [f32; 8] = [1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7];
 /// `v` line.
 #[inline]
 fn short_decimal(word: &[u8]) -> Option<f32> {
-    let (negative, rest) = split_sign(word);
+    scan_decimal(word, 0).and_then(|(x, end)| (end == word.len()).then_some(x))
+}
+
+/// The [`short_decimal`] at `text[at..]` and where it ends (the first byte that is neither a
+/// digit nor its first point).
+#[inline(always)]
+fn scan_decimal(text: &[u8], at: usize) -> Option<(f32, usize)> {
+    let (negative, start) = match text.get(at) {
+        Some(b'-') => (true, at + 1),
+        Some(b'+') => (false, at + 1),
+        _ => (false, at),
+    };
     let mut mantissa: u32 = 0;
     let mut digits = 0;
     let mut fraction: Option<usize> = None;
-    for &b in rest {
+    let mut end = start;
+    while let Some(&b) = text.get(end) {
         match b {
             b'0'..=b'9' => {
                 mantissa = mantissa * 10 + u32::from(b - b'0');
@@ -766,15 +857,32 @@ fn short_decimal(word: &[u8]) -> Option<f32> {
                 }
             }
             b'.' if fraction.is_none() => fraction = Some(0),
-            _ => return None,
+            _ => break,
         }
+        end += 1;
     }
     if digits == 0 {
         return None;
     }
     // At most 7 digits: mantissa < 10^7 < 2^24, and at most 7 of them after the point.
     let value = mantissa as f32 / POW10[fraction.unwrap_or(0)];
-    Some(if negative { -value } else { value })
+    Some((if negative { -value } else { value }, end))
+}
+
+/// The first byte at or after `at` that is not a space, tab or `\r` (all ASCII whitespace,
+/// so word boundaries as [`words`] finds them).
+#[inline(always)]
+fn skip_separators(line: &[u8], mut at: usize) -> usize {
+    while matches!(line.get(at), Some(b' ' | b'\t' | b'\r')) {
+        at += 1;
+    }
+    at
+}
+
+/// Whether a word read up to `end` ends there: the line ends, or a space, tab or `\r` follows.
+#[inline(always)]
+fn ends_word(line: &[u8], end: usize) -> bool {
+    matches!(line.get(end), None | Some(b' ' | b'\t' | b'\r'))
 }
 
 /// The 0-based index an OBJ index (1-based, or negative counting back) refers to.
@@ -877,8 +985,123 @@ mod tests {
     /// The fast path gives the standard parser's bits wherever it answers, and answers for
     /// the plain decimals meshes are written with: every word of up to 4 characters over
     /// `0-9 . - +`, and 200,000 seeded random decimals of up to 9 digits.
+    /// What a parse has made so far.
+    fn made(p: &Parser) -> impl PartialEq + std::fmt::Debug {
+        (
+            (p.positions.clone(), p.normals.clone(), p.texcoords),
+            (p.triangles.clone(), p.triangle_normals.clone()),
+            (p.all_normals, p.same_indices),
+        )
+    }
+
     #[test]
-    fn plain_corner_matches_the_full_rules() {
+    fn plain_lines_match_the_full_rules() {
+        // Random lines over a mesh alphabet (with separators the fast path does not take, and
+        // broken words), each read by a parse with some vertices, normals and texture
+        // coordinates defined, by `line` and by `any_line` alone: the same result and the same
+        // parse after it. Limits are tested with a parse at its triangle limit.
+        let pieces: [&[u8]; 22] = [
+            b"v", b"vn", b"f", b"vt", b"l", b" ", b" ", b"  ", b"\t", b"\r", b"\x0c", b"\x0b",
+            b"1", b"2", b"12", b"0.5", b"-1.25", b"+3", b"1e3", b"/", b"//", b"x",
+        ];
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let before = Counts {
+            positions: 5,
+            normals: 2,
+            texcoords: 1,
+            triangles: 0,
+        };
+        let mut start = Parser::new(1_000, before);
+        start.positions = vec![Vec3::ONE; 9];
+        start.normals = vec![Vec3::X; 12];
+        start.texcoords = 2;
+        let mut full = Parser::new(3, before);
+        full.positions = vec![Vec3::ONE; 9];
+        full.triangles = vec![[0, 1, 2]; 3];
+        let (mut fast, mut answered) = (0, 0);
+        let mut line = Vec::new();
+        let numbers: [&[u8]; 8] = [
+            b"0",
+            b"1.5",
+            b"-0.25",
+            b"+2",
+            b"1234567",
+            b"12345678",
+            b"1.",
+            b".5",
+        ];
+        let corners: [&[u8]; 10] = [
+            b"1", b"9", b"14", b"15", b"2/1", b"3/3", b"4//1", b"5/2/12", b"6//13", b"7/1/",
+        ];
+        let seps: [&[u8]; 4] = [b" ", b"  ", b"\t", b" \r"];
+        let mut pick = |list: &[&'static [u8]]| list[(next() % list.len() as u64) as usize];
+        for _ in 0..100_000 {
+            line.clear();
+            match pick(&[b"junk", b"vector", b"face"]) {
+                b"vector" => {
+                    line.extend_from_slice(pick(&[b"v", b"vn"]));
+                    for _ in 0..3 + (pick(&[b"", b"", b"", b"x"]).len()) {
+                        line.extend_from_slice(pick(&seps));
+                        line.extend_from_slice(pick(&numbers));
+                    }
+                }
+                b"face" => {
+                    line.push(b'f');
+                    for _ in 0..pick(&[b"", b"x", b"xx", b"xxx", b"xxxx", b"xxxxx"]).len() {
+                        line.extend_from_slice(pick(&seps));
+                        line.extend_from_slice(pick(&corners));
+                    }
+                }
+                _ => {
+                    // Mostly well-formed starts, so that the fast path is tried.
+                    line.extend_from_slice(pick(&[b"v ", b"vn ", b"f ", b""]));
+                    for _ in 0..pick(&[b"", b"x", b"xx", b"xxx", b"xxxx", b"xxxxxxxx"]).len() {
+                        line.extend_from_slice(pick(&pieces));
+                        line.extend_from_slice(pick(&[b" ", b""]));
+                    }
+                }
+            }
+            if pick(&[b"", b"", b"", b"\r"]) == b"\r" {
+                line.push(b'\r');
+            }
+            for base in [&start, &full] {
+                let (mut a, mut b) = (base.clone(), base.clone());
+                let took = a.clone().plain_line(&line);
+                let (ra, rb) = (a.line(&line), b.any_line(&line));
+                let shown = String::from_utf8_lossy(&line);
+                assert_eq!(ra, rb, "{shown:?}");
+                assert_eq!(made(&a), made(&b), "{shown:?}");
+                fast += took as u32;
+                answered += ra.is_ok() as u32;
+            }
+        }
+        // Both paths are exercised, and the fast one on a good part of the lines.
+        assert!(
+            fast > 30_000 && answered > fast + 10_000,
+            "{fast} {answered}"
+        );
+        // And the lines of a mesh file are taken.
+        let mut p = start.clone();
+        for l in [
+            &b"v 1 2 3"[..],
+            b"vn -0.5 0 1\r",
+            b"f 1 2 3",
+            b"f 1//1 2//2 3//3 4//4",
+            b"f 1/1/1\t 2/2/2 3/1/3 ",
+        ] {
+            assert!(p.plain_line(l), "{}", String::from_utf8_lossy(l));
+        }
+        assert_eq!(p.triangles.len(), 4);
+    }
+
+    #[test]
+    fn scan_corner_matches_the_full_rules() {
         // Every word of up to 6 characters over a small alphabet, against a parse that defined
         // 12 positions, 3 texture coordinates and no normals or 5 (in this part and before
         // it): wherever the fast path answers, the full rules give the same corner.
@@ -895,6 +1118,10 @@ mod tests {
             p.positions = vec![Vec3::ZERO; 2];
             p.normals = vec![Vec3::ZERO; normals_here];
             p.texcoords = 2;
+            let plain = |w: &[u8]| {
+                p.scan_corner(w, 0)
+                    .and_then(|(c, end)| (end == w.len()).then_some(c))
+            };
             let mut answered = 0;
             for len in 1..=6u32 {
                 for mut code in 0..alphabet.len().pow(len) {
@@ -903,7 +1130,7 @@ mod tests {
                         word.push(alphabet[code % alphabet.len()]);
                         code /= alphabet.len();
                     }
-                    if let Some(corner) = p.plain_corner(&word) {
+                    if let Some(corner) = plain(&word) {
                         let full = p.any_corner(&word);
                         assert_eq!(Ok(corner), full, "{:?}", String::from_utf8_lossy(&word));
                         answered += 1;
@@ -921,7 +1148,7 @@ mod tests {
                 ("10/1/5", vn(4).map(|n| (9, n))),
             ];
             for (w, expected) in usual {
-                assert_eq!(p.plain_corner(w.as_bytes()), expected, "{w}");
+                assert_eq!(plain(w.as_bytes()), expected, "{w}");
             }
             // Beyond 9 digits the full rules decide (and nothing overflows).
             for w in [
@@ -930,7 +1157,7 @@ mod tests {
                 "99999999999999999999999",
                 "1/1/12345678901",
             ] {
-                assert_eq!(p.plain_corner(w.as_bytes()), None, "{w}");
+                assert_eq!(plain(w.as_bytes()), None, "{w}");
             }
         }
     }
