@@ -222,7 +222,14 @@ fn count_lines(chunk: &[u8]) -> (usize, Counts, usize) {
     let mut faces = 0;
     for line in split_lines(chunk) {
         lines += 1;
-        match words(line).next() {
+        // The first word, read directly where the line starts with it and a space.
+        let first = match line {
+            [b'v', b' ', ..] => Some(&b"v"[..]),
+            [b'v', b'n', b' ', ..] => Some(&b"vn"[..]),
+            [b'f', b' ', ..] => Some(&b"f"[..]),
+            _ => words(line).next(),
+        };
+        match first {
             Some(b"v") => counts.positions += 1,
             Some(b"vn") => counts.normals += 1,
             Some(b"vt") => counts.texcoords += 1,
