@@ -989,6 +989,31 @@ impl std::fmt::Display for Place<'_> {
 /// The chunked parse against the line-by-line one.
 #[cfg(test)]
 mod tests {
+    /// Calls `f` with every word of 1 to `max_len` bytes over `alphabet`.
+    fn every_word(alphabet: &[u8], max_len: u32, mut f: impl FnMut(&[u8])) {
+        let mut word = Vec::new();
+        for len in 1..=max_len {
+            for mut code in 0..alphabet.len().pow(len) {
+                word.clear();
+                for _ in 0..len {
+                    word.push(alphabet[code % alphabet.len()]);
+                    code /= alphabet.len();
+                }
+                f(&word);
+            }
+        }
+    }
+
+    /// A xorshift64 generator: reproducible words and lines, not good randomness.
+    fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        }
+    }
+
     /// The fast path gives the standard parser's bits wherever it answers, and answers for
     /// the plain decimals meshes are written with: every word of up to 4 characters over
     /// `0-9 . - +`, and 200,000 seeded random decimals of up to 9 digits.
@@ -1011,13 +1036,7 @@ mod tests {
             b"v", b"vn", b"f", b"vt", b"l", b" ", b" ", b"  ", b"\t", b"\r", b"\x0c", b"\x0b",
             b"1", b"2", b"12", b"0.5", b"-1.25", b"+3", b"1e3", b"/", b"//", b"x",
         ];
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
         let before = Counts {
             positions: 5,
             normals: 2,
@@ -1113,7 +1132,6 @@ mod tests {
         // 12 positions, 3 texture coordinates and no normals or 5 (in this part and before
         // it): wherever the fast path answers, the full rules give the same corner.
         let alphabet = b"0129/-+ x";
-        let mut word = Vec::new();
         for (normals_before, normals_here) in [(0, 0), (3, 2)] {
             let before = Counts {
                 positions: 10,
@@ -1130,20 +1148,13 @@ mod tests {
                     .and_then(|(c, end)| (end == w.len()).then_some(c))
             };
             let mut answered = 0;
-            for len in 1..=6u32 {
-                for mut code in 0..alphabet.len().pow(len) {
-                    word.clear();
-                    for _ in 0..len {
-                        word.push(alphabet[code % alphabet.len()]);
-                        code /= alphabet.len();
-                    }
-                    if let Some(corner) = plain(&word) {
-                        let full = p.any_corner(&word);
-                        assert_eq!(Ok(corner), full, "{:?}", String::from_utf8_lossy(&word));
-                        answered += 1;
-                    }
+            every_word(alphabet, 6, |word| {
+                if let Some(corner) = plain(word) {
+                    let full = p.any_corner(word);
+                    assert_eq!(Ok(corner), full, "{:?}", String::from_utf8_lossy(word));
+                    answered += 1;
                 }
-            }
+            });
             assert!(answered > 100, "{answered}");
             // The usual forms are answered (0-based indices out); a normal index with no
             // normals defined is left to the full rules, which report it.
@@ -1191,25 +1202,10 @@ mod tests {
         };
         let alphabet = b"0123456789.-+";
         let mut answered = 0;
+        every_word(alphabet, 4, |word| answered += check(word) as u32);
         let mut word = Vec::new();
-        for len in 1..=4u32 {
-            for mut code in 0..alphabet.len().pow(len) {
-                word.clear();
-                for _ in 0..len {
-                    word.push(alphabet[code % alphabet.len()]);
-                    code /= alphabet.len();
-                }
-                answered += check(&word) as u32;
-            }
-        }
         assert!(answered > 10_000, "{answered}");
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
         let mut fast = 0;
         for _ in 0..200_000 {
             let r = next();
