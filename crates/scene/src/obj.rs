@@ -223,11 +223,9 @@ fn count_lines(chunk: &[u8]) -> (usize, Counts, usize) {
     for line in split_lines(chunk) {
         lines += 1;
         // The first word, read directly where the line starts with it and a space.
-        let first = match line {
-            [b'v', b' ', ..] => Some(&b"v"[..]),
-            [b'v', b'n', b' ', ..] => Some(&b"vn"[..]),
-            [b'f', b' ', ..] => Some(&b"f"[..]),
-            _ => words(line).next(),
+        let first = match plain_keyword(line) {
+            Some((keyword, _)) => Some(keyword),
+            None => words(line).next(),
         };
         match first {
             Some(b"v") => counts.positions += 1,
@@ -359,11 +357,11 @@ impl Parser {
     /// make the same change.
     #[inline(always)]
     fn plain_line(&mut self, line: &[u8]) -> bool {
-        match line {
-            [b'v', b' ', ..] => self.plain_vector(line, 2, false),
-            [b'v', b'n', b' ', ..] => self.plain_vector(line, 3, true),
-            [b'f', b' ', ..] => self.plain_face(line),
-            _ => false,
+        match plain_keyword(line) {
+            Some((b"v", at)) => self.plain_vector(line, at, false),
+            Some((b"vn", at)) => self.plain_vector(line, at, true),
+            Some((_, at)) => self.plain_face(line, at),
+            None => false,
         }
     }
 
@@ -388,7 +386,7 @@ impl Parser {
         } else {
             (&mut self.positions, self.before.positions)
         };
-        if skip_separators(line, at) != line.len() || before + list.len() >= NONE as usize {
+        if skip_separators(line, at) != line.len() || is_full(list, before) {
             return false;
         }
         list.push(Vec3::from_array(xyz));
@@ -397,10 +395,9 @@ impl Parser {
 
     /// [`Parser::plain_line`] of an `f` line.
     #[inline(always)]
-    fn plain_face(&mut self, line: &[u8]) -> bool {
+    fn plain_face(&mut self, line: &[u8], mut at: usize) -> bool {
         let mut corners = std::mem::take(&mut self.corners);
         corners.clear();
-        let mut at = 1;
         let plain = loop {
             at = skip_separators(line, at);
             if at == line.len() {
@@ -414,7 +411,7 @@ impl Parser {
                 }
                 _ => break false,
             }
-            if corners.len() > self.max_triangles.saturating_add(2) {
+            if self.too_many_corners(corners.len()) {
                 break false;
             }
         };
@@ -481,8 +478,7 @@ impl Parser {
         let mut corners = std::mem::take(&mut self.corners);
         corners.clear();
         for word in words {
-            // A face of n corners makes n - 2 triangles: stop a huge one early.
-            if corners.len() > self.max_triangles.saturating_add(2) {
+            if self.too_many_corners(corners.len()) {
                 return Err(format!(
                     "more than {} triangles, the limit",
                     self.max_triangles
@@ -493,6 +489,13 @@ impl Parser {
         let result = self.add_fan(&corners);
         self.corners = corners;
         result
+    }
+
+    /// Whether a face of `n` corners so far is already past the triangle limit (it makes
+    /// n - 2 triangles): a huge one is stopped early.
+    #[inline(always)]
+    fn too_many_corners(&self, n: usize) -> bool {
+        n > self.max_triangles.saturating_add(2)
     }
 
     /// One `v`, `v/vt`, `v//vn` or `v/vt/vn` of a face.
@@ -619,36 +622,26 @@ impl Parser {
 
     /// One triangle, keeping its normal indices while every corner has one.
     fn add_triangle(&mut self, corners: [(u32, u32); 3]) {
-        self.triangles.push(corners.map(|c| c.0));
-        if !self.all_normals {
-            return;
-        }
-        if corners.iter().any(|c| c.1 == NONE) {
-            self.all_normals = false;
-            self.triangle_normals = Vec::new();
-            return;
-        }
-        if self.same_indices {
-            if corners.iter().all(|c| c.0 == c.1) {
-                // Still the position indices: `triangles` holds them.
-                return;
+        if self.all_normals {
+            if corners.iter().any(|c| c.1 == NONE) {
+                self.all_normals = false;
+                self.triangle_normals = Vec::new();
+            } else if !self.same_indices || corners.iter().any(|c| c.0 != c.1) {
+                // The first differing face writes out the earlier ones' (implicit) indices.
+                self.materialize_normals();
+                self.same_indices = false;
+                self.triangle_normals.push(corners.map(|c| c.1));
             }
-            self.same_indices = false;
-            let earlier = &self.triangles[..self.triangles.len() - 1];
-            self.triangle_normals = Vec::with_capacity(self.triangles.capacity());
-            self.triangle_normals.extend_from_slice(earlier);
         }
-        self.triangle_normals.push(corners.map(|c| c.1));
+        self.triangles.push(corners.map(|c| c.0));
     }
 
     /// Adds the parse of the next part of the file, as if its lines had been parsed here.
     fn append(&mut self, mut part: Parser) {
         // `same_indices` matters only while every corner so far named a normal.
         if self.all_normals && part.all_normals {
-            if self.same_indices && !part.same_indices {
-                self.triangle_normals = self.triangles.clone();
-            }
-            if !self.same_indices || !part.same_indices {
+            if !(self.same_indices && part.same_indices) {
+                self.materialize_normals();
                 part.materialize_normals();
                 self.triangle_normals.append(&mut part.triangle_normals);
             }
@@ -671,8 +664,10 @@ impl Parser {
     /// Writes out `triangle_normals` when they are the position indices (kept implicit
     /// while `same_indices` holds, as in most files).
     fn materialize_normals(&mut self) {
-        if self.all_normals && self.same_indices {
-            self.triangle_normals = self.triangles.clone();
+        if self.all_normals && self.same_indices && self.triangle_normals.is_empty() {
+            // Room for the rest of the part's triangles too, as `triangles` has.
+            self.triangle_normals = Vec::with_capacity(self.triangles.capacity());
+            self.triangle_normals.extend_from_slice(&self.triangles);
         }
     }
 
@@ -789,11 +784,18 @@ fn push_limited(
     value: Vec3,
     what: &str,
 ) -> Result<(), String> {
-    if before + list.len() >= NONE as usize {
+    if is_full(list, before) {
         return Err(format!("more than {NONE} {what}"));
     }
     list.push(value);
     Ok(())
+}
+
+/// Whether the list (after `before` entries in earlier parts of the file) has as many entries
+/// as a `u32` index can name.
+#[inline(always)]
+fn is_full(list: &[Vec3], before: usize) -> bool {
+    before + list.len() >= NONE as usize
 }
 
 /// The next three words as the numbers of a `what`.
@@ -880,16 +882,34 @@ fn scan_decimal(text: &[u8], at: usize) -> Option<(f32, usize)> {
 /// so word boundaries as [`words`] finds them).
 #[inline(always)]
 fn skip_separators(line: &[u8], mut at: usize) -> usize {
-    while matches!(line.get(at), Some(b' ' | b'\t' | b'\r')) {
+    while line.get(at).is_some_and(is_separator) {
         at += 1;
     }
     at
 }
 
+/// A space, tab or `\r`: the word separators the one-scan path takes (all ASCII whitespace).
+#[inline(always)]
+fn is_separator(b: &u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\r')
+}
+
 /// Whether a word read up to `end` ends there: the line ends, or a space, tab or `\r` follows.
 #[inline(always)]
 fn ends_word(line: &[u8], end: usize) -> bool {
-    matches!(line.get(end), None | Some(b' ' | b'\t' | b'\r'))
+    line.get(end).is_none_or(is_separator)
+}
+
+/// The keyword of a line that starts with `v`, `vn` or `f` and a space, and where its words
+/// start; None for any other line (whose first word [`words`] finds).
+#[inline(always)]
+fn plain_keyword(line: &[u8]) -> Option<(&'static [u8], usize)> {
+    match line {
+        [b'v', b' ', ..] => Some((b"v", 1)),
+        [b'v', b'n', b' ', ..] => Some((b"vn", 2)),
+        [b'f', b' ', ..] => Some((b"f", 1)),
+        _ => None,
+    }
 }
 
 /// The 0-based index an OBJ index (1-based, or negative counting back) refers to.
@@ -1014,9 +1034,6 @@ mod tests {
         }
     }
 
-    /// The fast path gives the standard parser's bits wherever it answers, and answers for
-    /// the plain decimals meshes are written with: every word of up to 4 characters over
-    /// `0-9 . - +`, and 200,000 seeded random decimals of up to 9 digits.
     /// What a parse has made so far.
     fn made(p: &Parser) -> impl PartialEq + std::fmt::Debug {
         (
@@ -1180,6 +1197,9 @@ mod tests {
         }
     }
 
+    /// The fast path gives the standard parser's bits wherever it answers, and answers for
+    /// the plain decimals meshes are written with: every word of up to 4 characters over
+    /// `0-9 . - +`, and 200,000 seeded random decimals of up to 9 digits.
     #[test]
     fn short_decimal_matches_std_parse() {
         let check = |w: &[u8]| {
