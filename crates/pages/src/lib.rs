@@ -1,7 +1,8 @@
 //! Large buffers the kernel is asked to back with transparent huge pages.
 //!
-//! Why: a 1M-triangle render touches about 400 MB of fresh memory (the mesh text, the parse,
-//! the build's temporaries, the BVH, the image), and on this kind of machine (a VM) every
+//! Why: a 1M-triangle render touched about 400 MB of fresh memory (the mesh text, the parse,
+//! the build's temporaries, the BVH, the image; about 330 MB since leaves were merged and
+//! implicit normal indices are no longer stored), and on this kind of machine (a VM) every
 //! 4 KiB page fault costs a few microseconds: about 100,000 faults, 0.2 s of CPU time. With
 //! the large dense buffers advised, the process takes 28,000 (the rest are small or sparse
 //! allocations, which are left alone).
