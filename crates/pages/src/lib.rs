@@ -1,4 +1,5 @@
-//! Large buffers the kernel is asked to back with transparent huge pages.
+//! Large buffers the kernel is asked to back with transparent huge pages, and large files
+//! mapped rather than copied.
 //!
 //! Why: a 1M-triangle render touched about 400 MB of fresh memory (the mesh text, the parse,
 //! the build's temporaries, the BVH, the image; about 330 MB since leaves were merged and
@@ -7,11 +8,18 @@
 //! the large dense buffers advised, the process takes 28,000 (the rest are small or sparse
 //! allocations, which are left alone).
 //!
-//! This is the workspace's one `unsafe` call: `madvise(MADV_HUGEPAGE)` over whole 2 MiB pages
-//! inside an allocation we own. It is only a hint: it changes neither the contents nor the
-//! validity of any memory, and a kernel without transparent huge pages ignores it. Only
-//! buffers of at least [`MIN_BYTES`] are advised, and only those a caller fills densely
-//! (a sparse array would be backed by whole 2 MiB pages around every byte it touches).
+//! The mesh text is the largest of those buffers, and the first: nothing freed before it
+//! could be reused, so reading it meant zeroing 77 MB of fresh pages and copying the file
+//! into them. [`MappedFile`] maps the page cache's own pages instead (measured on a 77 MB
+//! mesh, a fresh process: the map and a touch of every page 16-22 ms, a read into fresh
+//! memory 113-130 ms on one thread).
+//!
+//! This crate holds the workspace's two `unsafe` calls, each behind a safe function:
+//! `madvise(MADV_HUGEPAGE)` over whole 2 MiB pages inside an allocation we own (a hint that
+//! changes neither the contents nor the validity of any memory, ignored by a kernel without
+//! transparent huge pages), and the read-only map of a file (see [`MappedFile`] for what it
+//! assumes). Only buffers of at least [`MIN_BYTES`] are advised, and only those a caller fills
+//! densely (a sparse array would be backed by whole 2 MiB pages around every byte it touches).
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -73,6 +81,46 @@ fn advise_range(start: usize, len: usize) {
         unsafe {
             libc::madvise(lo as *mut libc::c_void, hi - lo, libc::MADV_HUGEPAGE);
         }
+    }
+}
+
+/// A regular file's bytes, mapped read-only from the page cache: no fresh memory is zeroed and
+/// no copy is made, and the pages are unmapped when this is dropped.
+///
+/// The one assumption, as for every memory-mapped reader (ripgrep's `--mmap` makes the same
+/// one): no other program shrinks or rewrites the file while it is mapped. A file rewritten in
+/// place would change the bytes under the parser (which then reads a mix of old and new text),
+/// and one truncated would end the process with SIGBUS when a page past its new end is read.
+/// Scene and mesh files are inputs that nothing writes while a render reads them.
+#[derive(Debug)]
+pub struct MappedFile {
+    map: memmap2::Mmap,
+}
+
+impl MappedFile {
+    /// Maps the first `len` bytes of `file` (its length when it was opened), read-only and
+    /// private. Fails where the file cannot be mapped (not a regular file, a file system
+    /// without mmap); callers then read it instead.
+    #[allow(unsafe_code)]
+    pub fn new(file: &std::fs::File, len: usize) -> std::io::Result<MappedFile> {
+        // SAFETY: the map is read-only and private, and only ever read through the `&[u8]`
+        // of `Deref`, bounded by `len`. memmap2 maps exactly `len` bytes and unmaps them on
+        // drop. What safe Rust cannot rule out is another process changing the file meanwhile
+        // (see the type's doc): that is the documented assumption of this type.
+        let map = unsafe {
+            memmap2::MmapOptions::new()
+                .len(len)
+                .map_copy_read_only(file)?
+        };
+        Ok(MappedFile { map })
+    }
+}
+
+impl std::ops::Deref for MappedFile {
+    type Target = [u8];
+
+    fn deref(&self) -> &[u8] {
+        &self.map
     }
 }
 

@@ -30,11 +30,37 @@ impl std::fmt::Display for ReadError {
     }
 }
 
+/// A file's bytes: mapped from the page cache (large regular files) or read into memory.
+#[derive(Debug)]
+pub(crate) enum FileBytes {
+    /// Mapped read-only: see [`lumen_pages::MappedFile`] for what that assumes.
+    Mapped(lumen_pages::MappedFile),
+    /// Read.
+    Read(Vec<u8>),
+}
+
+impl std::ops::Deref for FileBytes {
+    type Target = [u8];
+
+    fn deref(&self) -> &[u8] {
+        match self {
+            FileBytes::Mapped(m) => m,
+            FileBytes::Read(v) => v,
+        }
+    }
+}
+
+/// Regular files of at least this many bytes are mapped rather than read: below it, a read
+/// costs little and a map's set-up and page faults would not pay.
+const MAP_BYTES: u64 = 1 << 20;
+
 /// The bytes of the file at `path`, if it has at most `limit` bytes.
 ///
 /// The size is checked from the metadata first and again while reading, so a file that
-/// grows, or a device such as `/dev/zero`, cannot make the read exceed the limit.
-pub(crate) fn read_limited(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError> {
+/// grows, or a device such as `/dev/zero`, cannot make the read exceed the limit. A large
+/// regular file is mapped, at the length its metadata gave (the checked one), instead of
+/// copied into fresh memory; where mapping fails, it is read.
+pub(crate) fn read_limited(path: &Path, limit: u64) -> Result<FileBytes, ReadError> {
     let file = File::open(path).map_err(ReadError::Io)?;
     let meta = file.metadata().map_err(ReadError::Io)?;
     if meta.is_dir() {
@@ -47,10 +73,9 @@ pub(crate) fn read_limited(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError
         });
     }
     let capacity = usize::try_from(meta.len()).unwrap_or(0);
-    #[cfg(unix)]
-    if meta.is_file() && capacity >= PARALLEL_READ {
-        if let Some(bytes) = read_in_parts(&file, capacity).map_err(ReadError::Io)? {
-            return Ok(bytes);
+    if meta.is_file() && meta.len() >= MAP_BYTES {
+        if let Ok(map) = lumen_pages::MappedFile::new(&file, capacity) {
+            return Ok(FileBytes::Mapped(map));
         }
     }
     let mut bytes = Vec::with_capacity(capacity);
@@ -61,54 +86,17 @@ pub(crate) fn read_limited(path: &Path, limit: u64) -> Result<Vec<u8>, ReadError
     if size > limit {
         return Err(ReadError::TooLarge { size, limit });
     }
-    Ok(bytes)
-}
-
-/// Files of at least this many bytes are read in parallel parts.
-#[cfg(unix)]
-const PARALLEL_READ: usize = 16 << 20;
-
-/// Bytes per part of a parallel read.
-#[cfg(unix)]
-const PART: usize = 4 << 20;
-
-/// The `len` bytes of `file`, read in parts on rayon's threads (copying a large file out of
-/// the page cache, and faulting in the pages it goes to, is otherwise one core's work: 50 ms
-/// for a 77 MB mesh). `None` when the file no longer has exactly `len` bytes, which the
-/// caller's sequential read then handles with its limit checks.
-#[cfg(unix)]
-fn read_in_parts(file: &File, len: usize) -> io::Result<Option<Vec<u8>>> {
-    use rayon::prelude::*;
-    use std::os::unix::fs::FileExt;
-    let mut bytes = vec![0u8; len];
-    // Untouched yet (fresh zero pages): the parallel read faults them in as huge pages.
-    lumen_pages::advise(&mut bytes);
-    let read = bytes
-        .par_chunks_mut(PART)
-        .enumerate()
-        .try_for_each(|(k, part)| file.read_exact_at(part, (k * PART) as u64));
-    match read {
-        Ok(()) => {}
-        // Shorter than its metadata said: it changed while being read.
-        Err(e) if e.kind() == io::ErrorKind::UnexpectedEof => return Ok(None),
-        Err(e) => return Err(e),
-    }
-    let mut more = [0u8; 1];
-    if file.read_at(&mut more, len as u64)? != 0 {
-        // It grew.
-        return Ok(None);
-    }
-    Ok(Some(bytes))
+    Ok(FileBytes::Read(bytes))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    /// A file above the parallel-read size comes back byte for byte, as `std::fs::read`
-    /// gives it, and the size limit still holds.
+    /// A file above the map size comes back byte for byte, as `std::fs::read` gives it,
+    /// mapped, and the size limit still holds; a small one is read.
     #[test]
-    fn large_file_read_in_parts_is_the_file() {
+    fn large_file_mapped_is_the_file() {
         let dir = tempfile::tempdir().expect("temp dir");
         let path = dir.path().join("big.obj");
         // Not a multiple of the part size, and every byte depends on its offset.
@@ -118,11 +106,17 @@ mod tests {
             .collect();
         std::fs::write(&path, &data).expect("write");
         let read = read_limited(&path, u64::MAX).expect("read");
+        assert!(matches!(read, FileBytes::Mapped(_)));
         assert_eq!(read.len(), data.len());
-        assert!(read == data, "the bytes differ");
+        assert!(*read == data[..], "the bytes differ");
         assert!(matches!(
             read_limited(&path, len as u64 - 1),
             Err(ReadError::TooLarge { .. })
         ));
+        let small = dir.path().join("small.obj");
+        std::fs::write(&small, &data[..1000]).expect("write");
+        let read = read_limited(&small, u64::MAX).expect("read");
+        assert!(matches!(read, FileBytes::Read(_)));
+        assert!(*read == data[..1000], "the bytes differ");
     }
 }
