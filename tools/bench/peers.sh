@@ -6,6 +6,8 @@
 # missing, generates the peers' meshes, converts the scene to lumen RON with their to_ron.py, then
 # times POV-Ray (bench_pov.py), Embree (bench_embree.py), the `lumen render` process
 # (/usr/bin/time, wall and max RSS) and lumen's phases (lumen-bench --child, same RON).
+# POV-Ray and lumen runs alternate, one of each at a time, so that both see the same load on a
+# shared machine; the table gives each one's median and the median of the run-by-run ratios.
 # Output: $WORK/out/peers.jsonl (raw) and $WORK/out/peers.md (the side-by-side table).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
@@ -44,13 +46,26 @@ for s in $SIZES; do
   echo "== blob_$s (load average: $(cut -d' ' -f1-3 /proc/loadavg))"
   $PY to_pov.py blob --mesh out/blob_$s.obj -o out/blob_$s.pov
   $PY to_ron.py blob --mesh out/blob_$s.obj -o out/blob_$s.ron
-  $PY bench_pov.py out/blob_$s.pov --repeats "$REPEATS" --label blob_$s | tee -a "$R"
-  $PY bench_embree.py --mesh out/blob_$s.obj --threads 2 --repeats 5 | tee -a "$R"
-  walls=(); rss=()
+  walls=(); rss=(); : > out/pov_runs.jsonl
   for i in $(seq "$REPEATS"); do
+    $PY bench_pov.py out/blob_$s.pov --repeats 1 --label blob_$s >> out/pov_runs.jsonl
     /usr/bin/time -f "%e %M" -o out/lumen_time.txt "$LUMEN" render out/blob_$s.ron -o out/lumen_blob_$s.png --quiet
     read -r w m < out/lumen_time.txt; walls+=("$w"); rss+=("$m")
   done
+  # One POV-Ray row: each figure's median over the alternating runs.
+  $PY - out/pov_runs.jsonl <<'PYEOF' | tee -a "$R"
+import json, statistics, sys
+runs = [json.loads(l) for l in open(sys.argv[1]) if l.startswith("{")]
+row = dict(runs[0])
+for k, v in runs[0].items():
+    if isinstance(v, (int, float)) and k not in ("width", "height", "threads"):
+        row[k] = statistics.median(r[k] for r in runs)
+row["repeats"] = len(runs)
+row["wall_s_all"] = [r["wall_s"] for r in runs]
+row["trace_s_all"] = [r["trace_s"] for r in runs]
+print(json.dumps(row))
+PYEOF
+  $PY bench_embree.py --mesh out/blob_$s.obj --threads 2 --repeats 5 | tee -a "$R"
   "$BENCH" --child out/blob_$s.ron --runs "$REPEATS" > out/lumen_phases.json
   $PY - "$s" "${walls[*]}" "${rss[*]}" out/lumen_phases.json >> "$R" <<'PYEOF'
 import json, statistics, sys
@@ -67,6 +82,7 @@ $PY - "$R" > out/peers.md <<'PYEOF'
 import json, sys
 rows = [json.loads(l) for l in open(sys.argv[1]) if l.startswith("{")]
 f = lambda x, n=3: "-" if x is None else "%.*f" % (n, x)
+pov = {r["scene"]: r for r in rows if r["peer"] == "povray"}
 print("| peer | scene | build/parse s | render s | whole process s | primary Mrays/s | shadow Mrays/s | peak RSS MB |")
 print("|---|---|---|---|---|---|---|---|")
 for r in rows:
@@ -83,5 +99,14 @@ for r in rows:
         print("| lumen (render incl. shading) | %s | %s load + %s build | %s | %s | %s | %s (%d cast, %d skipped) | %s |" % (
               r["scene"], f(r["load_s"]), f(r["build_s"]), f(rs), f(r["wall_s"]), f(r["primary_rays"] / rs / 1e6),
               f(r["shadow_rays"] / rs / 1e6), r["shadow_rays"], r["shadow_rays_skipped"], f(r["rss_mb"], 0)))
+# POV-Ray's and lumen's runs alternate: the ratio of each pair saw the same machine load.
+print()
+for r in rows:
+    p = pov.get(r["scene"]) if r["peer"] == "lumen" else None
+    if p and len(p["wall_s_all"]) == len(r["wall_s_all"]):
+        ratios = sorted(a / b for a, b in zip(p["wall_s_all"], r["wall_s_all"]))
+        print("%s, whole process, POV-Ray / lumen run by run: %s; median %.2fx (of the medians: %.2fx)" % (
+              r["scene"], ", ".join("%.2f" % x for x in ratios), ratios[(len(ratios) - 1) // 2] if len(ratios) % 2 else
+              (ratios[len(ratios) // 2 - 1] + ratios[len(ratios) // 2]) / 2, p["wall_s"] / r["wall_s"]))
 PYEOF
 cat out/peers.md

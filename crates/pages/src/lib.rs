@@ -10,9 +10,9 @@
 //!
 //! The mesh text is the largest of those buffers, and the first: nothing freed before it
 //! could be reused, so reading it meant zeroing 77 MB of fresh pages and copying the file
-//! into them. [`MappedFile`] maps the page cache's own pages instead (measured on a 77 MB
-//! mesh, a fresh process: the map and a touch of every page 16-22 ms, a read into fresh
-//! memory 113-130 ms on one thread).
+//! into them. [`MappedFile`] maps the page cache's own pages instead (measured on the 77 MB
+//! mesh of the 1M-triangle benchmark, `lumen check`, a process that only loads the scene:
+//! 0.31 -> 0.24 s wall and 0.53 -> 0.43 s CPU, medians of 15 interleaved runs).
 //!
 //! This crate holds the workspace's two `unsafe` calls, each behind a safe function:
 //! `madvise(MADV_HUGEPAGE)` over whole 2 MiB pages inside an allocation we own (a hint that
