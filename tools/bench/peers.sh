@@ -79,7 +79,7 @@ PYEOF
 done
 
 $PY - "$R" > out/peers.md <<'PYEOF'
-import json, sys
+import json, statistics, sys
 rows = [json.loads(l) for l in open(sys.argv[1]) if l.startswith("{")]
 f = lambda x, n=3: "-" if x is None else "%.*f" % (n, x)
 pov = {r["scene"]: r for r in rows if r["peer"] == "povray"}
@@ -106,7 +106,6 @@ for r in rows:
     if p and len(p["wall_s_all"]) == len(r["wall_s_all"]):
         ratios = sorted(a / b for a, b in zip(p["wall_s_all"], r["wall_s_all"]))
         print("%s, whole process, POV-Ray / lumen run by run: %s; median %.2fx (of the medians: %.2fx)" % (
-              r["scene"], ", ".join("%.2f" % x for x in ratios), ratios[(len(ratios) - 1) // 2] if len(ratios) % 2 else
-              (ratios[len(ratios) // 2 - 1] + ratios[len(ratios) // 2]) / 2, p["wall_s"] / r["wall_s"]))
+              r["scene"], ", ".join("%.2f" % x for x in ratios), statistics.median(ratios), p["wall_s"] / r["wall_s"]))
 PYEOF
 cat out/peers.md

@@ -99,7 +99,7 @@ mod tests {
     fn large_file_mapped_is_the_file() {
         let dir = tempfile::tempdir().expect("temp dir");
         let path = dir.path().join("big.obj");
-        // Not a multiple of the part size, and every byte depends on its offset.
+        // Not a multiple of the page size, and every byte depends on its offset.
         let len = (17 << 20) + 12_345;
         let data: Vec<u8> = (0..len)
             .map(|i: usize| (i % 251) as u8 ^ (i >> 20) as u8)
