@@ -8,7 +8,7 @@
 //! their SAH costs, node counts, leaf-size histograms, depth and peak memory (peak resident
 //! set above the resident set before the build, from /proc/self/status after resetting the
 //! peak through /proc/self/clear_refs; Linux only, else 0). `binned` times only our builder
-//! (for profiling).
+//! (for profiling) and prints a hash of its tree.
 
 /// The builder under test, compiled into the example (it is crate-private in the library).
 #[path = "../src/binned.rs"]
@@ -87,6 +87,19 @@ fn blob_boxes(n: u32, seed: u64) -> Vec<Aabb> {
         }
     }
     boxes
+}
+
+/// A hash of every node's box bits, count and index, and of the primitive order.
+fn tree_hash(bvh: &Bvh2) -> u64 {
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    bvh.primitive_indices.hash(&mut h);
+    for n in &bvh.nodes {
+        n.aabb.min.to_array().map(f32::to_bits).hash(&mut h);
+        n.aabb.max.to_array().map(f32::to_bits).hash(&mut h);
+        (n.prim_count, n.first_index).hash(&mut h);
+    }
+    h.finish()
 }
 
 /// A field of /proc/self/status in bytes (0 when unavailable).
@@ -208,6 +221,14 @@ fn main() {
         // For profiling: just our builder.
         let (m, _, _, cpu) = time(runs, || binned::build_bvh2(&boxes, MAX_LEAF));
         println!("binned: median {:.3} s, CPU {cpu:.3} s", m.as_secs_f64());
+        // A change meant to leave the tree alone must leave this line alone.
+        let bvh = binned::build_bvh2(&boxes, MAX_LEAF);
+        println!(
+            "tree: hash {:016x}, {} nodes, SAH {:.4}",
+            tree_hash(&bvh),
+            bvh.nodes.len(),
+            binned::sah_cost(&bvh, 2.0)
+        );
         return;
     }
     // Memory first, while the heap is fresh.

@@ -19,13 +19,16 @@
 //! that faulted in fresh pages (35 ms of a 1M-triangle build). [`build_bvh2`] closes them, for
 //! the tests and for anything that needs a dense obvhs tree.
 
-use glam::Vec3A;
+use glam::{Vec3A, Vec4};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::node::Bvh2Node;
 use obvhs::bvh2::{Bvh2, DEFAULT_MAX_STACK_DEPTH};
 use rayon::prelude::*;
 
-/// Most bins per axis (large nodes); small nodes use one per primitive up to this.
+/// Most bins per axis; a node of `n` primitives uses `4 + n / 8` up to this (from 224 on).
+/// One bin per primitive, as this builder had, found trees 0.2 % cheaper by SAH on the
+/// 1M-triangle blob for 13 % more of the build's instructions, most of them in the SAH sweep of
+/// nodes of 9–256 primitives (Embree bins `4 + n / 20`: 0.8 % costlier trees here).
 const MAX_BINS: usize = 32;
 
 /// Cost of visiting an inner node relative to intersecting one primitive, in the SAH. 2 makes
@@ -61,7 +64,7 @@ const SAH_DEPTH: u32 = 64;
 ///
 /// # Panics
 ///
-/// With 2^31 boxes or more (node indices would overflow u32).
+/// With 2^30 boxes or more (a record keeps 30 bits of index).
 #[allow(dead_code)] // the builder's tests and examples/build_bench.rs use the slice form
 pub(crate) fn build_bvh2(boxes: &[Aabb], max_leaf: u32) -> Bvh2 {
     let mut bvh = build_bvh2_with(boxes.len(), |i| boxes[i], max_leaf).0;
@@ -83,11 +86,8 @@ pub(crate) fn build_bvh2_with(
     if n == 0 {
         return (Bvh2::default(), 0);
     }
-    // Node indices (up to 2n - 1) are u32.
-    assert!(
-        n < (u32::MAX / 2) as usize,
-        "too many primitives for a Bvh2"
-    );
+    // Node indices (up to 2n - 1) are u32, and a record keeps 30 bits of index.
+    assert!(n < INDEX_TAG as usize, "too many primitives for a Bvh2");
     let mut refs: Vec<Ref> = lumen_pages::vec_with_capacity(n);
     refs.par_extend(
         (0..n)
@@ -107,7 +107,7 @@ pub(crate) fn build_bvh2_with(
     bvh.primitive_indices
         .par_iter_mut()
         .zip(refs.par_iter())
-        .for_each(|(o, r)| *o = r.index);
+        .for_each(|(o, r)| *o = r.index());
     drop(refs);
     bvh.max_depth = DEFAULT_MAX_STACK_DEPTH.max(depth as usize + 1);
     bvh.children_are_ordered_after_parents = true;
@@ -134,44 +134,50 @@ fn close_gaps(bvh: &mut Bvh2) {
     bvh.nodes = dense;
 }
 
-/// A primitive as the build moves it around: its box and its index, 32 bytes.
+/// A primitive as the build moves it around: its box and its index, 32 bytes, read as two
+/// aligned SSE loads (building the vectors from three floats each was 8 % of the build's
+/// instructions).
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(16))]
 struct Ref {
-    /// Box minimum.
-    lo: [f32; 3],
-    /// Index of the primitive in the input.
-    index: u32,
-    /// Box maximum.
-    hi: [f32; 3],
-    /// Pads to 32 bytes so records stay 16-byte aligned.
-    _pad: u32,
+    /// Box minimum; `w` holds the index's bits, tagged with [`INDEX_TAG`].
+    lo: Vec4,
+    /// Box maximum; `w` is 0.
+    hi: Vec4,
 }
 
+/// Set in the bits of `Ref::lo.w` above the index, so that the lane the box arithmetic carries
+/// along is never a subnormal float (slow on x86) whatever the index.
+const INDEX_TAG: u32 = 1 << 30;
+
 impl Ref {
-    /// The record of primitive `index` with box `b`; `+ 0.0` turns -0.0 into 0.0 so that min/max
-    /// give the same bits whatever order they combine in.
+    /// The record of primitive `index` (below 2^30) with box `b`; `+ 0.0` turns -0.0 into 0.0
+    /// so that min/max give the same bits whatever order they combine in.
     fn new(b: &Aabb, index: u32) -> Ref {
         let lo = b.min + 0.0;
         let hi = b.max + 0.0;
         Ref {
-            lo: lo.to_array(),
-            index,
-            hi: hi.to_array(),
-            _pad: 0,
+            lo: lo.extend(f32::from_bits(index | INDEX_TAG)),
+            hi: hi.extend(0.0),
         }
+    }
+
+    /// Index of the primitive in the input.
+    #[inline(always)]
+    fn index(&self) -> u32 {
+        self.lo.w.to_bits() & !INDEX_TAG
     }
 
     /// Box minimum.
     #[inline(always)]
     fn lo(&self) -> Vec3A {
-        Vec3A::from_array(self.lo)
+        Vec3A::from_vec4(self.lo)
     }
 
     /// Box maximum.
     #[inline(always)]
     fn hi(&self) -> Vec3A {
-        Vec3A::from_array(self.hi)
+        Vec3A::from_vec4(self.hi)
     }
 
     /// Twice the centroid (the halving is left out everywhere).
@@ -284,25 +290,32 @@ struct Binning {
 }
 
 impl Binning {
-    /// Bin of doubled centroid `c` on each axis: the bin coordinate, clamped to the bins,
-    /// rounded by adding 2^23 (whose float has an ulp of 1) and read from the mantissa, which is
-    /// cheaper than a saturating float-to-int cast.
+    /// Bin coordinates of doubled centroid `c` on each axis: clamped to the bins (a NaN goes
+    /// to 0: SSE's max returns its second operand), rounded by adding 2^23 (whose float has an
+    /// ulp of 1) and read from the mantissa, which is cheaper than a saturating cast.
     #[inline(always)]
-    fn bins(&self, c: Vec3A) -> [usize; 3] {
+    fn bin_bits(&self, c: Vec3A) -> [u32; 3] {
         let last = (self.count - 1) as f32;
         let t = ((c - self.origin) * self.scale - 0.5)
             .max(Vec3A::ZERO)
             .min(Vec3A::splat(last))
             + (1 << 23) as f32;
-        // The `min` keeps the index in range even if a NaN slipped through the clamp.
-        t.to_array()
-            .map(|t| ((t.to_bits() & 0x7f_ffff) as usize).min(self.count - 1))
+        t.to_array().map(|t| t.to_bits() & 0x7f_ffff)
     }
 
-    /// Bin of doubled centroid `c` on `axis` (exactly as `bins`).
+    /// Bin of doubled centroid `c` on each axis, as an index into arrays of `B >= count` bins
+    /// (a power of two): the mask changes no index (they are below `count`), but it lets the
+    /// compiler drop the bounds checks of the bin updates.
+    #[inline(always)]
+    fn bins<const B: usize>(&self, c: Vec3A) -> [usize; 3] {
+        const { assert!(B.is_power_of_two()) };
+        self.bin_bits(c).map(|b| b as usize & (B - 1))
+    }
+
+    /// Bin of doubled centroid `c` on `axis` (the one `bins` gives).
     #[inline(always)]
     fn bin(&self, c: Vec3A, axis: usize) -> usize {
-        self.bins(c)[axis]
+        self.bin_bits(c)[axis] as usize
     }
 }
 
@@ -358,7 +371,7 @@ impl<const B: usize> Bins<B> {
     #[inline(always)]
     fn add(&mut self, r: &Ref, binning: &Binning) {
         let (lo, hi) = (r.lo(), r.hi());
-        let b = binning.bins(lo + hi);
+        let b = binning.bins::<B>(lo + hi);
         for (axis, &i) in b.iter().enumerate() {
             let bin = &mut self.bounds[axis][i];
             bin.lo = bin.lo.min(lo);
@@ -378,41 +391,52 @@ impl<const B: usize> Bins<B> {
     }
 
     /// The cheapest split: (SAH cost without the node's own term, axis, first right bin).
+    ///
+    /// The three axes are swept side by side: their chains of box unions are independent, so
+    /// they overlap (one axis after the other, the sweep of a node of 9–32 primitives took
+    /// as long as binning them). Ties keep the lowest axis, then the lowest bin.
     fn best(&self, binning: &Binning) -> Option<(f32, usize, usize)> {
         let nb = binning.count;
-        let mut best: Option<(f32, usize, usize)> = None;
-        for axis in 0..3 {
-            if binning.scale[axis] == 0.0 {
-                continue;
-            }
-            let (bounds, counts) = (&self.bounds[axis], &self.counts[axis]);
-            // Right-side costs for each first right bin, from the right.
-            let mut right_cost = [0f32; B];
-            let (mut acc, mut n) = (Bounds::EMPTY, 0);
-            for s in (1..nb).rev() {
-                acc = acc.union(bounds[s]);
-                n += counts[s];
-                right_cost[s] = if n == 0 {
+        // Right-side costs for each first right bin, from the right.
+        let mut right_cost = [[0f32; 3]; B];
+        let mut acc = [Bounds::EMPTY; 3];
+        let mut n = [0u32; 3];
+        for s in (1..nb).rev() {
+            for axis in 0..3 {
+                acc[axis] = acc[axis].union(self.bounds[axis][s]);
+                n[axis] += self.counts[axis][s];
+                right_cost[s][axis] = if n[axis] == 0 {
                     f32::INFINITY
                 } else {
-                    acc.half_area() * n as f32
+                    acc[axis].half_area() * n[axis] as f32
                 };
             }
-            let (mut acc, mut n) = (Bounds::EMPTY, 0);
-            for s in 1..nb {
-                acc = acc.union(bounds[s - 1]);
-                n += counts[s - 1];
-                if n == 0 {
+        }
+        // Each axis's cheapest first right bin (strictly lower: ties keep the first).
+        let mut best = [(f32::INFINITY, 0usize); 3];
+        let mut acc = [Bounds::EMPTY; 3];
+        let mut n = [0u32; 3];
+        for (s, right) in right_cost.iter().enumerate().take(nb).skip(1) {
+            for axis in 0..3 {
+                acc[axis] = acc[axis].union(self.bounds[axis][s - 1]);
+                n[axis] += self.counts[axis][s - 1];
+                if n[axis] == 0 {
                     continue;
                 }
-                let cost = acc.half_area() * n as f32 + right_cost[s];
-                // Strictly lower: ties keep the first, so the choice is deterministic.
-                if cost < best.map_or(f32::INFINITY, |b| b.0) {
-                    best = Some((cost, axis, s));
+                let cost = acc[axis].half_area() * n[axis] as f32 + right[axis];
+                if cost < best[axis].0 {
+                    best[axis] = (cost, s);
                 }
             }
         }
-        best
+        let mut found: Option<(f32, usize, usize)> = None;
+        for (axis, &(cost, s)) in best.iter().enumerate() {
+            // An axis without extent has all its primitives in bin 0.
+            if binning.scale[axis] != 0.0 && cost < found.map_or(f32::INFINITY, |b| b.0) {
+                found = Some((cost, axis, s));
+            }
+        }
+        found
     }
 
     /// Union of the boxes in bins `range` of `axis`.
@@ -513,7 +537,7 @@ impl Builder {
         if n <= SMALL {
             return self.split_small(span, refs);
         }
-        let count = n.min(MAX_BINS);
+        let count = n.min(MAX_BINS).min(4 + n / 8);
         let extent = span.cent.hi - span.cent.lo;
         let mut scale = Vec3A::splat(count as f32) / extent;
         // An axis without centroid extent (or so little that its scale overflows) cannot split.
@@ -563,6 +587,25 @@ impl Builder {
                 return Split::Leaf;
             }
             return Split::Inner(1, a, b);
+        }
+        if can_leaf {
+            // Every split costs at least the sum of the primitives' own areas (each lies in
+            // one child, whose box contains its box), so when even that bound makes a leaf
+            // cheaper, the sorts below would find the same leaf. The margin covers the
+            // rounding of both sums (a few ulps), so the tree is the one they would make.
+            let own: f32 = refs
+                .iter()
+                .map(|r| {
+                    Bounds {
+                        lo: r.lo(),
+                        hi: r.hi(),
+                    }
+                    .half_area()
+                })
+                .sum();
+            if area * n as f32 <= area * C_TRAV + own * (1.0 - 1e-5) {
+                return Split::Leaf;
+            }
         }
         let mut boxes = [Bounds::EMPTY; SMALL];
         let mut cents = [Vec3A::ZERO; SMALL];
