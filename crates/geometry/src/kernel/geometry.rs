@@ -532,7 +532,7 @@ impl Geometry {
     }
 
     /// [`Geometry::occluded`], trying the primitive named by `hint` before any traversal, and
-    /// setting `hint` to the blocker found. The answer is the same whatever the hint holds (a
+    /// setting `hint` to the blocker found (to none when nothing blocks). The answer is the same whatever the hint holds (a
     /// stale one costs one primitive test, one from another build is ignored); what it saves is
     /// the search when neighbouring shadow rays towards one light are blocked by the same
     /// primitive, as they mostly are. Keep one hint per light.
@@ -575,12 +575,16 @@ impl Geometry {
             return true;
         }
         let slot = bvh.any(&s.r, &BoxRay::new(&s.r), s.t_max, s.skip);
-        if slot != NO_SLOT {
-            *hint = OccluderHint {
+        // Nothing blocked: forget the hint, which the next rays towards this light would
+        // otherwise each test in vain while they run through lit surface.
+        *hint = if slot == NO_SLOT {
+            OccluderHint::default()
+        } else {
+            OccluderHint {
                 build: self.build,
                 slot,
-            };
-        }
+            }
+        };
         slot != NO_SLOT
     }
 
