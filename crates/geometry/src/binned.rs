@@ -185,6 +185,15 @@ impl Ref {
     fn centroid2(&self) -> Vec3A {
         self.lo() + self.hi()
     }
+
+    /// The box.
+    #[inline(always)]
+    fn bounds(&self) -> Bounds {
+        Bounds {
+            lo: self.lo(),
+            hi: self.hi(),
+        }
+    }
 }
 
 /// A box, empty when inverted.
@@ -570,10 +579,7 @@ impl Builder {
         let area = span.bounds.half_area();
         let can_leaf = n <= self.max_leaf;
         let one = |r: &Ref| Span {
-            bounds: Bounds {
-                lo: r.lo(),
-                hi: r.hi(),
-            },
+            bounds: r.bounds(),
             cent: Bounds {
                 lo: r.centroid2(),
                 hi: r.centroid2(),
@@ -593,16 +599,7 @@ impl Builder {
             // one child, whose box contains its box), so when even that bound makes a leaf
             // cheaper, the sorts below would find the same leaf. The margin covers the
             // rounding of both sums (a few ulps), so the tree is the one they would make.
-            let own: f32 = refs
-                .iter()
-                .map(|r| {
-                    Bounds {
-                        lo: r.lo(),
-                        hi: r.hi(),
-                    }
-                    .half_area()
-                })
-                .sum();
+            let own: f32 = refs.iter().map(|r| r.bounds().half_area()).sum();
             if area * n as f32 <= area * C_TRAV + own * (1.0 - 1e-5) {
                 return Split::Leaf;
             }
@@ -610,7 +607,7 @@ impl Builder {
         let mut boxes = [Bounds::EMPTY; SMALL];
         let mut cents = [Vec3A::ZERO; SMALL];
         for (i, r) in refs.iter().enumerate() {
-            boxes[i] = one(r).bounds;
+            boxes[i] = r.bounds();
             cents[i] = r.centroid2();
         }
         // (cost, left count, primitive order on the best axis)
