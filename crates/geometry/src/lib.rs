@@ -7,8 +7,8 @@
 //! * Primitives: [`Sphere`], infinite [`Plane`], [`Triangle`] (optionally with vertex normals)
 //!   and indexed [`TriangleMesh`]es placed by an affine transform.
 //! * [`GeometryBuilder`] collects them (PrimIds in insertion order) and builds a [`Geometry`]:
-//!   an 8-wide BVH (collapsed from our parallel binned-SAH binary tree) over spheres and triangles, planes
-//!   tested beside it.
+//!   an 8-wide BVH (collapsed from our parallel binned-SAH binary tree) over spheres, triangles
+//!   and ellipsoids, planes tested beside it.
 //! * Robustness: watertight triangle test, cancellation-free sphere test, hit points carrying a
 //!   per-axis error bound that [`Geometry::occluded`] uses to leave surfaces without any fixed
 //!   epsilon, so shadows are free of acne at every scale.

@@ -47,6 +47,38 @@ thread_local! {
 /// `Node8::meta` of an inner child (and of an empty slot, whose box can never be hit).
 const INNER: u32 = 0;
 
+/// What a leaf's `Node8::meta` says it holds, in this order in `Bvh::prims`.
+#[derive(Clone, Copy, Debug)]
+struct LeafCounts {
+    tri: usize,
+    sph: usize,
+    ext: usize,
+}
+
+impl LeafCounts {
+    /// Leaf slots hold at most [`MERGED`] primitives, so each count fits 8 bits.
+    fn meta(tri: u32, sph: u32, ext: u32) -> u32 {
+        tri | (sph << 8) | (ext << 16)
+    }
+
+    #[inline(always)]
+    fn of(meta: u32) -> LeafCounts {
+        LeafCounts {
+            tri: (meta & 0xff) as usize,
+            sph: ((meta >> 8) & 0xff) as usize,
+            ext: (meta >> 16) as usize,
+        }
+    }
+}
+
+/// Which kinds of primitive a BVH holds: a leaf of one kind only needs no sorting by kind.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Kinds {
+    pub(crate) triangles: bool,
+    pub(crate) spheres: bool,
+    pub(crate) external: bool,
+}
+
 /// A primitive the BVH is built over, as the geometry hands it in.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum BvhPrim {
@@ -68,6 +100,14 @@ pub(crate) enum BvhPrim {
         /// Its PrimId.
         id: PrimId,
     },
+    /// A primitive the caller stores and tests itself (an ellipsoid), by its box.
+    External {
+        /// Its bounds (containing every point its test can report).
+        lo: Vec3,
+        hi: Vec3,
+        /// Its PrimId, which the traversal hands to the caller's test.
+        id: PrimId,
+    },
 }
 
 impl BvhPrim {
@@ -77,6 +117,7 @@ impl BvhPrim {
             BvhPrim::Sphere { center, radius, .. } => {
                 (center - Vec3::splat(radius), center + Vec3::splat(radius))
             }
+            BvhPrim::External { lo, hi, .. } => (lo, hi),
         }
     }
 }
@@ -84,8 +125,9 @@ impl BvhPrim {
 /// `BvhPrim::Triangle::normals` of a triangle without vertex normals.
 pub(crate) const NO_NORMALS: [u32; 3] = [u32::MAX; 3];
 
-/// A primitive in leaf order, 40 bytes: a triangle's vertices, or a sphere as
-/// `v[0]` = centre and `v[1].x` = radius (a leaf says how many of each it holds).
+/// A primitive in leaf order, 40 bytes: a triangle's vertices, a sphere as `v[0]` = centre
+/// and `v[1].x` = radius, or just the PrimId of an external one (a leaf says how many of each
+/// it holds).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct LeafPrim {
     pub(crate) v: [Vec3; 3],
@@ -120,8 +162,9 @@ const WIDTH: usize = 8;
 /// each): 256 bytes, four cache lines, fetched together.
 ///
 /// `child[i]` is a node index when `meta[i] == INNER`; otherwise the child is a leaf whose
-/// primitives start at `prims[child[i]]`: `meta[i] & 0xffff` triangles, then `meta[i] >> 16`
-/// spheres. Empty slots have inverted boxes.
+/// primitives start at `prims[child[i]]`: `meta[i] & 0xff` triangles, then
+/// `(meta[i] >> 8) & 0xff` spheres, then `meta[i] >> 16` external primitives (see
+/// [`LeafCounts`]). Empty slots have inverted boxes.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
 struct Node8 {
@@ -247,33 +290,43 @@ struct Collapser<'a, P> {
     prim_at: &'a P,
     /// The builder's leaf order of the primitives (leaves are contiguous ranges), which becomes ours.
     order: Vec<u32>,
-    /// What kinds `prims` holds: when only one, leaves need no sorting by kind.
-    has_tris: bool,
-    has_spheres: bool,
+    /// What kinds `prims` holds.
+    kinds: Kinds,
     pad: Vec3,
     nodes: Vec<Node8>,
     max_depth: usize,
 }
 
 impl<P: Fn(usize) -> BvhPrim> Collapser<'_, P> {
-    /// A leaf's (child, meta): its range of `order`, triangles put first.
+    /// A leaf's (child, meta): its range of `order`, triangles put first, then spheres, then
+    /// external primitives.
     fn leaf(&mut self, (first, count): (u32, u32)) -> (u32, u32) {
-        let (n_tri, n_sph) = match (self.has_tris, self.has_spheres) {
-            (true, false) => (count, 0),
-            (false, true) => (0, count),
+        let Kinds {
+            triangles,
+            spheres,
+            external,
+        } = self.kinds;
+        let meta = match (triangles, spheres, external) {
+            (_, false, false) => LeafCounts::meta(count, 0, 0),
+            (false, true, false) => LeafCounts::meta(0, count, 0),
+            (false, false, true) => LeafCounts::meta(0, 0, count),
             _ => {
                 let prim_at = self.prim_at;
+                let rank = |i: u32| match prim_at(i as usize) {
+                    BvhPrim::Triangle { .. } => 0u32,
+                    BvhPrim::Sphere { .. } => 1,
+                    BvhPrim::External { .. } => 2,
+                };
                 let range = &mut self.order[first as usize..(first + count) as usize];
-                range.sort_by_key(|&i| matches!(prim_at(i as usize), BvhPrim::Sphere { .. }));
-                let n_tri = range
-                    .iter()
-                    .filter(|&&i| matches!(prim_at(i as usize), BvhPrim::Triangle { .. }))
-                    .count() as u32;
-                (n_tri, count - n_tri)
+                range.sort_by_key(|&i| rank(i));
+                let mut n = [0u32; 3];
+                for &i in range.iter() {
+                    n[rank(i) as usize] += 1;
+                }
+                LeafCounts::meta(n[0], n[1], n[2])
             }
         };
-        // Leaf slots hold at most MERGED primitives, so both counts fit 16 bits.
-        (first, n_tri | (n_sph << 16))
+        (first, meta)
     }
 
     /// The primitives (first, count) of binary node `k` if it becomes a leaf slot: a leaf, or
@@ -354,15 +407,14 @@ impl<P: Fn(usize) -> BvhPrim> Collapser<'_, P> {
 
 impl Bvh {
     /// Builds over the `count` primitives `prim_at(0..count)` (whose triangles index
-    /// `normal_pool`; `has_tris`, `has_spheres`: which kinds there are); None when there is
-    /// nothing to bound.
+    /// `normal_pool`; `kinds`: which kinds there are); None when there is nothing to bound.
     ///
     /// The primitives are read through `prim_at` rather than from a slice so that the caller's
     /// own table is the only copy of them until the leaves are written (a 1M-triangle mesh
     /// would otherwise hold a second 48 MB array during the whole build).
     pub(crate) fn build<P>(
         count: usize,
-        (has_tris, has_spheres): (bool, bool),
+        kinds: Kinds,
         prim_at: P,
         normal_pool: Vec<Vec3>,
     ) -> Option<Bvh>
@@ -389,8 +441,7 @@ impl Bvh {
             bvh: &bvh2,
             prim_at: &prim_at,
             order,
-            has_tris,
-            has_spheres,
+            kinds,
             pad,
             // Every node opens at least one inner binary node (or is the single-leaf root), so
             // this bound is never passed: no growth copies. Its untouched tail holds no memory.
@@ -408,6 +459,13 @@ impl Bvh {
             BvhPrim::Sphere { center, radius, id } => (
                 LeafPrim {
                     v: [center, Vec3::new(radius, 0.0, 0.0), Vec3::ZERO],
+                    id,
+                },
+                NO_NORMALS,
+            ),
+            BvhPrim::External { id, .. } => (
+                LeafPrim {
+                    v: [Vec3::ZERO; 3],
                     id,
                 },
                 NO_NORMALS,
@@ -449,14 +507,28 @@ impl Bvh {
     }
 
     /// Lowers `(best_t, best_id)` to the nearest hit (ties: lowest PrimId, as brute force),
-    /// setting `best_slot` to its leaf slot when it comes from here.
+    /// setting `best_slot` to its leaf slot when it comes from here (to `NO_SLOT` for an
+    /// external primitive, which `external(id)` tests: its distance along `r`, +inf on a miss).
     #[inline]
-    pub(crate) fn closest(&self, r: &PreparedRay, br: &BoxRay, best: &mut Best) {
-        self.with_stack(|stack| self.closest_in(r, br, best, stack));
+    pub(crate) fn closest(
+        &self,
+        r: &PreparedRay,
+        br: &BoxRay,
+        best: &mut Best,
+        external: impl Fn(PrimId) -> Real,
+    ) {
+        self.with_stack(|stack| self.closest_in(r, br, best, &external, stack));
     }
 
     #[inline(always)]
-    fn closest_in(&self, r: &PreparedRay, br: &BoxRay, best: &mut Best, stack: &mut [(u32, Real)]) {
+    fn closest_in(
+        &self,
+        r: &PreparedRay,
+        br: &BoxRay,
+        best: &mut Best,
+        external: &impl Fn(PrimId) -> Real,
+        stack: &mut [(u32, Real)],
+    ) {
         let mut len = 0;
         let mut current = 0u32;
         loop {
@@ -474,7 +546,7 @@ impl Bvh {
                     inner[n_inner] = (node.child[slot], t_near[slot]);
                     n_inner += 1;
                 } else {
-                    self.leaf_closest(node.child[slot], meta, r, best);
+                    self.leaf_closest(node.child[slot], meta, r, best, external);
                 }
             }
             // A leaf may have lowered best.t: drop children now known to be too far.
@@ -511,27 +583,47 @@ impl Bvh {
     }
 
     #[inline(always)]
-    fn leaf_closest(&self, first: u32, meta: u32, r: &PreparedRay, best: &mut Best) {
+    fn leaf_closest(
+        &self,
+        first: u32,
+        meta: u32,
+        r: &PreparedRay,
+        best: &mut Best,
+        external: &impl Fn(PrimId) -> Real,
+    ) {
         let first = first as usize;
-        let n_tri = (meta & 0xffff) as usize;
-        let n_sph = (meta >> 16) as usize;
-        for (k, p) in self.prims[first..first + n_tri].iter().enumerate() {
+        let n = LeafCounts::of(meta);
+        for (k, p) in self.prims[first..first + n.tri].iter().enumerate() {
             best.consider_triangle(triangle_intersect(r, &p.v), p.id, (first + k) as u32);
         }
-        if n_sph > 0 {
-            let spheres = &self.prims[first + n_tri..first + n_tri + n_sph];
-            for (k, p) in spheres.iter().enumerate() {
+        if n.sph > 0 {
+            let at = first + n.tri;
+            for (k, p) in self.prims[at..at + n.sph].iter().enumerate() {
                 let t = sphere_t(r, p.v[0], p.v[1].x);
-                best.consider(t, p.id, (first + n_tri + k) as u32 | SPHERE_SLOT);
+                best.consider(t, p.id, (at + k) as u32 | SPHERE_SLOT);
+            }
+        }
+        if n.ext > 0 {
+            let at = first + n.tri + n.sph;
+            for p in &self.prims[at..at + n.ext] {
+                best.consider(external(p.id), p.id, NO_SLOT);
             }
         }
     }
 
     /// The leaf slot of a primitive other than `skip` hit with t < t_max, or `NO_SLOT`; stops at
-    /// the first one (its slot carries `SPHERE_SLOT` for a sphere).
+    /// the first one (its slot carries `SPHERE_SLOT` for a sphere, `EXTERNAL_SLOT` for an
+    /// external primitive, which `external(id)` tests as in [`Bvh::closest`]).
     #[inline]
-    pub(crate) fn any(&self, r: &PreparedRay, br: &BoxRay, t_max: Real, skip: PrimId) -> u32 {
-        self.with_stack(|stack| self.any_in(r, br, t_max, skip, stack))
+    pub(crate) fn any(
+        &self,
+        r: &PreparedRay,
+        br: &BoxRay,
+        t_max: Real,
+        skip: PrimId,
+        external: impl Fn(PrimId) -> Real,
+    ) -> u32 {
+        self.with_stack(|stack| self.any_in(r, br, t_max, skip, &external, stack))
     }
 
     /// Whether the primitive in leaf slot `slot` (as [`Bvh::any`] returns it), if it is one of
@@ -543,10 +635,19 @@ impl Bvh {
         r: &PreparedRay,
         t_max: Real,
         skip: PrimId,
+        external: impl Fn(PrimId) -> Real,
     ) -> bool {
-        self.prims
-            .get((slot & !SPHERE_SLOT) as usize)
-            .is_some_and(|p| p.blocks(slot & SPHERE_SLOT != 0, r, t_max, skip))
+        let Some(p) = self
+            .prims
+            .get((slot & !(SPHERE_SLOT | EXTERNAL_SLOT)) as usize)
+        else {
+            return false;
+        };
+        if slot & EXTERNAL_SLOT != 0 {
+            p.id != skip && external(p.id) < t_max
+        } else {
+            p.blocks(slot & SPHERE_SLOT != 0, r, t_max, skip)
+        }
     }
 
     #[inline(always)]
@@ -556,6 +657,7 @@ impl Bvh {
         br: &BoxRay,
         t_max: Real,
         skip: PrimId,
+        external: &impl Fn(PrimId) -> Real,
         stack: &mut [(u32, Real)],
     ) -> u32 {
         let mut len = 0;
@@ -577,18 +679,25 @@ impl Bvh {
                     continue;
                 }
                 let first = node.child[slot] as usize;
-                let n_tri = (meta & 0xffff) as usize;
-                let n_sph = (meta >> 16) as usize;
-                for (k, p) in self.prims[first..first + n_tri].iter().enumerate() {
+                let n = LeafCounts::of(meta);
+                for (k, p) in self.prims[first..first + n.tri].iter().enumerate() {
                     if p.blocks(false, r, t_max, skip) {
                         return (first + k) as u32;
                     }
                 }
-                if n_sph > 0 {
-                    let spheres = &self.prims[first + n_tri..first + n_tri + n_sph];
-                    for (k, p) in spheres.iter().enumerate() {
+                if n.sph > 0 {
+                    let at = first + n.tri;
+                    for (k, p) in self.prims[at..at + n.sph].iter().enumerate() {
                         if p.blocks(true, r, t_max, skip) {
-                            return (first + n_tri + k) as u32 | SPHERE_SLOT;
+                            return (at + k) as u32 | SPHERE_SLOT;
+                        }
+                    }
+                }
+                if n.ext > 0 {
+                    let at = first + n.tri + n.sph;
+                    for (k, p) in self.prims[at..at + n.ext].iter().enumerate() {
+                        if p.id != skip && external(p.id) < t_max {
+                            return (at + k) as u32 | EXTERNAL_SLOT;
                         }
                     }
                 }
@@ -671,9 +780,12 @@ pub(crate) const NO_PRIM: PrimId = PrimId::MAX;
 /// `Best::slot` of a hit that is not in the BVH (a plane), or of no hit.
 pub(crate) const NO_SLOT: u32 = u32::MAX;
 
-/// Set in `Best::slot` when the slot holds a sphere (slots stay below 2^31: one per primitive,
-/// and a leaf-ordered primitive takes 40 bytes).
+/// Set in `Best::slot` when the slot holds a sphere (slots stay below 2^30: one per primitive,
+/// as the builder checks).
 pub(crate) const SPHERE_SLOT: u32 = 1 << 31;
+
+/// Set in a slot [`Bvh::any`] returns when it holds an external primitive.
+pub(crate) const EXTERNAL_SLOT: u32 = 1 << 30;
 
 impl Best {
     /// Keeps the nearest of (t, id), ties to the lowest id (the order brute force would give).

@@ -101,6 +101,26 @@ impl Ellipsoid {
             self.sphere.radius * Vec3::new(m.x_axis.length(), m.y_axis.length(), m.z_axis.length());
         (c - extent, c + extent)
     }
+
+    /// [`bounds`](Self::bounds) widened to contain every point [`t`](Self::t) can report,
+    /// for the BVH: the test runs in object coordinates, so its hit points stray from the
+    /// surface by a few roundings of the magnitudes involved, magnified up to the map's
+    /// condition number. The margin, `2^-10 · cond · (|centre| + extent)` per axis, covers
+    /// that for rays from up to several hundred times the ellipsoid's distance from the origin,
+    /// and costs at most a slightly larger box.
+    pub(crate) fn padded_bounds(&self) -> (Vec3, Vec3) {
+        let (lo, hi) = self.bounds();
+        let norm = |m: Mat3| {
+            let t = m.transpose();
+            (t.x_axis.abs().element_sum())
+                .max(t.y_axis.abs().element_sum())
+                .max(t.z_axis.abs().element_sum())
+        };
+        let cond = norm(self.to_world.matrix3) * norm(self.to_object.matrix3);
+        let size = (hi - lo) * 0.5 + ((lo + hi) * 0.5).abs();
+        let pad = size * (cond.max(1.0) * (2.0 as Real).powi(-10));
+        (lo - pad, hi + pad)
+    }
 }
 
 #[cfg(test)]

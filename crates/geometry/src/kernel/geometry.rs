@@ -8,7 +8,7 @@ use super::{real3, Affine, Mat3, Real, Vec3};
 
 use rayon::prelude::*;
 
-use super::bvh::{Best, BoxRay, Bvh, BvhPrim, NO_NORMALS, NO_PRIM, NO_SLOT, SPHERE_SLOT};
+use super::bvh::{Best, BoxRay, Bvh, BvhPrim, Kinds, NO_NORMALS, NO_PRIM, NO_SLOT, SPHERE_SLOT};
 use super::float::{next_float_down, next_float_up};
 use super::shapes::{
     has_face_normal, plane_hit, plane_t, sphere_hit, sphere_t, triangle_hit, triangle_intersect,
@@ -89,8 +89,8 @@ impl GeometryBuilder {
         self.push(Input::Sphere(s))
     }
 
-    /// Adds a sphere placed by a general affine map: an ellipsoid. Tested beside the BVH, like
-    /// planes (a scene has few); a singular map makes a primitive that is never hit.
+    /// Adds a sphere placed by a general affine map: an ellipsoid, bounded by the BVH like the
+    /// other primitives; a singular map makes a primitive that is never hit.
     pub fn ellipsoid(&mut self, e: Ellipsoid) -> PrimId {
         self.ellipsoids.push(e);
         self.push(Input::Ellipsoid((self.ellipsoids.len() - 1) as u32))
@@ -158,8 +158,8 @@ impl GeometryBuilder {
         start..end
     }
 
-    /// Builds the geometry: the BVH over its spheres and triangles (binned SAH, see
-    /// `binned.rs`), planes and ellipsoids beside it.
+    /// Builds the geometry: the BVH over its spheres, triangles and ellipsoids (binned SAH,
+    /// see `binned.rs`), planes beside it.
     pub fn build(self) -> Geometry {
         let start = Instant::now();
         let GeometryBuilder {
@@ -187,14 +187,14 @@ impl GeometryBuilder {
         let mut ellipsoids = Vec::new();
         // PrimIds of the primitives the BVH bounds; the BVH reads them from `inputs` itself.
         let mut bounded: Vec<PrimId> = lumen_pages::vec_with_capacity(inputs.len());
-        let (mut has_tris, mut has_spheres) = (false, false);
+        let mut kinds = Kinds::default();
         for (id, (input, &keep)) in inputs.iter().zip(&keep).enumerate() {
             let id = id as PrimId;
             let prim = match *input {
                 // The slots are filled in once the BVH has put the primitives in leaf order.
                 Input::Sphere(_) if keep => {
                     bounded.push(id);
-                    has_spheres = true;
+                    kinds.spheres = true;
                     Prim::Sphere { slot: NO_SLOT }
                 }
                 Input::Plane(k) => {
@@ -212,13 +212,15 @@ impl GeometryBuilder {
                     }
                 }
                 Input::Ellipsoid(k) if keep => {
+                    bounded.push(id);
+                    kinds.external = true;
                     ellipsoids.push((input_ellipsoids[k as usize], id));
                     Prim::Ellipsoid((ellipsoids.len() - 1) as u32)
                 }
                 // Degenerate triangles are skipped here, so no test ever sees them.
                 Input::Triangle(_) | Input::Face(_) if keep => {
                     bounded.push(id);
-                    has_tris = true;
+                    kinds.triangles = true;
                     Prim::Triangle { slot: NO_SLOT }
                 }
                 _ => Prim::Degenerate,
@@ -259,11 +261,14 @@ impl GeometryBuilder {
                     radius: s.radius,
                     id,
                 },
-                // `bounded` holds the PrimIds of spheres and triangles only.
-                _ => unreachable!("only spheres and triangles are bounded"),
+                Input::Ellipsoid(k) => {
+                    let (lo, hi) = input_ellipsoids[k as usize].padded_bounds();
+                    BvhPrim::External { lo, hi, id }
+                }
+                // `bounded` holds the PrimIds of spheres, triangles and ellipsoids only.
+                _ => unreachable!("planes are not bounded"),
             }
         };
-        let kinds = (has_tris, has_spheres);
         let bvh_start = Instant::now();
         let bvh = Bvh::build(bounded.len(), kinds, prim_at, normal_pool);
         let bvh_time = bvh_start.elapsed();
@@ -350,7 +355,7 @@ pub struct Geometry {
     prims: Vec<Prim>,
     /// Infinite planes cannot be bounded, so they are tested in a loop beside the BVH.
     planes: Vec<(Plane, PrimId)>,
-    /// Ellipsoids, also tested in a loop beside the BVH.
+    /// Ellipsoids: the BVH bounds them as external primitives (by PrimId), their data is here.
     ellipsoids: Vec<(Ellipsoid, PrimId)>,
     bvh: Option<Bvh>,
     /// This build's number (clones share it, and their contents): what hints are checked against.
@@ -433,11 +438,10 @@ impl Geometry {
         for (p, id) in &self.planes {
             best.consider(plane_t(&r, p.point, p.normal), *id, NO_SLOT);
         }
-        for (e, id) in &self.ellipsoids {
-            best.consider(e.t(&r), *id, NO_SLOT);
-        }
         if let Some(bvh) = &self.bvh {
-            bvh.closest(&r, &BoxRay::new(&r), &mut best);
+            bvh.closest(&r, &BoxRay::new(&r), &mut best, |id| {
+                self.external_t(id, &r)
+            });
         }
         self.finish(&r, best)
     }
@@ -459,6 +463,15 @@ impl Geometry {
             }
         }
         self.finish(&r, best)
+    }
+
+    /// Distance to the BVH's external primitive `id` (an ellipsoid), +inf on a miss.
+    #[inline]
+    fn external_t(&self, id: PrimId, r: &PreparedRay) -> Real {
+        match self.prims.get(id as usize) {
+            Some(Prim::Ellipsoid(i)) => self.ellipsoids[*i as usize].0.t(r),
+            _ => Real::INFINITY,
+        }
     }
 
     /// Distance to a primitive by PrimId order (brute force), +inf on a miss.
@@ -563,18 +576,14 @@ impl Geometry {
                 return true;
             }
         }
-        for (e, id) in &self.ellipsoids {
-            if *id != s.skip && e.t(&s.r) < s.t_max {
-                return true;
-            }
-        }
         let Some(bvh) = &self.bvh else {
             return false;
         };
-        if hint.build == self.build && bvh.slot_blocks(hint.slot, &s.r, s.t_max, s.skip) {
+        let external = |id| self.external_t(id, &s.r);
+        if hint.build == self.build && bvh.slot_blocks(hint.slot, &s.r, s.t_max, s.skip, external) {
             return true;
         }
-        let slot = bvh.any(&s.r, &BoxRay::new(&s.r), s.t_max, s.skip);
+        let slot = bvh.any(&s.r, &BoxRay::new(&s.r), s.t_max, s.skip, external);
         // Nothing blocked: forget the hint, which the next rays towards this light would
         // otherwise each test in vain while they run through lit surface.
         *hint = if slot == NO_SLOT {

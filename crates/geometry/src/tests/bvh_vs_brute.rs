@@ -4,7 +4,8 @@ use glam::{Affine3A, Vec3};
 
 use super::{place, Rng};
 use crate::{
-    Geometry, GeometryBuilder, Hit, OccluderHint, Plane, Ray, Sphere, Triangle, TriangleMesh,
+    Ellipsoid, Geometry, GeometryBuilder, Hit, OccluderHint, Plane, Ray, Sphere, Triangle,
+    TriangleMesh,
 };
 
 /// Integer-cornered boxes (12 triangles each): their faces lie on integer planes, which the
@@ -39,9 +40,17 @@ fn box_mesh(lo: Vec3, hi: Vec3) -> TriangleMesh {
     }
 }
 
-fn random_scene(rng: &mut Rng, xf: Affine3A, scale: f32) -> (Geometry, Vec<(Vec3, Vec3)>) {
+/// A scene of random triangles, spheres, ellipsoids, boxes and planes placed by `xf`; also the
+/// boxes (in scene coordinates) and points on the ellipsoids' outlines (in the world) for
+/// rays to aim at.
+fn random_scene(
+    rng: &mut Rng,
+    xf: Affine3A,
+    scale: f32,
+) -> (Geometry, Vec<(Vec3, Vec3)>, Vec<Vec3>) {
     let mut b = GeometryBuilder::new();
     let mut boxes = Vec::new();
+    let mut outline = Vec::new();
     for _ in 0..2000 {
         let c = rng.vec_in_box(Vec3::splat(-10.0), Vec3::splat(10.0));
         let size = 10f32.powf(rng.range(-2.0, 0.5));
@@ -60,6 +69,32 @@ fn random_scene(rng: &mut Rng, xf: Affine3A, scale: f32) -> (Geometry, Vec<(Vec3
         let c = rng.vec_in_box(Vec3::splat(-10.0), Vec3::splat(10.0));
         let r = 10f32.powf(rng.range(-2.0, 0.0));
         b.sphere(Sphere::new(xf.transform_point3(c), r * scale));
+    }
+    for i in 0..150 {
+        // Stretched, sheared and turned spheres, some of them thin as a sheet.
+        let c = rng.vec_in_box(Vec3::splat(-10.0), Vec3::splat(10.0));
+        let r = 10f32.powf(rng.range(-1.5, 0.0));
+        let squash = if i % 5 == 0 {
+            1e-3
+        } else {
+            rng.range(0.2, 1.0)
+        };
+        let linear = glam::Mat3::from_axis_angle(rng.unit(), rng.range(0.0, 6.0))
+            * glam::Mat3::from_cols(
+                Vec3::new(rng.range(0.3, 3.0), 0.0, 0.0),
+                Vec3::new(rng.range(-0.5, 0.5), squash, 0.0),
+                Vec3::new(0.0, 0.0, rng.range(0.3, 3.0)),
+            );
+        let to_world = xf * Affine3A::from_mat3_translation(linear, c);
+        let e = Ellipsoid::new(Sphere::new(Vec3::ZERO, r), to_world);
+        b.ellipsoid(e);
+        // Points on the outline seen from a random side, and just outside it.
+        for _ in 0..4 {
+            let n = rng.unit();
+            let along = rng.unit().cross(n).normalize_or_zero();
+            let p = to_world.transform_point3(along * r * (1.0 + rng.range(-1e-5, 1e-5)));
+            outline.push(p);
+        }
     }
     for _ in 0..40 {
         let lo = Vec3::new(
@@ -94,7 +129,7 @@ fn random_scene(rng: &mut Rng, xf: Affine3A, scale: f32) -> (Geometry, Vec<(Vec3
         xf.transform_point3(Vec3::new(0.0, 0.0, 15.0)),
         Vec3::new(0.2, -0.3, -1.0),
     ));
-    (b.build(), boxes)
+    (b.build(), boxes, outline)
 }
 
 /// Rays of many kinds in scene coordinates (before `xf`).
@@ -178,18 +213,26 @@ fn bvh_matches_brute_force_at_all_scales() {
     for (ci, (scale, offset)) in configs.into_iter().enumerate() {
         let mut rng = Rng::new(1000 + ci as u64);
         let xf = place(scale, offset);
-        let (g, boxes) = random_scene(&mut rng, xf, scale);
+        let (g, boxes, outline) = random_scene(&mut rng, xf, scale);
+        // World rays grazing the ellipsoids: aimed at their outlines from anywhere.
+        let grazing: Vec<Ray> = outline
+            .iter()
+            .map(|&p| {
+                let o = xf.transform_point3(rng.vec_in_box(Vec3::splat(-12.0), Vec3::splat(12.0)));
+                Ray::new(o, p - o)
+            })
+            .collect();
         let (mut hits, mut occ, mut free) = (0, 0, 0);
         // One hint carried from query to query, as the renderer keeps one per light, and
         // counts of the queries it answered before any traversal.
         let mut foreign = carried_over;
         let mut carried = OccluderHint::default();
         let mut answered_by_hint = 0;
-        for ray in rays(&mut rng, &boxes) {
-            let ray = Ray {
-                origin: xf.transform_point3(ray.origin),
-                dir: ray.dir,
-            };
+        let scene_rays = rays(&mut rng, &boxes).into_iter().map(|ray| Ray {
+            origin: xf.transform_point3(ray.origin),
+            dir: ray.dir,
+        });
+        for ray in scene_rays.chain(grazing) {
             let a = g.intersect(&ray);
             let b = g.intersect_brute_force(&ray);
             assert!(
