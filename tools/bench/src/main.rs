@@ -41,17 +41,18 @@ struct Args {
     peers: Option<PathBuf>,
 }
 
-const ALL: [&str; 6] = [
+const ALL: [&str; 7] = [
     "blob_10k",
     "blob_100k",
     "blob_1m",
     "blob_4m",
     "spheres_10k",
+    "ellipsoids_10k",
     "lights_64",
 ];
 
 const USAGE: &str = "usage: lumen-bench [--runs N] [--dir DIR] [--md FILE] [--json FILE] \
-[--threads N] [--scenes a,b,...] [--peers PEERS.md]   (scenes: blob_10k blob_100k blob_1m blob_4m spheres_10k lights_64)";
+[--threads N] [--scenes a,b,...] [--peers PEERS.md]   (scenes: blob_10k blob_100k blob_1m blob_4m spheres_10k ellipsoids_10k lights_64)";
 
 fn parse_args() -> Result<Args, String> {
     let mut a = Args {
@@ -168,8 +169,8 @@ fn generate(name: &str, dir: &Path) -> Result<PathBuf, String> {
             std::fs::rename(&tmp, &path).map_err(|e| format!("{}: {e}", path.display()))?;
         }
         write(&format!("{name}.ron"), &blob_ron(&mesh))?;
-    } else if name == "spheres_10k" {
-        let scene = sphere_field(&SphereField {
+    } else if name == "spheres_10k" || name == "ellipsoids_10k" {
+        let mut scene = sphere_field(&SphereField {
             count: 10_000,
             seed: 4242,
             extent: 40.0,
@@ -179,6 +180,9 @@ fn generate(name: &str, dir: &Path) -> Result<PathBuf, String> {
             width: 1920,
             height: 1080,
         });
+        if name == "ellipsoids_10k" {
+            squash(&mut scene.objects);
+        }
         write(&format!("{name}.ron"), &to_ron(&scene))?;
     } else {
         let scene = light_grid(&LightGrid {
@@ -192,6 +196,28 @@ fn generate(name: &str, dir: &Path) -> Result<PathBuf, String> {
         write(&format!("{name}.ron"), &to_ron(&scene))?;
     }
     Ok(ron)
+}
+
+/// Gives every sphere a general `matrix`: stretched, flattened and turned about its own
+/// centre, which makes it an ellipsoid (deterministic: by its index only).
+fn squash(objects: &mut [lumen_scene::format::Object]) {
+    use glam::{Affine3A, Vec3};
+    for (i, object) in objects.iter_mut().enumerate() {
+        if let lumen_scene::format::Object::Sphere { center, matrix, .. } = object {
+            let c = Vec3::from(*center);
+            let k = i as f32;
+            let scale = Vec3::new(
+                1.0 + (k * 0.37).fract(),
+                0.35 + 0.4 * (k * 0.61).fract(),
+                1.0,
+            );
+            let map = Affine3A::from_translation(c)
+                * Affine3A::from_rotation_y(k * 2.399)
+                * Affine3A::from_scale(scale)
+                * Affine3A::from_translation(-c);
+            *matrix = Some(lumen_scene::format::Matrix::from_affine(map));
+        }
+    }
 }
 
 /// One scene's figures, as the child measures them.
