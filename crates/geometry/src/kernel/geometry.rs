@@ -465,13 +465,13 @@ impl Geometry {
         self.finish(&r, best)
     }
 
-    /// Distance to the BVH's external primitive `id` (an ellipsoid), +inf on a miss.
+    /// Distance to the BVH's external primitive `id` (an ellipsoid), +inf on a miss: the
+    /// brute-force test by PrimId, so both paths agree bit for bit.
     #[inline]
     fn external_t(&self, id: PrimId, r: &PreparedRay) -> Real {
-        match self.prims.get(id as usize) {
-            Some(Prim::Ellipsoid(i)) => self.ellipsoids[*i as usize].0.t(r),
-            _ => Real::INFINITY,
-        }
+        self.prims
+            .get(id as usize)
+            .map_or(Real::INFINITY, |prim| self.prim_t(prim, r))
     }
 
     /// Distance to a primitive by PrimId order (brute force), +inf on a miss.

@@ -41,8 +41,8 @@ fn box_mesh(lo: Vec3, hi: Vec3) -> TriangleMesh {
 }
 
 /// A scene of random triangles, spheres, ellipsoids, boxes and planes placed by `xf`; also the
-/// boxes (in scene coordinates) and points on the ellipsoids' outlines (in the world) for
-/// rays to aim at.
+/// boxes (in scene coordinates) and points on or just off the ellipsoids' surfaces (in the
+/// world) for rays to aim at.
 fn random_scene(
     rng: &mut Rng,
     xf: Affine3A,
@@ -50,7 +50,7 @@ fn random_scene(
 ) -> (Geometry, Vec<(Vec3, Vec3)>, Vec<Vec3>) {
     let mut b = GeometryBuilder::new();
     let mut boxes = Vec::new();
-    let mut outline = Vec::new();
+    let mut surface = Vec::new();
     for _ in 0..2000 {
         let c = rng.vec_in_box(Vec3::splat(-10.0), Vec3::splat(10.0));
         let size = 10f32.powf(rng.range(-2.0, 0.5));
@@ -88,12 +88,10 @@ fn random_scene(
         let to_world = xf * Affine3A::from_mat3_translation(linear, c);
         let e = Ellipsoid::new(Sphere::new(Vec3::ZERO, r), to_world);
         b.ellipsoid(e);
-        // Points on the outline seen from a random side, and just outside it.
+        // Points on the surface, or within a relative 1e-5 of it on either side.
         for _ in 0..4 {
-            let n = rng.unit();
-            let along = rng.unit().cross(n).normalize_or_zero();
-            let p = to_world.transform_point3(along * r * (1.0 + rng.range(-1e-5, 1e-5)));
-            outline.push(p);
+            let p = to_world.transform_point3(rng.unit() * r * (1.0 + rng.range(-1e-5, 1e-5)));
+            surface.push(p);
         }
     }
     for _ in 0..40 {
@@ -129,7 +127,7 @@ fn random_scene(
         xf.transform_point3(Vec3::new(0.0, 0.0, 15.0)),
         Vec3::new(0.2, -0.3, -1.0),
     ));
-    (b.build(), boxes, outline)
+    (b.build(), boxes, surface)
 }
 
 /// Rays of many kinds in scene coordinates (before `xf`).
@@ -213,9 +211,10 @@ fn bvh_matches_brute_force_at_all_scales() {
     for (ci, (scale, offset)) in configs.into_iter().enumerate() {
         let mut rng = Rng::new(1000 + ci as u64);
         let xf = place(scale, offset);
-        let (g, boxes, outline) = random_scene(&mut rng, xf, scale);
-        // World rays grazing the ellipsoids: aimed at their outlines from anywhere.
-        let grazing: Vec<Ray> = outline
+        let (g, boxes, surface) = random_scene(&mut rng, xf, scale);
+        // World rays aimed at points on or just off the ellipsoids' surfaces, from anywhere:
+        // with the ellipsoids' exact boxes instead of `padded_bounds`, some of them disagree.
+        let at_surface: Vec<Ray> = surface
             .iter()
             .map(|&p| {
                 let o = xf.transform_point3(rng.vec_in_box(Vec3::splat(-12.0), Vec3::splat(12.0)));
@@ -232,7 +231,7 @@ fn bvh_matches_brute_force_at_all_scales() {
             origin: xf.transform_point3(ray.origin),
             dir: ray.dir,
         });
-        for ray in scene_rays.chain(grazing) {
+        for ray in scene_rays.chain(at_surface) {
             let a = g.intersect(&ray);
             let b = g.intersect_brute_force(&ray);
             assert!(
