@@ -46,7 +46,7 @@ fn editing_a_material_rebuilds_materials_only() {
         .get_mut::<SurfaceMaterial>(e)
         .unwrap()
         .material
-        .ambient = Vec3::new(0.0, 1.0, 0.0);
+        .ambient = glam::DVec3::new(0.0, 1.0, 0.0);
     let after_frame = render(&mut world);
     let c = counts(&world);
     assert_eq!(
@@ -82,14 +82,14 @@ fn editing_a_light_or_the_ambient_rebuilds_only_that() {
     let mut world = world_of(&scene("point.ron"));
     render(&mut world);
     let e = first::<PointLight>(&mut world);
-    world.get_mut::<PointLight>(e).unwrap().0.color = Vec3::ONE;
+    world.get_mut::<PointLight>(e).unwrap().0.color = glam::DVec3::ONE;
     render(&mut world);
     let c = counts(&world);
     assert_eq!(
         (c.geometry, c.materials, c.lights, c.camera, c.frames),
         (1, 1, 2, 1, 2)
     );
-    world.resource_mut::<Ambient>().0 = Vec3::splat(0.5);
+    world.resource_mut::<Ambient>().0 = glam::DVec3::splat(0.5);
     render(&mut world);
     let c = counts(&world);
     assert_eq!(
@@ -127,7 +127,9 @@ fn resizing_the_camera_renders_a_new_size() {
 /// few objects (binary search) and with many (a table).
 #[test]
 fn every_primitive_maps_to_its_own_object() {
-    use lumen_geometry::{Sphere, Triangle, TriangleMesh};
+    use glam::DVec3;
+    use lumen_geometry::double::{Sphere, Triangle};
+    use lumen_geometry::TriangleMesh;
     use lumen_render::RenderGeometry;
     use std::sync::Arc;
     let mut world = World::new();
@@ -137,12 +139,12 @@ fn every_primitive_maps_to_its_own_object() {
         indices: vec![[0, 1, 2], [0, 2, 3]],
     };
     let shapes = [
-        Shape::Sphere(Sphere::new(Vec3::ZERO, 1.0)),
+        Shape::Sphere(Sphere::new(DVec3::ZERO, 1.0)),
         Shape::Mesh(Arc::new(TriangleMesh::default())),
         Shape::Mesh(Arc::new(quad)),
-        Shape::Triangle(Triangle::new(Vec3::ZERO, Vec3::X, Vec3::X * 2.0)),
+        Shape::Triangle(Triangle::new(DVec3::ZERO, DVec3::X, DVec3::X * 2.0)),
         Shape::Mesh(Arc::new(TriangleMesh::default())),
-        Shape::Sphere(Sphere::new(Vec3::X * 3.0, 1.0)),
+        Shape::Sphere(Sphere::new(DVec3::X * 3.0, 1.0)),
     ];
     // Worked by hand: sphere, no faces, two faces, one (degenerate) triangle, none, sphere.
     let per_object = [1, 0, 2, 1, 0, 1];
@@ -151,7 +153,7 @@ fn every_primitive_maps_to_its_own_object() {
         let all: Vec<Shape> = (0..repeats).flat_map(|_| shapes.clone()).collect();
         let entities: Vec<Entity> = all.iter().map(|s| world.spawn(s.clone()).id()).collect();
         let objects = entities.iter().zip(&all).map(|(e, s)| (*e, s, None, None));
-        let g = RenderGeometry::extract(objects);
+        let g = RenderGeometry::extract(objects, DVec3::ZERO);
         let mut prim = 0;
         for (object, &count) in per_object.iter().cycle().take(all.len()).enumerate() {
             assert_eq!(g.prims_of(object as u32), prim..prim + count);

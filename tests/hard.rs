@@ -17,7 +17,7 @@ use lumen_geometry::Ray;
 use lumen_render::{probe, trace, Frame, Precision, RenderOptions, RenderSettings};
 use lumen_scene::format;
 
-use crate::util::{render, root, with_view, world_from_text, world_of};
+use crate::util::{project, relative, render, root, with_view, world_from_text, world_of};
 
 // ---------------------------------------------------------------------------------------------
 // The f64 reference.
@@ -82,8 +82,8 @@ struct Reference {
     scale: f64,
 }
 
-fn d3(t: (f32, f32, f32)) -> DVec3 {
-    DVec3::new(t.0 as f64, t.1 as f64, t.2 as f64)
+fn d3(t: (f64, f64, f64)) -> DVec3 {
+    DVec3::new(t.0, t.1, t.2)
 }
 
 /// `max(0, x)^e` as the contract defines it (0 for x ≤ 0, including e = 0).
@@ -114,8 +114,8 @@ impl Reference {
                 ambient: d3(m.ambient),
                 diffuse: d3(m.diffuse),
                 specular: d3(m.specular),
-                k_spec: m.k_spec as f64,
-                k_trans: m.k_trans as f64,
+                k_spec: m.k_spec,
+                k_trans: m.k_trans,
             }
         };
         let objects = scene
@@ -127,7 +127,7 @@ impl Reference {
                     radius,
                     material: m,
                     ..
-                } => (Shape::Sphere(d3(*center), *radius as f64), material(m)),
+                } => (Shape::Sphere(d3(*center), *radius), material(m)),
                 format::Object::Plane {
                     point,
                     normal,
@@ -180,8 +180,8 @@ impl Reference {
                     lo: d3(*direction).normalize(),
                     color: d3(*color),
                     att: d3(*attenuation),
-                    cos_cutoff: (*cutoff as f64).to_radians().cos(),
-                    exponent: 128.0 * *drop_off as f64,
+                    cos_cutoff: cutoff.to_radians().cos(),
+                    exponent: 128.0 * *drop_off,
                 },
             })
             .collect();
@@ -495,7 +495,9 @@ fn compare(world: &World, reference: &Reference) -> Comparison {
             let ray = cam.pixel_ray(i, j);
             let got = trace(view, &ray);
             let dir = ray.dir.as_dvec3().normalize();
-            (ray.origin.as_dvec3(), dir, got.object, got.value.as_dvec3())
+            // The render's rays start at its anchor (the eye); the reference is in the world.
+            let origin = view.camera.anchor + ray.origin.as_dvec3();
+            (origin, dir, got.object, got.value.as_dvec3())
         })
     })
 }
@@ -517,7 +519,12 @@ fn compare_f64(name: &str, reference: &Reference) -> Comparison {
         compare_shots(cam.width(), cam.height(), reference, |i, j| {
             let ray = cam.pixel_ray(i, j);
             let got = lumen_render::double::trace(view, &ray);
-            (ray.origin, ray.dir, got.object, got.value)
+            (
+                view.camera.anchor + ray.origin,
+                ray.dir,
+                got.object,
+                got.value,
+            )
         })
     })
     .expect("the f64 render data")
@@ -643,7 +650,8 @@ fn camera_inside_sphere() {
 /// leaves the sphere inwards and crosses the far side: only the ambient 0.2 · 0.5 remains.
 #[test]
 fn shadow_ray_leaving_a_sphere() {
-    let world = check_reference("shadow_through_sphere", 0.0, F64_BOUND, 0.95, 300);
+    // The f32 rounding of the scene's 0.2 · 0.5 (the reference reads the decimals in f64).
+    let world = check_reference("shadow_through_sphere", 2e-9, F64_BOUND, 0.95, 300);
     with_view(&world, |view| {
         let cam = &view.camera.camera;
         let mut on_sphere = 0;
@@ -680,7 +688,7 @@ fn grazing_light() {
     with_view(&world, |view| {
         // The light travels towards +x, so the wall at x = -1 shadows x > -1; (-2, 0, 0.5) is lit.
         let cam = &view.camera.camera;
-        let (x, y) = cam.project(Vec3::new(-2.0, 0.0, 0.5)).unwrap();
+        let (x, y) = project(view.camera, Vec3::new(-2.0, 0.0, 0.5)).unwrap();
         let t = trace(view, &cam.pixel_ray(x as u32, y as u32));
         let sin = 0.001 / (1.0f64 + 1e-6).sqrt();
         let want = 0.1 + 10.0 * 0.8 * sin;
@@ -743,24 +751,27 @@ fn skinny(which: &[usize], precision: Precision) {
         match precision {
             Precision::F32 => with_view(&world, |view| {
                 let g = &view.geometry.geometry;
-                let ray = Ray::new(eye.as_vec3(), (p - eye).as_vec3());
+                // The render data are relative to the eye (their anchor).
+                let anchor = view.camera.anchor;
+                let ray = Ray::new((eye - anchor).as_vec3(), (p - eye).as_vec3());
                 let hit = g.intersect(&ray);
                 let brute = g.intersect_brute_force(&ray).map(|h| h.prim);
                 (
                     hit.map(|h| view.geometry.object_of(h.prim) as usize),
-                    ray.origin.as_dvec3(),
+                    anchor + ray.origin.as_dvec3(),
                     ray.dir.as_dvec3().normalize(),
                     format!("hit {:?}, brute force {brute:?}", hit.map(|h| h.prim)),
                 )
             }),
             Precision::F64 => lumen_render::double::with_view(&wide, |view| {
                 let g = &view.geometry.geometry;
-                let ray = lumen_geometry::double::Ray::new(eye, p - eye);
+                let anchor = view.camera.anchor;
+                let ray = lumen_geometry::double::Ray::new(eye - anchor, p - eye);
                 let hit = g.intersect(&ray);
                 let brute = g.intersect_brute_force(&ray).map(|h| h.prim);
                 (
                     hit.map(|h| view.geometry.object_of(h.prim) as usize),
-                    ray.origin,
+                    anchor + ray.origin,
                     ray.dir,
                     format!("hit {:?}, brute force {brute:?}", hit.map(|h| h.prim)),
                 )
@@ -768,7 +779,9 @@ fn skinny(which: &[usize], precision: Precision) {
             .expect("the f64 render data"),
         }
     };
-    let eye = with_view(&world, |view| view.camera.camera.eye().as_dvec3());
+    let eye = with_view(&world, |view| {
+        view.camera.anchor + view.camera.camera.eye().as_dvec3()
+    });
     let mut misses = 0;
     let mut shots = 0;
     for (k, (a, b, c)) in NEEDLES.iter().enumerate() {
@@ -843,7 +856,8 @@ fn degenerate_triangles() {
         ]
         .iter()
         .filter(|p| {
-            g.intersect(&Ray::new(eye, **p - eye))
+            let p = relative(view.camera, p.as_dvec3());
+            g.intersect(&Ray::new(eye, p - eye))
                 .is_some_and(|h| view.geometry.object_of(h.prim) < 6)
         })
         .count()
@@ -925,14 +939,14 @@ fn surfaces_1e_4_apart() {
         let mut under = 0;
         let mut worst: f64 = 0.0;
         for (x, z) in [(0.0, 0.0), (0.1, -0.2), (-0.1, 0.1), (0.0, 0.3)] {
-            let (px, py) = cam.project(Vec3::new(x, 0.0, z)).unwrap();
+            let (px, py) = project(view.camera, Vec3::new(x, 0.0, z)).unwrap();
             let t = trace(view, &cam.pixel_ray(px as u32, py as u32));
             assert_eq!(t.object, Some(0), "the floor is seen from below");
             assert_eq!(t.occluded_lights, 1);
             worst = worst.max((t.value.x as f64 - 0.1).abs());
             under += 1;
         }
-        let (px, py) = cam.project(Vec3::new(0.0, 0.0, -0.8)).unwrap();
+        let (px, py) = project(view.camera, Vec3::new(0.0, 0.0, -0.8)).unwrap();
         let open = trace(view, &cam.pixel_ray(px as u32, py as u32));
         worst = worst.max((open.value.x as f64 - 0.7).abs());
         println!("  surfaces_1e-4_apart: {under} points under the lid, one beside it");
@@ -995,7 +1009,7 @@ fn spot_cutoff_0() {
     }
     with_view(&world, |view| {
         let p = probe(view, ci, cj);
-        assert_eq!(p.trace.hit.unwrap().point, Vec3::ZERO);
+        assert_eq!(p.point, Some(DVec3::ZERO));
         assert_eq!(p.lights[0].eval.sample.unwrap().spot, 1.0);
     });
     report("spot_cutoff_0", worst, 1e-6);
@@ -1007,22 +1021,22 @@ fn spot_cutoff_90() {
     check_reference("spot_cutoff_90", 1e-5, F64_BOUND, 0.95, 1600);
 }
 
-/// Exactly on the cone's boundary: ld · lo == cos(CO) in f32 (checked from the probe), which is
-/// inside (SP = 1 with DO = 0): 0.1 + 0.8 · c with c = cos(60°) = 0.49999997. One f32 step
-/// further out the point is outside (0.1); one step in, inside.
+/// On the cone's boundary: the spot at height 0.5 with cutoff 60° (cos = 0.5) lights the floor
+/// point (x, 0, 0) for x <= sqrt(0.75). The camera moves across the boundary in steps of a few
+/// f32 ulps of x; at every step the renderer's decision follows the contract's rule on its own
+/// values (inside when ld·lo >= cos(CO), then SP = 1: 0.1 + 0.8·cos, else 0.1), and both sides
+/// are seen, the last steps within an ulp of the boundary.
 #[test]
 fn spot_cutoff_boundary() {
     let path = hard_path("spot_boundary");
     let text = std::fs::read_to_string(&path).unwrap();
-    let c = 60f32.to_radians().cos();
-    let c64 = c as f64;
+    let boundary = 0.75f64.sqrt();
     let mut worst: f64 = 0.0;
-    for (x, inside) in [
-        ("0.86602545", Some(true)),
-        ("0.8660253", Some(true)),
-        ("0.86602557", Some(false)),
-    ] {
-        let scene = text.replace("0.86602545", x);
+    let (mut inside, mut outside) = (0, 0);
+    let mut nearest = f64::INFINITY;
+    for k in -40i32..=40 {
+        let x = boundary + f64::from(k) * 2.5e-8;
+        let scene = text.replace("0.86602545", &format!("{x}"));
         let mut world = world_from_text(&scene);
         let frame = render(&mut world);
         assert_finite("spot_boundary", &frame);
@@ -1030,27 +1044,32 @@ fn spot_cutoff_boundary() {
             let lumen_shading::Light::Spot(spot) = view.lights[0] else {
                 panic!("a spot")
             };
-            assert_eq!(spot.position.y, c, "the file holds c exactly");
             let p = probe(view, 1, 1);
             let sample = p.lights[0].eval.sample.unwrap();
             let dot = sample.ld.dot(spot.direction);
-            if x == "0.86602545" {
-                assert_eq!(dot, spot.cos_cutoff, "exactly on the boundary");
+            let lit = dot >= spot.cos_cutoff;
+            assert_eq!(sample.spot, if lit { 1.0 } else { 0.0 }, "x = {x}: SP");
+            let hit = p.point.unwrap();
+            let cos = 0.5 / (hit - DVec3::new(0.0, 0.5, 0.0)).length();
+            let want = if lit { 0.1 + 0.8 * cos } else { 0.1 };
+            worst = worst.max((f64::from(p.trace.value.x) - want).abs());
+            if lit {
+                inside += 1;
+            } else {
+                outside += 1;
             }
-            let hit = p.trace.hit.unwrap().point.as_dvec3();
-            let d = (hit - DVec3::new(0.0, c64, 0.0)).length();
-            let cos = c64 / d;
-            let want = match inside {
-                Some(true) => 0.1 + 0.8 * cos,
-                _ => 0.1,
-            };
-            println!(
-                "  spot_boundary x = {x}: ld·lo = {dot:?}, cos(CO) = {:?}, value {}",
-                spot.cos_cutoff, p.trace.value.x
-            );
-            worst = worst.max((p.trace.value.x as f64 - want).abs());
+            nearest = nearest.min((f64::from(dot) - f64::from(spot.cos_cutoff)).abs());
         });
     }
+    println!("  spot_boundary: {inside} steps inside, {outside} outside, nearest |ld·lo - cos(CO)| {nearest:.1e}");
+    assert!(
+        inside > 10 && outside > 10,
+        "{inside} inside, {outside} outside"
+    );
+    assert!(
+        nearest <= 6e-8,
+        "no step within an ulp of the boundary: {nearest}"
+    );
     report("spot_cutoff_boundary", worst, 1e-6);
 }
 
@@ -1213,10 +1232,11 @@ fn probe_edges_and_vertices(
             {
                 // 0.5 away: the scene's meshes are 1.25 apart, so no other mesh is in the way.
                 let origin = *p + 0.5 * *u;
-                let ray = Ray::new(origin.as_vec3(), (-*u).as_vec3());
+                let ray = Ray::new(relative(view.camera, origin), (-*u).as_vec3());
                 rays += 1;
+                let anchor = view.camera.anchor;
                 let good = |h: Option<lumen_geometry::Hit>| {
-                    h.is_some_and(|h| (h.point.as_dvec3() - *p).length() < 1e-4 * size)
+                    h.is_some_and(|h| (anchor + h.point.as_dvec3() - *p).length() < 1e-4 * size)
                 };
                 misses += !good(g.intersect(&ray)) as usize;
                 brute += !good(g.intersect_brute_force(&ray)) as usize;
@@ -1290,9 +1310,9 @@ fn every_hard_scene_is_nan_free() {
 fn scale_scene(s: f64, o: DVec3) -> String {
     let p = |x: f64, y: f64, z: f64| {
         let q = o + s * DVec3::new(x, y, z);
-        format!("({:?}, {:?}, {:?})", q.x as f32, q.y as f32, q.z as f32)
+        format!("({:?}, {:?}, {:?})", q.x, q.y, q.z)
     };
-    let r = |x: f64| format!("{:?}", (s * x) as f32);
+    let r = |x: f64| format!("{:?}", s * x);
     format!(
         r#"Scene(
     camera: (eye: {eye}, look_at: {look}, fov_y: 40.0, width: 96, height: 72),
@@ -1452,8 +1472,7 @@ fn scaled_scenes_render_the_same_image() {
     assert!(failures.is_empty(), "variants off: {failures:?}");
 }
 
-/// The scene moved 1e5 away (camera included; every coordinate stays exact in f32) must give
-/// the same image within the same bound. (It once did not: sphere normals were computed from
+/// The scene moved 1e5 away (camera included) must give the same image within the same bound. (It once did not: sphere normals were computed from
 /// the absolute hit point, off by ~ulp(1e5)/r = 1.2e-2; now they come from the centre-relative
 /// origin and the image is identical.)
 #[test]
@@ -1463,4 +1482,130 @@ fn moved_scenes_render_the_same_image() {
         ("moved 1e5 along x", 1.0, DVec3::new(1e5, 0.0, 0.0)),
     ]);
     assert!(failures.is_empty(), "variants off: {failures:?}");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Far from the origin (issue 19): render data relative to the eye.
+// ---------------------------------------------------------------------------------------------
+
+/// Spheres, a triangle, a floor and two lights about 1e6 from the origin, decimals f32 cannot
+/// hold there: against the analytic reference as close as at the origin.
+#[test]
+fn far_1e6() {
+    check_reference("far_1e6", 1e-4, F64_BOUND, 0.8, 2000);
+}
+
+/// The same scene about 1e7 from the origin (f32 spacing 1 there, 2 on the y axis).
+#[test]
+fn far_1e7() {
+    check_reference("far_1e7", 1e-4, F64_BOUND, 0.8, 2000);
+}
+
+/// The f32 image of a hard scene against its f64 image, pixel by pixel where both hit the
+/// same object: the largest channel difference and the pixels whose object differs.
+fn f32_against_f64(name: &str) -> (f64, usize, usize) {
+    let mut single = world_of(&hard_path(name));
+    let mut wide = world_of(&hard_path(name));
+    wide.insert_resource(RenderSettings {
+        options: RenderOptions {
+            precision: Precision::F64,
+            ..Default::default()
+        },
+    });
+    let (a, b) = (render(&mut single), render(&mut wide));
+    assert_finite(name, &a);
+    let objects = |world: &World| {
+        with_view(world, |view| {
+            let cam = &view.camera.camera;
+            (0..cam.height())
+                .flat_map(|j| (0..cam.width()).map(move |i| (i, j)))
+                .map(|(i, j)| trace(view, &cam.pixel_ray(i, j)).object)
+                .collect::<Vec<_>>()
+        })
+    };
+    let wide_objects: Vec<Option<u32>> = lumen_render::double::with_view(&wide, |view| {
+        let cam = &view.camera.camera;
+        (0..cam.height())
+            .flat_map(|j| (0..cam.width()).map(move |i| (i, j)))
+            .map(|(i, j)| lumen_render::double::trace(view, &cam.pixel_ray(i, j)).object)
+            .collect()
+    })
+    .expect("the f64 render data");
+    let mut worst = 0.0f64;
+    let mut mismatches = 0;
+    let mut hits = 0;
+    for ((p, q), (o, w)) in a
+        .pixels
+        .iter()
+        .zip(&b.pixels)
+        .zip(objects(&single).iter().zip(&wide_objects))
+    {
+        if o != w {
+            mismatches += 1;
+            continue;
+        }
+        hits += usize::from(o.is_some());
+        worst = worst.max((*p - *q).abs().max_element() as f64);
+    }
+    (worst, mismatches, hits)
+}
+
+/// A closed cube whose OBJ coordinates are themselves about 1e6 from their origin: its
+/// vertices are read again in f64 relative to a point near it, so f32 keeps its shape. Read as
+/// plain f32 they would be up to 0.125 off (3 % of the cube). Compared with the same cube from
+/// `cube.obj` moved there by a transform, exact in the scene's f64.
+#[test]
+fn far_mesh() {
+    let path = hard_path("far_mesh");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let moved = text.replace(
+        r#"Mesh(path: "far_cube.obj", material: "m")"#,
+        r#"Mesh(path: "cube.obj", material: "m", transform: (translate: (1234567.125, -2345678.3, 3456789.7)))"#,
+    );
+    assert_ne!(moved, text);
+    let mut far = world_of(&path);
+    let mut twin = match lumen_scene::parse(&moved, &hard_path("far_mesh_twin")) {
+        Ok(d) => d.to_world(),
+        Err(e) => panic!("{e}"),
+    };
+    let (a, b) = (render(&mut far), render(&mut twin));
+    let hit = |w: &World| {
+        with_view(w, |view| {
+            let cam = &view.camera.camera;
+            (0..cam.height())
+                .flat_map(|j| (0..cam.width()).map(move |i| (i, j)))
+                .map(|(i, j)| trace(view, &cam.pixel_ray(i, j)).object.is_some())
+                .collect::<Vec<_>>()
+        })
+    };
+    let (ha, hb) = (hit(&far), hit(&twin));
+    let mismatches = ha.iter().zip(&hb).filter(|(x, y)| x != y).count();
+    let hits = ha.iter().filter(|h| **h).count();
+    let worst = a
+        .pixels
+        .iter()
+        .zip(&b.pixels)
+        .zip(ha.iter().zip(&hb))
+        .filter(|(_, (x, y))| x == y)
+        .map(|((p, q), _)| (*p - *q).abs().max_element() as f64)
+        .fold(0.0, f64::max);
+    println!("  far_mesh: {hits} hits, {mismatches} pixels hit in one and missed in the other");
+    assert!(hits > 500, "too few hits: {hits}");
+    assert!(mismatches <= 2, "{mismatches} silhouette pixels differ");
+    report("far_mesh", worst, 1e-4);
+}
+
+/// A sphere of radius 0.01 seen from 100 units away (0.02° field of view), itself 1e5 from
+/// the origin: only its position relative to the eye matters, which f32 holds to 0.08 % of
+/// its radius; the silhouette may move by that much, the shading stays within 1e-3.
+#[test]
+fn tiny_far() {
+    let (worst, mismatches, hits) = f32_against_f64("tiny_far");
+    println!("  tiny_far: {hits} hits, {mismatches} pixels whose object differs in f32 and f64");
+    assert!(hits > 300, "too few hits: {hits}");
+    assert!(
+        mismatches <= 4,
+        "{mismatches} pixels hit another object in f32"
+    );
+    report("tiny_far", worst, 1e-3);
 }

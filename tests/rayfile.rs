@@ -194,13 +194,13 @@ fn a_sphere_scaled_non_uniformly_is_hit_where_the_ellipsoid_is() {
 
 #[test]
 fn editing_the_affine_component_moves_the_object() {
-    use glam::{Affine3A, Vec3};
+    use glam::{DAffine3, DVec3, Vec3};
     use lumen_scene::format::{Camera, Material, Scene};
     let scene = Scene::builder()
         .camera(Camera::new([0.0, 0.0, 0.0], [0.0, 0.0, -1.0], 30.0, 4, 4))
         .material("m", Material::new().emission([1.0, 1.0, 1.0]))
         .sphere([0.0, 0.0, 0.0], 1.0, "m")
-        .transformed(Affine3A::from_translation(Vec3::new(0.0, 0.0, -5.0)))
+        .transformed(DAffine3::from_translation(DVec3::new(0.0, 0.0, -5.0)))
         .build();
     let mut world = lumen_scene::check(&scene, Path::new("built.ron"))
         .unwrap()
@@ -215,8 +215,8 @@ fn editing_the_affine_component_moves_the_object() {
     // Stretch it along z: the near pole moves from z = -4 to z = -2.
     let mut q = world.query::<&mut lumen_scene::Affine>();
     for mut a in q.iter_mut(&mut world) {
-        a.0 = Affine3A::from_translation(Vec3::new(0.0, 0.0, -5.0))
-            * Affine3A::from_scale(Vec3::new(1.0, 1.0, 3.0));
+        a.0 = DAffine3::from_translation(DVec3::new(0.0, 0.0, -5.0))
+            * DAffine3::from_scale(DVec3::new(1.0, 1.0, 3.0));
     }
     lumen_render::run(&mut world);
     // (1/3 is not exact in f32: within a few ulps of 2.)

@@ -29,7 +29,7 @@ fn every_shipped_scene_renders() {
             "{}",
             path.display()
         );
-        let background = world.resource::<lumen_scene::Background>().0;
+        let background = world.resource::<lumen_scene::Background>().0.as_vec3();
         let covered = frame.pixels.iter().filter(|p| **p != background).count();
         assert!(
             covered > frame.pixels.len() / 4,
@@ -97,7 +97,7 @@ fn point_light_attenuation_on_the_floor() {
         with_view(&world, |view| {
             let t = trace(view, &view.camera.camera.pixel_ray(i, j));
             let hit = t.hit.expect("the floor is hit");
-            let want = expected(hit.point.as_dvec3()) as f32;
+            let want = expected(view.camera.anchor + hit.point.as_dvec3()) as f32;
             assert_close(t.value, Vec3::splat(want), 1e-5);
         });
     }
@@ -133,7 +133,8 @@ fn spot_cone_and_drop_off() {
         let (i, j) = pixel_of(&world, p);
         with_view(&world, |view| {
             let t = trace(view, &view.camera.camera.pixel_ray(i, j));
-            let want = expected(t.hit.expect("floor").point.as_dvec3()) as f32;
+            let at = view.camera.anchor + t.hit.expect("floor").point.as_dvec3();
+            let want = expected(at) as f32;
             assert_close(t.value, Vec3::splat(want), 1e-5);
         });
     }
@@ -154,7 +155,7 @@ fn thin_pane_lit_from_behind() {
     with_view(&world, |view| {
         let cam = &view.camera.camera;
         let t = trace(view, &cam.pixel_ray(i, j));
-        let p = t.hit.expect("pane").point.as_dvec3();
+        let p = view.camera.anchor + t.hit.expect("pane").point.as_dvec3();
         let cos = (p - light).normalize().z;
         let md = DVec3::new(0.9, 0.8, 0.6);
         let want = (DVec3::splat(0.025) + 0.5 * md * cos).as_vec3();
@@ -229,7 +230,7 @@ fn ray_from_inside_a_sphere() {
     with_view(&world, |view| {
         let t = trace(view, &view.camera.camera.pixel_ray(2, 2));
         let hit = t.hit.unwrap();
-        assert_close(hit.point, Vec3::new(0.0, 0.0, -2.0), 1e-6);
+        assert_close(hit.point, Vec3::new(0.0, 0.0, -2.5), 1e-6); // relative to the eye at z = 0.5
         assert!((hit.t - 2.5).abs() < 1e-6);
     });
     assert_close(frame.pixel(2, 2), Vec3::splat(0.75), 1e-6);

@@ -83,9 +83,22 @@ pub fn with_view<R>(world: &World, f: impl FnOnce(&SceneView<'_>) -> R) -> R {
 
 /// The pixel whose centre is nearest to the projection of world point `p`.
 pub fn pixel_of(world: &World, p: Vec3) -> (u32, u32) {
-    let cam = &world.resource::<RenderCamera>().camera;
-    let (x, y) = cam.project(p).expect("point in front of the camera");
+    let (x, y) =
+        project(world.resource::<RenderCamera>(), p).expect("point in front of the camera");
     (x.floor() as u32, y.floor() as u32)
+}
+
+/// Projects world point `p` to image coordinates with the render's camera, whose data are
+/// relative to the eye.
+pub fn project(camera: &RenderCamera, p: Vec3) -> Option<(f32, f32)> {
+    camera
+        .camera
+        .project((p.as_dvec3() - camera.anchor).as_vec3())
+}
+
+/// A world point in the render's eye-relative coordinates.
+pub fn relative(camera: &RenderCamera, p: glam::DVec3) -> Vec3 {
+    (p - camera.anchor).as_vec3()
 }
 
 /// Asserts that two colours agree to `tol` per channel.

@@ -160,6 +160,18 @@ fn v3(v: Vec3) -> String {
     format!("[{}, {}, {}]", num(v.x), num(v.y), num(v.z))
 }
 
+/// A world-space f64 vector as a JSON array.
+fn d3(v: glam::DVec3) -> String {
+    let n = |x: f64| {
+        if x.is_finite() {
+            format!("{x}")
+        } else {
+            format!("\"{x}\"")
+        }
+    };
+    format!("[{}, {}, {}]", n(v.x), n(v.y), n(v.z))
+}
+
 /// A JSON number; non-finite values (which JSON lacks) become strings.
 fn num(x: f32) -> String {
     if x.is_finite() {
@@ -201,7 +213,7 @@ pub fn probe_json(world: &World, lights: &[Light], p: &Probe) -> String {
     let _ = writeln!(
         s,
         "  \"ray\": {{ \"origin\": {}, \"direction\": {} }},",
-        v3(p.ray.origin),
+        d3(p.origin),
         v3(p.ray.dir)
     );
     match (t.hit, t.object) {
@@ -211,7 +223,7 @@ pub fn probe_json(world: &World, lights: &[Light], p: &Probe) -> String {
                 "  \"hit\": {{ \"t\": {}, \"object\": {}, \"object_index\": {o}, \"P\": {}, \"n\": {}, \"flipped\": {}, \"v\": {} }},",
                 num(hit.t),
                 json_str(&object_name(world, o)),
-                v3(hit.point),
+                d3(p.point.unwrap_or(hit.point.as_dvec3())),
                 v3(t.normal),
                 t.flipped,
                 v3(p.ray.dir)
@@ -286,17 +298,13 @@ pub fn probe_text(world: &World, lights: &[Light], p: &Probe) -> String {
     let t = &p.trace;
     let mut s = String::new();
     let _ = writeln!(s, "pixel ({}, {})", p.pixel.0, p.pixel.1);
-    let _ = writeln!(
-        s,
-        "ray   origin {}  direction v = {}",
-        p.ray.origin, p.ray.dir
-    );
+    let _ = writeln!(s, "ray   origin {}  direction v = {}", p.origin, p.ray.dir);
     let (Some(hit), Some(o)) = (t.hit, t.object) else {
         let _ = writeln!(s, "miss: background {}", t.value);
         return s;
     };
     let _ = writeln!(s, "hit   {} at t = {}", object_name(world, o), hit.t);
-    let _ = writeln!(s, "      P = {}", hit.point);
+    let _ = writeln!(s, "      P = {}", p.point.unwrap_or(hit.point.as_dvec3()));
     let flipped = if t.flipped {
         " (flipped to face the ray: back side)"
     } else {

@@ -41,6 +41,12 @@ pub(crate) fn narrow3(v: glam::DVec3) -> Vec3 {
     v
 }
 
+/// An f64 matrix in this precision (rounded to f32 in the f32 path).
+#[inline(always)]
+pub(crate) fn narrow_mat3(m: glam::DMat3) -> Mat3 {
+    m
+}
+
 /// `a·b - c·d` to within about one ulp, sign included unless the exact value is within an ulp
 /// of zero (Kahan's algorithm: the rounding error of `c·d` is recovered with a fused multiply-add).
 #[inline]

@@ -37,6 +37,12 @@ pub(crate) fn narrow3(v: glam::DVec3) -> Vec3 {
     v.as_vec3()
 }
 
+/// An f64 matrix in this precision (rounded to f32 in the f32 path).
+#[inline(always)]
+pub(crate) fn narrow_mat3(m: glam::DMat3) -> Mat3 {
+    glam::Mat3A::from(m.as_mat3())
+}
+
 /// `a·b - c·d` with its sign exact: f32 products are exact in f64.
 #[inline]
 pub(crate) fn diff_of_products(a: Real, b: Real, c: Real, d: Real) -> Real {

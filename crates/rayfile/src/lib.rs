@@ -64,7 +64,7 @@ use std::fmt;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
-use glam::{Affine3A, Mat3A, Vec3, Vec3A};
+use glam::{DAffine3, DMat3, DVec3};
 use lumen_scene::format::{Camera, Light, Material, Materials, Matrix, Object, Scene, Triple};
 
 mod lex;
@@ -156,7 +156,7 @@ pub fn load(path: &Path, options: Options) -> Result<RayScene, RayError> {
     let text = read(path, None)?;
     let mut reader = Reader::new(options);
     reader.stack.push(identity_of(path));
-    reader.file(&text, path, Affine3A::IDENTITY)?;
+    reader.file(&text, path, DAffine3::IDENTITY)?;
     reader.finish(path)
 }
 
@@ -165,7 +165,7 @@ pub fn load(path: &Path, options: Options) -> Result<RayScene, RayError> {
 pub fn parse(text: &str, origin: &Path, options: Options) -> Result<RayScene, RayError> {
     let mut reader = Reader::new(options);
     reader.stack.push(identity_of(origin));
-    reader.file(text, origin, Affine3A::IDENTITY)?;
+    reader.file(text, origin, DAffine3::IDENTITY)?;
     reader.finish(origin)
 }
 
@@ -241,11 +241,11 @@ struct Reader {
 struct Directive<'t, 'a> {
     token: &'t Token<'a>,
     flags: Vec<(&'t Token<'a>, Option<&'t Token<'a>>)>,
-    numbers: Vec<f32>,
+    numbers: Vec<f64>,
     /// Where the numbers start (for count messages).
     numbers_at: &'t Token<'a>,
     /// Words read as the number they start with (`1s.0` as 1).
-    malformed: Vec<(&'t Token<'a>, f32)>,
+    malformed: Vec<(&'t Token<'a>, f64)>,
 }
 
 impl Directive<'_, '_> {
@@ -277,18 +277,18 @@ impl Directive<'_, '_> {
 
 /// The longest prefix of `word` that is a finite number, as C's `atof` reads it (`None`
 /// unless the word starts like a number).
-fn leading_number(word: &str) -> Option<f32> {
+fn leading_number(word: &str) -> Option<f64> {
     if !word.starts_with(|c: char| c.is_ascii_digit() || "+-.".contains(c)) {
         return None;
     }
     (1..word.len())
         .rev()
         .filter_map(|end| word.get(..end))
-        .find_map(|prefix| prefix.parse::<f32>().ok().filter(|x| x.is_finite()))
+        .find_map(|prefix| prefix.parse::<f64>().ok().filter(|x| x.is_finite()))
 }
 
 fn is_number(t: &str) -> bool {
-    t.parse::<f32>().is_ok()
+    t.parse::<f64>().is_ok()
 }
 
 /// Groups the tokens into directives.
@@ -374,7 +374,7 @@ fn directives<'t, 'a>(
         let mut numbers = Vec::with_capacity(number_part.len());
         let mut malformed = Vec::new();
         for t in number_part {
-            match t.text.parse::<f32>() {
+            match t.text.parse::<f64>() {
                 Ok(x) if x.is_finite() => numbers.push(x),
                 // Like C's atof, as the course's reader: the longest number the word starts with.
                 _ if leading_number(t.text).is_some() => {
@@ -409,23 +409,23 @@ enum Version {
     Fall2005,
 }
 
-fn v3(n: &[f32]) -> Triple {
+fn v3(n: &[f64]) -> Triple {
     (n[0], n[1], n[2])
 }
 
-fn vec(t: Triple) -> Vec3 {
-    Vec3::new(t.0, t.1, t.2)
+fn vec(t: Triple) -> DVec3 {
+    DVec3::new(t.0, t.1, t.2)
 }
 
-fn triple(v: Vec3) -> Triple {
+fn triple(v: DVec3) -> Triple {
     (v.x, v.y, v.z)
 }
 
 /// `Some(s)` if `m` is a rotation times the uniform scale `s > 0`.
-fn similarity_scale(m: Mat3A) -> Option<f32> {
+fn similarity_scale(m: DMat3) -> Option<f64> {
     let (x, y, z) = (m.x_axis, m.y_axis, m.z_axis);
     let s = x.length();
-    let tol = 1e-5 * s.max(f32::MIN_POSITIVE);
+    let tol = 1e-5 * s.max(f64::MIN_POSITIVE);
     let orthogonal =
         x.dot(y).abs() <= tol * s && x.dot(z).abs() <= tol * s && y.dot(z).abs() <= tol * s;
     let equal = (y.length() - s).abs() <= tol && (z.length() - s).abs() <= tol;
@@ -497,7 +497,7 @@ impl Reader {
     }
 
     /// Reads one file whose objects are placed by `base`.
-    fn file(&mut self, text: &str, file: &Path, base: Affine3A) -> Result<(), RayError> {
+    fn file(&mut self, text: &str, file: &Path, base: DAffine3) -> Result<(), RayError> {
         let tokens = lex::tokens(text).map_err(|(line, column)| RayError {
             file: file.to_path_buf(),
             line: Some(line),
@@ -507,7 +507,7 @@ impl Reader {
         let directives = directives(&tokens, file)?;
         let mut version = None;
         // The open groups: where each began and the transform inside it.
-        let mut groups: Vec<(&Token, Affine3A)> = Vec::new();
+        let mut groups: Vec<(&Token, DAffine3)> = Vec::new();
         let mut top = base;
         for d in &directives {
             let name = d.name();
@@ -543,7 +543,7 @@ impl Reader {
                 self.report(file, t, d.label(), &message)?;
             }
             let current = groups.last().map_or(top, |(_, m)| *m);
-            let set = |groups: &mut Vec<(&Token, Affine3A)>, top: &mut Affine3A, m: Affine3A| {
+            let set = |groups: &mut Vec<(&Token, DAffine3)>, top: &mut DAffine3, m: DAffine3| {
                 match groups.last_mut() {
                     Some((_, g)) => *g = m,
                     None => *top = m,
@@ -619,7 +619,7 @@ impl Reader {
                     self.object_flags(file, d)?;
                     let (c, r) = (vec(v3(&d.numbers[0..3])), d.numbers[3]);
                     let name = d.flag("-n").map(str::to_string);
-                    let object = if current == Affine3A::IDENTITY {
+                    let object = if current == DAffine3::IDENTITY {
                         Object::Sphere {
                             name,
                             center: triple(c),
@@ -677,7 +677,7 @@ impl Reader {
                         ));
                     }
                     let m = match d.numbers.len() {
-                        0 => Affine3A::IDENTITY,
+                        0 => DAffine3::IDENTITY,
                         16 => {
                             let n = &d.numbers;
                             if n[12] != 0.0 || n[13] != 0.0 || n[14] != 0.0 || n[15] != 1.0 {
@@ -686,11 +686,11 @@ impl Reader {
                                     d.label(), n[12], n[13], n[14], n[15]
                                 )));
                             }
-                            Affine3A::from_cols(
-                                Vec3A::new(n[0], n[4], n[8]),
-                                Vec3A::new(n[1], n[5], n[9]),
-                                Vec3A::new(n[2], n[6], n[10]),
-                                Vec3A::new(n[3], n[7], n[11]),
+                            DAffine3::from_cols(
+                                DVec3::new(n[0], n[4], n[8]),
+                                DVec3::new(n[1], n[5], n[9]),
+                                DVec3::new(n[2], n[6], n[10]),
+                                DVec3::new(n[3], n[7], n[11]),
                             )
                         }
                         _ => {
@@ -700,7 +700,7 @@ impl Reader {
                                 "no numbers (#translate, #rotate, #scale follow) or 16 (a 4x4 matrix)"
                             };
                             self.count(file, d, &[16], hint)?;
-                            Affine3A::IDENTITY
+                            DAffine3::IDENTITY
                         }
                     };
                     check_invertible(file, d, m)?;
@@ -718,14 +718,14 @@ impl Reader {
                         let axis = axis.try_normalize().ok_or_else(|| {
                             error(file, d.numbers_at, "#rotate: the axis must not be zero")
                         })?;
-                        Affine3A::from_axis_angle(axis, d.numbers[0].to_radians())
+                        DAffine3::from_axis_angle(axis, d.numbers[0].to_radians())
                     } else {
                         self.count(file, d, &[3], "x y z")?;
                         let v = vec(v3(&d.numbers));
                         if name == "#translate" {
-                            Affine3A::from_translation(v)
+                            DAffine3::from_translation(v)
                         } else {
-                            Affine3A::from_scale(v)
+                            DAffine3::from_scale(v)
                         }
                     };
                     check_invertible(file, d, m)?;
@@ -916,7 +916,7 @@ impl Reader {
 }
 
 /// Negative coefficients read as 0; all zero as constant 1.
-fn attenuation(n: &[f32]) -> Triple {
+fn attenuation(n: &[f64]) -> Triple {
     let a = (n[0].max(0.0), n[1].max(0.0), n[2].max(0.0));
     if a == (0.0, 0.0, 0.0) {
         (1.0, 0.0, 0.0)
@@ -925,7 +925,7 @@ fn attenuation(n: &[f32]) -> Triple {
     }
 }
 
-fn check_invertible(file: &Path, d: &Directive, m: Affine3A) -> Result<(), RayError> {
+fn check_invertible(file: &Path, d: &Directive, m: DAffine3) -> Result<(), RayError> {
     let det = m.matrix3.determinant();
     if det == 0.0 || !det.is_finite() {
         return Err(error(

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use glam::{Affine3A, Vec3};
+use glam::{DAffine3, DVec3};
 use lumen_rayfile::{load, parse, Options, RayScene};
 use lumen_scene::format::{Light, Object};
 
@@ -33,7 +33,7 @@ fn err(body: &str) -> String {
     .to_string()
 }
 
-fn close(a: (f32, f32, f32), b: (f32, f32, f32)) -> bool {
+fn close(a: (f64, f64, f64), b: (f64, f64, f64)) -> bool {
     (a.0 - b.0).abs() < 1e-5 && (a.1 - b.1).abs() < 1e-5 && (a.2 - b.2).abs() < 1e-5
 }
 
@@ -190,10 +190,10 @@ fn spheres_keep_a_matrix_only_when_they_become_ellipsoids() {
     else {
         panic!()
     };
-    let m = Affine3A::from_translation(Vec3::new(1.0, 2.0, 3.0))
-        * Affine3A::from_axis_angle(Vec3::new(1.0, 1.0, 0.0).normalize(), 30f32.to_radians())
-        * Affine3A::from_scale(Vec3::splat(2.0));
-    let want = m.transform_point3(Vec3::Y);
+    let m = DAffine3::from_translation(DVec3::new(1.0, 2.0, 3.0))
+        * DAffine3::from_axis_angle(DVec3::new(1.0, 1.0, 0.0).normalize(), 30f64.to_radians())
+        * DAffine3::from_scale(DVec3::splat(2.0));
+    let want = m.transform_point3(DVec3::Y);
     assert!(close(*center, (want.x, want.y, want.z)), "{center:?}");
     assert!((radius - 1.0).abs() < 1e-6);
     assert_eq!(*matrix, None);

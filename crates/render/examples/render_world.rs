@@ -8,11 +8,11 @@
 use std::path::PathBuf;
 
 use bevy_ecs::prelude::*;
-use glam::Vec3;
-use lumen_geometry::{Plane, Sphere};
+use glam::DVec3 as Vec3;
+use lumen_geometry::double::{Plane, Sphere};
 use lumen_render::{Frame, RebuildCounts};
 use lumen_scene::{Ambient, Background, Camera, DirectionalLight, Label, Shape, SurfaceMaterial};
-use lumen_shading::Material;
+use lumen_shading::double::Material;
 
 fn material(name: &str, colour: Vec3) -> SurfaceMaterial {
     SurfaceMaterial {
@@ -42,7 +42,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     });
     world.insert_resource(Ambient(Vec3::splat(0.1)));
     world.insert_resource(Background(Vec3::new(0.1, 0.1, 0.2)));
-    world.spawn(DirectionalLight(lumen_shading::DirectionalLight {
+    world.spawn(DirectionalLight(lumen_shading::double::DirectionalLight {
         direction: Vec3::new(-1.0, -2.0, -1.0).normalize(),
         color: Vec3::ONE,
     }));

@@ -1,11 +1,11 @@
 //! The pass in f64: the reference path behind `--precision f64`.
 //!
 //! The same source as [`crate::single`], over `lumen_geometry::double` and
-//! `lumen_shading::double`. The scene's f32 values (positions, colours, coefficients, and
-//! derived ones such as a spot light's cutoff cosine) are widened exactly; everything computed
-//! from them — camera rays, intersections, shadows, the five terms, sample averages — is f64,
-//! and the pixel is rounded to f32 only at the end. So the f32 and f64 images differ by the
-//! computation's rounding alone, which is what a reference has to measure.
+//! `lumen_shading::double`. The scene's values are f64 as the file gives them (mesh vertices,
+//! object-space f32 data, are widened exactly); everything computed from them — camera rays,
+//! intersections, shadows, the five terms, sample averages — is f64, relative to the camera's
+//! eye like the f32 path, and the pixel is rounded to f32 only at the end. So the f32 and f64
+//! images differ by the f32 path's rounding alone, which is what a reference has to measure.
 #![allow(clippy::useless_conversion, clippy::unnecessary_cast)]
 
 use lumen_geometry::double as geometry;
@@ -22,16 +22,22 @@ fn to_f32(v: Vec3) -> glam::Vec3 {
     v.as_vec3()
 }
 
-/// The scene's f32 vector, widened exactly.
+/// An f64 scene value in this precision (the identity here).
 #[inline(always)]
-fn real3(v: glam::Vec3) -> Vec3 {
-    v.as_dvec3()
+fn real(x: f64) -> Real {
+    x
 }
 
-/// The scene's f32 affine map, widened exactly.
+/// An f64 scene vector in this precision (the identity here).
 #[inline(always)]
-fn affine(m: glam::Affine3A) -> geometry::Affine {
-    geometry::affine(m)
+fn real3(v: glam::DVec3) -> Vec3 {
+    v
+}
+
+/// An f64 affine map in this precision (the identity here).
+#[inline(always)]
+fn affine(m: glam::DAffine3) -> geometry::Affine {
+    m
 }
 
 #[path = "kernel/data.rs"]
@@ -46,39 +52,44 @@ pub use trace::{
 
 use crate::RenderError;
 
-/// The f32 tables, camera and colours of a world, widened to f64: everything of a
-/// [`SceneView`] but the geometry.
-pub struct Widened {
+/// The f64 tables, camera and colours of a world: everything of a [`SceneView`] but the
+/// geometry, all relative to the camera's eye as the f32 data are.
+pub struct Widened<'a> {
     /// Materials by object.
-    pub materials: Vec<shading::Material>,
+    pub materials: &'a [shading::Material],
     /// Lights, in scene order.
-    pub lights: Vec<shading::Light>,
+    pub lights: &'a [shading::Light],
     /// The f64 camera, ambient and background.
     pub camera: RenderCamera,
 }
 
-impl Widened {
-    /// Widens the flat f32 data (a handful of values per object and light); `camera` gives
-    /// the scene's camera, `colours` the f32 [`crate::RenderCamera`] for ambient and background.
+impl<'a> Widened<'a> {
+    /// The f64 view of the world's tables; `camera` is the scene's camera and `colours` its
+    /// ambient light and background.
     pub fn new(
-        materials: &crate::RenderMaterials,
-        lights: &crate::RenderLights,
+        materials: &'a crate::RenderMaterials,
+        lights: &'a crate::RenderLights,
         camera: &lumen_scene::Camera,
-        colours: &crate::RenderCamera,
+        colours: (
+            Option<&lumen_scene::Ambient>,
+            Option<&lumen_scene::Background>,
+        ),
     ) -> Result<Self, RenderError> {
+        let ambient = colours.0.map_or(Vec3::ZERO, |a| a.0);
+        let background = colours.1.map_or(Vec3::ZERO, |b| b.0);
         Ok(Widened {
-            materials: materials.materials.iter().map(|&m| m.into()).collect(),
-            lights: lights.lights.iter().map(|&l| l.into()).collect(),
-            camera: RenderCamera::widen(camera, colours.ambient, colours.background)?,
+            materials: &materials.wide,
+            lights: &lights.wide,
+            camera: RenderCamera::of(camera, ambient, background)?,
         })
     }
 
     /// The view of these data over `geometry`.
-    pub fn view<'a>(&'a self, geometry: &'a RenderGeometry) -> SceneView<'a> {
+    pub fn view(&'a self, geometry: &'a RenderGeometry) -> SceneView<'a> {
         SceneView {
             geometry,
-            materials: &self.materials,
-            lights: &self.lights,
+            materials: self.materials,
+            lights: self.lights,
             camera: &self.camera,
         }
     }
@@ -90,36 +101,38 @@ pub fn with_view<R>(
     world: &bevy_ecs::world::World,
     f: impl FnOnce(&SceneView<'_>) -> R,
 ) -> Option<R> {
+    let colours = (world.get_resource(), world.get_resource());
     let widened = Widened::new(
         world.get_resource()?,
         world.get_resource()?,
         world.get_resource()?,
-        world.get_resource()?,
+        colours,
     )
     .ok()?;
     Some(f(&widened.view(world.get_resource()?)))
 }
 
 impl RenderCamera {
-    /// The f64 camera of the scene's camera, ambient light and background.
-    pub fn widen(
+    /// The f64 camera of the scene's camera, ambient light and background, at the eye.
+    pub fn of(
         c: &lumen_scene::Camera,
-        ambient: glam::Vec3,
-        background: glam::Vec3,
+        ambient: Vec3,
+        background: Vec3,
     ) -> Result<Self, RenderError> {
         let camera = geometry::PinholeCamera::new(
-            real3(c.eye),
-            real3(c.look_at),
-            real3(c.up),
-            f64::from(c.fov_y),
+            Vec3::ZERO,
+            c.look_at - c.eye,
+            c.up,
+            c.fov_y,
             c.width,
             c.height,
         )
         .map_err(|e| RenderError::Camera(e.to_string()))?;
         Ok(RenderCamera {
             camera,
-            ambient: real3(ambient),
-            background: real3(background),
+            ambient,
+            background,
+            anchor: c.eye,
         })
     }
 }

@@ -7,22 +7,23 @@
 //!
 //! ```
 //! use bevy_ecs::prelude::*;
-//! use glam::Vec3;
+//! use glam::{DVec3, Vec3};
 //! use lumen_render::Frame;
 //! use lumen_scene::{Ambient, Background, Camera, Shape, SurfaceMaterial};
-//! use lumen_shading::Material;
-//! use lumen_geometry::Sphere;
+//! use lumen_shading::double::Material;
+//! use lumen_geometry::double::Sphere;
 //!
+//! // Scene values are f64, as a scene file gives them.
 //! let mut world = World::new();
 //! world.insert_resource(Camera {
-//!     eye: Vec3::new(0.0, 0.0, 5.0), look_at: Vec3::ZERO, up: Vec3::Y,
+//!     eye: DVec3::new(0.0, 0.0, 5.0), look_at: DVec3::ZERO, up: DVec3::Y,
 //!     fov_y: 30.0, width: 9, height: 9,
 //! });
-//! world.insert_resource(Ambient(Vec3::ONE));
-//! world.insert_resource(Background(Vec3::ZERO));
+//! world.insert_resource(Ambient(DVec3::ONE));
+//! world.insert_resource(Background(DVec3::ZERO));
 //! world.spawn((
-//!     Shape::Sphere(Sphere { center: Vec3::ZERO, radius: 1.0 }),
-//!     SurfaceMaterial { name: "grey".into(), material: Material { ambient: Vec3::splat(0.5), ..Default::default() } },
+//!     Shape::Sphere(Sphere { center: DVec3::ZERO, radius: 1.0 }),
+//!     SurfaceMaterial { name: "grey".into(), material: Material { ambient: DVec3::splat(0.5), ..Default::default() } },
 //! ));
 //! lumen_render::run(&mut world);
 //! let frame = world.resource::<Frame>();

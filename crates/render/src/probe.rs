@@ -1,6 +1,6 @@
 //! Everything about one pixel: the ray, the hit, and every light's vectors and terms.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 use lumen_geometry::Ray;
 use lumen_shading::Material;
 
@@ -21,8 +21,14 @@ pub struct LightProbe {
 pub struct Probe {
     /// Column and row.
     pub pixel: (u32, u32),
-    /// The camera ray through the pixel's centre.
+    /// The camera ray through the pixel's centre, in the render's eye-relative coordinates
+    /// (its origin is zero; [`Probe::origin`] is where it starts in the world).
     pub ray: Ray,
+    /// The ray's origin in world coordinates, as the scene gives it: the camera's eye.
+    pub origin: DVec3,
+    /// The hit point `P` in world coordinates: the eye plus the render's eye-relative point,
+    /// added in f64.
+    pub point: Option<DVec3>,
     /// The hit, the normal, the five terms and the value, exactly as the render has them.
     pub trace: PixelTrace,
     /// The material at the hit.
@@ -48,8 +54,11 @@ pub fn probe(view: &SceneView<'_>, i: u32, j: u32) -> Probe {
             eval,
         })
         .collect();
+    let origin = view.camera.anchor;
     Probe {
         pixel: (i, j),
+        origin,
+        point: trace.hit.map(|h| origin + h.point.as_dvec3()),
         ray,
         material: trace.object.map(|o| view.materials[o as usize]),
         trace,

@@ -21,16 +21,22 @@ fn to_f32(v: Vec3) -> glam::Vec3 {
     v
 }
 
-/// The scene's f32 vector in this precision (the identity here).
+/// An f64 scene value (made relative to the camera first) rounded to this precision.
 #[inline(always)]
-fn real3(v: glam::Vec3) -> Vec3 {
-    v
+fn real(x: f64) -> Real {
+    x as f32
 }
 
-/// The scene's f32 affine map in this precision (the identity here).
+/// An f64 scene vector (made relative to the camera first) rounded to this precision.
 #[inline(always)]
-fn affine(m: glam::Affine3A) -> geometry::Affine {
-    m
+fn real3(v: glam::DVec3) -> Vec3 {
+    v.as_vec3()
+}
+
+/// An f64 affine map (made relative to the camera first) rounded to this precision.
+#[inline(always)]
+fn affine(m: glam::DAffine3) -> geometry::Affine {
+    glam::Affine3A::from_mat3_translation(m.matrix3.as_mat3(), m.translation.as_vec3())
 }
 
 #[path = "kernel/data.rs"]

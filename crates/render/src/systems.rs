@@ -8,12 +8,13 @@ use std::sync::atomic::AtomicU64;
 use std::sync::Arc;
 
 use bevy_ecs::prelude::*;
+use glam::{DVec3, Vec3};
 use lumen_geometry::{CameraError, PinholeCamera};
 use lumen_scene::{
     Affine, Ambient, Background, Camera, DirectionalLight, Placement, PointLight, Shape, SpotLight,
     SurfaceMaterial,
 };
-use lumen_shading::Light;
+use lumen_shading::double::Light;
 
 use crate::double;
 use crate::frame::Frame;
@@ -134,16 +135,19 @@ pub fn build_geometry(
         RemovedComponents<Affine>,
     ),
     objects: Query<(Entity, &Shape, Option<&Placement>, Option<&Affine>)>,
+    camera: Option<Res<Camera>>,
     mut counts: ResMut<RebuildCounts>,
 ) {
     let removed =
         removed.0.read().count() + removed.1.read().count() + removed.2.read().count() > 0;
     let precision = settings.map(|s| s.options.precision).unwrap_or_default();
+    // Positions are stored relative to the eye, so moving the eye moves every primitive.
+    let anchor = anchor_of(camera.as_deref());
     let built = match precision {
-        Precision::F32 => single.is_some(),
-        Precision::F64 => wide.is_some(),
+        Precision::F32 => single.as_ref().map(|g| g.anchor),
+        Precision::F64 => wide.as_ref().map(|g| g.anchor),
     };
-    if built && changed.is_empty() && !removed {
+    if built == Some(anchor) && changed.is_empty() && !removed {
         return;
     }
     let mut entities: Vec<_> = objects.iter().collect();
@@ -153,11 +157,11 @@ pub fn build_geometry(
     entities.sort_by_key(|(e, ..)| e.index_u32());
     match precision {
         Precision::F32 => {
-            commands.insert_resource(RenderGeometry::extract(entities));
+            commands.insert_resource(RenderGeometry::extract(entities, anchor));
             commands.remove_resource::<double::RenderGeometry>();
         }
         Precision::F64 => {
-            commands.insert_resource(double::RenderGeometry::extract(entities));
+            commands.insert_resource(double::RenderGeometry::extract(entities, anchor));
             commands.remove_resource::<RenderGeometry>();
         }
     }
@@ -187,7 +191,7 @@ pub fn build_materials(
         .iter()
         .map(|e| materials.get(*e).map(|m| m.material).unwrap_or_default())
         .collect();
-    commands.insert_resource(RenderMaterials { materials: table });
+    commands.insert_resource(RenderMaterials::new(table));
     counts.materials += 1;
 }
 
@@ -215,10 +219,13 @@ pub fn build_lights(
     mut removed_p: RemovedComponents<PointLight>,
     mut removed_s: RemovedComponents<SpotLight>,
     lights: Query<AnyLight>,
+    camera: Option<Res<Camera>>,
     mut counts: ResMut<RebuildCounts>,
 ) {
     let removed = removed_d.read().count() + removed_p.read().count() + removed_s.read().count();
-    if current.is_some() && changed.is_empty() && removed == 0 {
+    let anchor = anchor_of(camera.as_deref());
+    let moved = current.as_ref().is_some_and(|c| c.anchor != anchor);
+    if current.is_some() && !moved && changed.is_empty() && removed == 0 {
         return;
     }
     let mut found: Vec<(Entity, Light)> = Vec::new();
@@ -229,10 +236,7 @@ pub fn build_lights(
         found.extend(s.map(|l| (e, Light::Spot(l.0))));
     }
     found.sort_by_key(|(e, _)| e.index_u32());
-    commands.insert_resource(RenderLights {
-        entities: found.iter().map(|(e, _)| *e).collect(),
-        lights: found.into_iter().map(|(_, l)| l).collect(),
-    });
+    commands.insert_resource(RenderLights::new(found, anchor));
     counts.lights += 1;
 }
 
@@ -256,12 +260,17 @@ pub fn build_camera(
         return;
     }
     let c = *camera;
-    match PinholeCamera::new(c.eye, c.look_at, c.up, c.fov_y, c.width, c.height) {
+    // The eye is the origin of the render data: the camera sits at zero, looking the same way.
+    let target = (c.look_at - c.eye).as_vec3();
+    let fov = c.fov_y as f32;
+    let up = c.up.as_vec3();
+    match PinholeCamera::new(Vec3::ZERO, target, up, fov, c.width, c.height) {
         Ok(pinhole) => {
             commands.insert_resource(RenderCamera {
                 camera: pinhole,
-                ambient: ambient.map(|a| a.0).unwrap_or_default(),
-                background: background.map(|b| b.0).unwrap_or_default(),
+                ambient: ambient.map(|a| a.0).unwrap_or_default().as_vec3(),
+                background: background.map(|b| b.0).unwrap_or_default().as_vec3(),
+                anchor: c.eye,
             });
             commands.remove_resource::<RenderError>();
             counts.camera += 1;
@@ -281,6 +290,7 @@ pub fn render(
     lights: Option<Res<RenderLights>>,
     camera: Option<Res<RenderCamera>>,
     scene_camera: Option<Res<Camera>>,
+    (ambient, background): (Option<Res<Ambient>>, Option<Res<Background>>),
     settings: Option<Res<RenderSettings>>,
     progress: Option<Res<Progress>>,
     frame: Option<Res<Frame>>,
@@ -322,7 +332,8 @@ pub fn render(
                 commands.insert_resource(RenderError::NoCamera);
                 return;
             };
-            let widened = match double::Widened::new(&materials, &lights, &scene_camera, &camera) {
+            let colours = (ambient.as_deref(), background.as_deref());
+            let widened = match double::Widened::new(&materials, &lights, &scene_camera, colours) {
                 Ok(w) => w,
                 Err(e) => {
                     commands.insert_resource(e);
@@ -336,4 +347,9 @@ pub fn render(
     commands.insert_resource(frame);
     commands.insert_resource(LastRenderStats(stats));
     counts.frames += 1;
+}
+
+/// The world point render data are relative to: the camera's eye (the origin without a camera).
+fn anchor_of(camera: Option<&Camera>) -> DVec3 {
+    camera.map_or(DVec3::ZERO, |c| c.eye)
 }

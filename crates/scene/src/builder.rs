@@ -26,19 +26,26 @@
 //! # Ok::<(), lumen_scene::SceneError>(())
 //! ```
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 use crate::format::{Camera, Light, Material, Materials, Object, Scene, Transform, Triple};
 
-/// Anything that reads as three numbers: `[f32; 3]`, `(f32, f32, f32)` or a [`Vec3`].
+/// Anything that reads as three numbers: `[f64; 3]`, `(f64, f64, f64)`, a [`DVec3`], or their
+/// f32 versions (widened exactly).
 pub trait IntoTriple {
     /// The three numbers as the format stores them.
     fn into_triple(self) -> Triple;
 }
 
-impl IntoTriple for [f32; 3] {
+impl IntoTriple for [f64; 3] {
     fn into_triple(self) -> Triple {
         (self[0], self[1], self[2])
+    }
+}
+
+impl IntoTriple for [f32; 3] {
+    fn into_triple(self) -> Triple {
+        self.map(f64::from).into_triple()
     }
 }
 
@@ -48,9 +55,15 @@ impl IntoTriple for Triple {
     }
 }
 
-impl IntoTriple for Vec3 {
+impl IntoTriple for DVec3 {
     fn into_triple(self) -> Triple {
         (self.x, self.y, self.z)
+    }
+}
+
+impl IntoTriple for Vec3 {
+    fn into_triple(self) -> Triple {
+        self.as_dvec3().into_triple()
     }
 }
 
@@ -66,7 +79,7 @@ impl Camera {
     pub fn new(
         eye: impl IntoTriple,
         look_at: impl IntoTriple,
-        fov_y: f32,
+        fov_y: f64,
         width: u32,
         height: u32,
     ) -> Self {
@@ -118,13 +131,13 @@ impl Material {
     }
 
     /// Sets the shininess `k_spec` (exponent `128 * k_spec`).
-    pub fn k_spec(mut self, k: f32) -> Self {
+    pub fn k_spec(mut self, k: f64) -> Self {
         self.k_spec = k;
         self
     }
 
     /// Sets the transmission coefficient `k_trans`.
-    pub fn k_trans(mut self, k: f32) -> Self {
+    pub fn k_trans(mut self, k: f64) -> Self {
         self.k_trans = k;
         self
     }
@@ -223,8 +236,8 @@ impl SceneBuilder {
         position: impl IntoTriple,
         direction: impl IntoTriple,
         color: impl IntoTriple,
-        cutoff: f32,
-        drop_off: f32,
+        cutoff: f64,
+        drop_off: f64,
     ) -> Self {
         self.light(Light::Spot {
             name: None,
@@ -245,7 +258,7 @@ impl SceneBuilder {
     }
 
     /// Adds a sphere.
-    pub fn sphere(self, center: impl IntoTriple, radius: f32, material: &str) -> Self {
+    pub fn sphere(self, center: impl IntoTriple, radius: f64, material: &str) -> Self {
         self.object(Object::Sphere {
             name: None,
             center: center.into_triple(),
@@ -322,7 +335,7 @@ impl SceneBuilder {
     /// Gives the object added last a general affine transform (a 3x4 matrix, rows of
     /// `[a, b, c, translation]`), applied after its own coordinates; see
     /// [`format::Object`](Object). Does nothing if the last item is not an object.
-    pub fn transformed(mut self, matrix: glam::Affine3A) -> Self {
+    pub fn transformed(mut self, matrix: glam::DAffine3) -> Self {
         if let (Last::Object, Some(object)) = (self.last, self.scene.objects.last_mut()) {
             object.set_matrix(crate::format::Matrix::from_affine(matrix));
         }

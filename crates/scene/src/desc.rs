@@ -2,8 +2,8 @@
 
 use bevy_ecs::entity::Entity;
 use bevy_ecs::world::World;
-use glam::Vec3;
-use lumen_shading::{Light, Material};
+use glam::DVec3;
+use lumen_shading::double::{Light, Material};
 
 use crate::components::{
     Affine, Ambient, Background, Camera, DirectionalLight, Label, Placement, PointLight, Shape,
@@ -16,9 +16,9 @@ pub struct SceneDesc {
     /// The camera.
     pub camera: Camera,
     /// Colour of rays that hit nothing.
-    pub background: Vec3,
+    pub background: DVec3,
     /// Ambient light intensity.
-    pub ambient: Vec3,
+    pub ambient: DVec3,
     /// The materials by name, in file order.
     pub materials: Vec<(String, Material)>,
     /// The lights, in file order.

@@ -15,8 +15,9 @@ use serde::de::{MapAccess, Visitor};
 use serde::ser::SerializeMap;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-/// A vector or colour as the file writes it: `(x, y, z)` or `(r, g, b)`.
-pub type Triple = (f32, f32, f32);
+/// A vector or colour as the file writes it: `(x, y, z)` or `(r, g, b)`, kept in f64 so that
+/// the decimal text's value survives far from the origin.
+pub type Triple = (f64, f64, f64);
 
 /// The whole file: `Scene(camera: ..., objects: [...], ...)`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -52,7 +53,7 @@ pub struct Camera {
     #[serde(default = "default_up", skip_serializing_if = "is_default_up")]
     pub up: Triple,
     /// Vertical field of view in degrees, `0 < fov_y < 180`.
-    pub fov_y: f32,
+    pub fov_y: f64,
     /// Image width in pixels, `1..=16384`.
     #[serde(deserialize_with = "pixels")]
     pub width: u32,
@@ -79,10 +80,10 @@ pub struct Material {
     pub specular: Triple,
     /// Shininess; the specular exponent is `128 * k_spec`, `>= 0`.
     #[serde(skip_serializing_if = "is_default")]
-    pub k_spec: f32,
+    pub k_spec: f64,
     /// Transmission coefficient, `0..=1`.
     #[serde(skip_serializing_if = "is_default")]
-    pub k_trans: f32,
+    pub k_trans: f64,
 }
 
 /// The `materials: { "name": (...), ... }` map, keeping the file's order (and any
@@ -145,10 +146,10 @@ pub enum Light {
         )]
         attenuation: Triple,
         /// Cutoff angle `CO` in degrees, `0..=90`.
-        cutoff: f32,
+        cutoff: f64,
         /// Drop-off `DO >= 0`; the spot exponent is `128 * DO`; default 0.
         #[serde(default, skip_serializing_if = "is_default")]
-        drop_off: f32,
+        drop_off: f64,
     },
 }
 
@@ -164,7 +165,7 @@ pub enum Object {
         /// Centre.
         center: Triple,
         /// Radius, `> 0`.
-        radius: f32,
+        radius: f64,
         /// Key of `materials`.
         material: String,
         /// General affine placement after everything else (see [`Matrix`]); default none.
@@ -222,7 +223,7 @@ pub enum Object {
 }
 
 /// One row of a [`Matrix`]: `(a, b, c, translation)`.
-pub type Row = (f32, f32, f32, f32);
+pub type Row = (f64, f64, f64, f64);
 
 /// A general affine transform, written as the top three rows of a 4x4 matrix (the last
 /// row is `(0, 0, 0, 1)`): `matrix: ((1, 0, 0, 0), (0, 2, 0, 0), (0, 0, 1, -5))` maps
@@ -234,7 +235,7 @@ pub struct Matrix(pub [Row; 3]);
 
 impl Matrix {
     /// The matrix of `affine`.
-    pub fn from_affine(affine: glam::Affine3A) -> Self {
+    pub fn from_affine(affine: glam::DAffine3) -> Self {
         let m = affine.matrix3;
         let t = affine.translation;
         Matrix([
@@ -245,13 +246,13 @@ impl Matrix {
     }
 
     /// The affine map this matrix writes.
-    pub fn to_affine(&self) -> glam::Affine3A {
+    pub fn to_affine(&self) -> glam::DAffine3 {
         let [r0, r1, r2] = self.0;
-        glam::Affine3A::from_cols(
-            glam::Vec3A::new(r0.0, r1.0, r2.0),
-            glam::Vec3A::new(r0.1, r1.1, r2.1),
-            glam::Vec3A::new(r0.2, r1.2, r2.2),
-            glam::Vec3A::new(r0.3, r1.3, r2.3),
+        glam::DAffine3::from_cols(
+            glam::DVec3::new(r0.0, r1.0, r2.0),
+            glam::DVec3::new(r0.1, r1.1, r2.1),
+            glam::DVec3::new(r0.2, r1.2, r2.2),
+            glam::DVec3::new(r0.3, r1.3, r2.3),
         )
     }
 }
@@ -268,7 +269,7 @@ pub struct Transform {
     pub rotate: Triple,
     /// Uniform scale, `> 0`; default 1.
     #[serde(skip_serializing_if = "is_one")]
-    pub scale: f32,
+    pub scale: f64,
 }
 
 impl Default for Transform {
@@ -382,7 +383,7 @@ fn is_default<T: Default + PartialEq>(value: &T) -> bool {
     *value == T::default()
 }
 
-fn is_one(value: &f32) -> bool {
+fn is_one(value: &f64) -> bool {
     *value == 1.0
 }
 

@@ -38,7 +38,7 @@
 //! assert!(matches!(&found[0].0, Shape::Sphere(s) if s.radius == 0.5));
 //! assert_eq!(found[0].2, Some(Label("ball".to_string())));
 //! // Plane normals are normalized.
-//! assert!(matches!(&found[1].0, Shape::Plane(p) if p.normal == glam::Vec3::Y));
+//! assert!(matches!(&found[1].0, Shape::Plane(p) if p.normal == glam::DVec3::Y));
 //! assert_eq!(found[1].1, "red");
 //!
 //! let bad = text.replace("radius: 0.5", "radius: -1");
@@ -62,6 +62,7 @@ mod files;
 pub mod format;
 mod locate;
 pub mod obj;
+mod recentre;
 mod validate;
 
 pub use components::*;

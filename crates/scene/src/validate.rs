@@ -5,9 +5,12 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use glam::Vec3;
-use lumen_geometry::{Plane, Sphere, Triangle, TriangleMesh};
-use lumen_shading::{Attenuation, DirectionalLight, Light, Material, PointLight, SpotLight};
+use glam::DVec3 as Vec3;
+use lumen_geometry::double::{Plane, Sphere, Triangle};
+use lumen_geometry::TriangleMesh;
+use lumen_shading::double::{
+    Attenuation, DirectionalLight, Light, Material, PointLight, SpotLight,
+};
 
 use crate::components::{Affine, Camera, Placement, Shape, SurfaceMaterial};
 use crate::desc::{LightDesc, ObjectDesc, SceneDesc};
@@ -172,25 +175,28 @@ impl Checker<'_> {
     ) -> Result<(), SceneError> {
         let base = self.origin.parent().unwrap_or(Path::new(""));
         let mut budget = MAX_TRIANGLES.saturating_sub(count_triangles(objects));
-        let mut cache: HashMap<PathBuf, Arc<TriangleMesh>> = HashMap::new();
+        let mut cache: HashMap<PathBuf, (Arc<TriangleMesh>, Vec3)> = HashMap::new();
         for (i, (o, desc)) in objects.iter().zip(descs.iter_mut()).enumerate() {
             let format::Object::Mesh { path, .. } = o else {
                 continue;
             };
             let item = object_item(i, o);
             let full = base.join(path);
-            let mesh = match cache.get(&full) {
-                Some(mesh) => Arc::clone(mesh),
+            let (mesh, origin) = match cache.get(&full) {
+                Some((mesh, origin)) => (Arc::clone(mesh), *origin),
                 None => {
-                    let mesh = obj::load(&full, budget)
+                    let (mesh, origin) = crate::recentre::load(&full, budget)
                         .map_err(|e| self.error(&item, mesh_problem(path, e)))?;
                     let mesh = Arc::new(mesh);
-                    cache.insert(full, Arc::clone(&mesh));
-                    mesh
+                    cache.insert(full, (Arc::clone(&mesh), origin));
+                    (mesh, origin)
                 }
             };
             budget = take_budget(budget, mesh.indices.len()).map_err(|p| self.error(&item, p))?;
             desc.shape = Shape::Mesh(mesh);
+            if let Some(placement) = &mut desc.placement {
+                placement.origin = origin;
+            }
         }
         Ok(())
     }
@@ -371,7 +377,7 @@ fn attenuation(a: Triple) -> Result<Attenuation, Problem> {
     Ok(Attenuation::new(v.x, v.y, v.z))
 }
 
-fn cutoff_angle(cutoff: f32) -> Result<f32, Problem> {
+fn cutoff_angle(cutoff: f64) -> Result<f64, Problem> {
     let cutoff = number(cutoff, "cutoff")?;
     if !(0.0..=90.0).contains(&cutoff) {
         return Err(Problem::new(
@@ -383,12 +389,12 @@ fn cutoff_angle(cutoff: f32) -> Result<f32, Problem> {
 }
 
 /// `k_spec` or `drop_off`: finite, `>= 0`, and `128 ·` it still finite.
-fn exponent_factor(x: f32, field: &'static str) -> Result<f32, Problem> {
+fn exponent_factor(x: f64, field: &'static str) -> Result<f64, Problem> {
     let x = number(x, field)?;
     if x < 0.0 {
         return Err(Problem::new(field, format!("must be >= 0, got {x}")));
     }
-    if !(128.0 * x).is_finite() {
+    if !((128.0 * x) as f32).is_finite() {
         return Err(Problem::new(field, format!("is too large, got {x}")));
     }
     Ok(x)
@@ -456,7 +462,8 @@ fn shape(
 /// A general affine transform: finite, invertible, and with a finite inverse.
 fn affine(m: &format::Matrix) -> Result<Affine, Problem> {
     let a = m.to_affine();
-    let finite = a.matrix3.is_finite() && a.translation.is_finite();
+    // Finite within f32's range too: the fast path rounds the map to f32.
+    let finite = a.matrix3.as_mat3().is_finite() && a.translation.as_vec3().is_finite();
     if !finite {
         return Err(Problem::new("matrix", "must hold finite numbers only"));
     }
@@ -485,6 +492,7 @@ fn placement(t: &format::Transform) -> Result<Placement, Problem> {
         translate,
         rotate_degrees,
         scale,
+        origin: Vec3::ZERO,
     })
 }
 
@@ -538,25 +546,27 @@ fn edit_distance(a: &str, b: &str) -> usize {
     row.last().copied().unwrap_or(0)
 }
 
-fn number(x: f32, field: &'static str) -> Result<f32, Problem> {
-    if x.is_finite() {
+/// A number of the scene: finite, and within the range of the f32 the fast path rounds to.
+fn number(x: f64, field: &'static str) -> Result<f64, Problem> {
+    if (x as f32).is_finite() {
         Ok(x)
     } else {
         Err(Problem::new(
             field,
-            format!("must be a finite number, got {x}"),
+            format!("must be a finite number, got {}", x as f32),
         ))
     }
 }
 
+/// A vector of the scene: finite, and within the range of f32 (see [`number`]).
 fn finite(v: Triple, field: &'static str) -> Result<Vec3, Problem> {
     let vec = Vec3::new(v.0, v.1, v.2);
-    if vec.is_finite() {
+    if vec.as_vec3().is_finite() {
         Ok(vec)
     } else {
         Err(Problem::new(
             field,
-            format!("must be finite, got {}", show(v)),
+            format!("must be finite, got {}", show_f32(v)),
         ))
     }
 }
@@ -594,6 +604,11 @@ fn show(v: Triple) -> String {
     format!("({}, {}, {})", v.0, v.1, v.2)
 }
 
+/// `(x, y, z)` as the f32 path would hold it (out-of-range values show as `inf`).
+fn show_f32(v: Triple) -> String {
+    format!("({}, {}, {})", v.0 as f32, v.1 as f32, v.2 as f32)
+}
+
 fn show_vec(v: Vec3) -> String {
     show((v.x, v.y, v.z))
 }
@@ -620,9 +635,9 @@ mod tests {
 
     #[test]
     fn unit_handles_tiny_and_huge_vectors() {
-        assert_eq!(unit(Vec3::new(1e-30, 0.0, 0.0)), Some(Vec3::X));
-        assert_eq!(unit(Vec3::new(0.0, -3e38, 0.0)), Some(Vec3::NEG_Y));
+        assert_eq!(unit(Vec3::new(1e-300, 0.0, 0.0)), Some(Vec3::X));
+        assert_eq!(unit(Vec3::new(0.0, -3e307, 0.0)), Some(Vec3::NEG_Y));
         assert_eq!(unit(Vec3::ZERO), None);
-        assert_eq!(unit(Vec3::new(f32::INFINITY, 0.0, 0.0)), None);
+        assert_eq!(unit(Vec3::new(f64::INFINITY, 0.0, 0.0)), None);
     }
 }

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use glam::{Affine3A, Vec3};
+use glam::{DAffine3, DVec3};
 use lumen_scene::format::{self, Camera, Material, Scene};
 use lumen_scene::{check, load, parse, Affine};
 
@@ -97,8 +97,8 @@ fn save_writes_a_file_load_reads_back() {
             0.1,
         )
         .triangle([0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], "m")
-        .sphere(Vec3::ZERO, 1.0, "m")
-        .transformed(Affine3A::from_scale(Vec3::new(2.0, 1.0, 1.0)))
+        .sphere(DVec3::ZERO, 1.0, "m")
+        .transformed(DAffine3::from_scale(DVec3::new(2.0, 1.0, 1.0)))
         .build();
     let path = dir.path().join("s.ron");
     lumen_scene::save(&scene, &path).unwrap();
@@ -106,7 +106,7 @@ fn save_writes_a_file_load_reads_back() {
     assert_eq!(loaded, check(&scene, &path).unwrap());
     assert_eq!(
         loaded.objects[1].transform,
-        Some(Affine(Affine3A::from_scale(Vec3::new(2.0, 1.0, 1.0))))
+        Some(Affine(DAffine3::from_scale(DVec3::new(2.0, 1.0, 1.0))))
     );
     let text = std::fs::read_to_string(&path).unwrap();
     assert!(

@@ -7,13 +7,14 @@ use std::path::Path;
 use std::sync::Arc;
 
 use bevy_ecs::world::World;
-use glam::Vec3;
-use lumen_geometry::{Plane, Sphere, Triangle, TriangleMesh};
+use glam::{DVec3, Vec3};
+use lumen_geometry::double::{Plane, Sphere, Triangle};
+use lumen_geometry::TriangleMesh;
 use lumen_scene::{
     format, load, parse, Ambient, Background, Camera, DirectionalLight, Label, Placement,
     PointLight, SceneDesc, Shape, SpotLight, SurfaceMaterial,
 };
-use lumen_shading::{Attenuation, Light, Material};
+use lumen_shading::double::{Attenuation, Light, Material};
 
 /// The contract's example scene, verbatim.
 const CONTRACT: &str = r#"Scene(
@@ -86,7 +87,7 @@ fn blob() -> TriangleMesh {
     }
 }
 
-fn assert_close(a: Vec3, b: Vec3) {
+fn assert_close(a: DVec3, b: DVec3) {
     assert!((a - b).abs().max_element() < 1e-6, "{a} is not {b}");
 }
 
@@ -96,9 +97,9 @@ const MINIMAL: &str =
 #[test]
 fn defaults_are_applied() {
     let scene = parse(MINIMAL, Path::new("m.ron")).unwrap();
-    assert_eq!(scene.camera.up, Vec3::new(0.0, 1.0, 0.0));
-    assert_eq!(scene.background, Vec3::ZERO);
-    assert_eq!(scene.ambient, Vec3::ZERO);
+    assert_eq!(scene.camera.up, DVec3::new(0.0, 1.0, 0.0));
+    assert_eq!(scene.background, DVec3::ZERO);
+    assert_eq!(scene.ambient, DVec3::ZERO);
     assert!(scene.materials.is_empty());
     assert!(scene.lights.is_empty());
     assert!(scene.objects.is_empty());
@@ -131,8 +132,8 @@ fn material_light_and_transform_defaults() {
     assert_eq!(spot.exponent, 0.0); // drop_off 0
     assert!(spot.cos_cutoff.abs() < 1e-7); // cos 90°
     let placement = scene.objects[0].placement.unwrap();
-    assert_eq!(placement.translate, Vec3::ZERO);
-    assert_eq!(placement.rotate_degrees, Vec3::ZERO);
+    assert_eq!(placement.translate, DVec3::ZERO);
+    assert_eq!(placement.rotate_degrees, DVec3::ZERO);
     assert_eq!(placement.scale, 1.0);
 }
 
@@ -142,21 +143,21 @@ fn the_contract_example_parses_into_the_expected_description() {
     assert_eq!(
         scene.camera,
         Camera {
-            eye: Vec3::new(0.0, 1.5, 6.0),
-            look_at: Vec3::new(0.0, 0.5, 0.0),
-            up: Vec3::Y,
+            eye: DVec3::new(0.0, 1.5, 6.0),
+            look_at: DVec3::new(0.0, 0.5, 0.0),
+            up: DVec3::Y,
             fov_y: 40.0,
             width: 640,
             height: 360,
         }
     );
-    assert_eq!(scene.background, Vec3::ZERO);
-    assert_eq!(scene.ambient, Vec3::splat(0.1));
+    assert_eq!(scene.background, DVec3::ZERO);
+    assert_eq!(scene.ambient, DVec3::splat(0.1));
     let red = Material {
-        emission: Vec3::ZERO,
-        ambient: Vec3::new(0.2, 0.0, 0.0),
-        diffuse: Vec3::new(0.8, 0.1, 0.1),
-        specular: Vec3::ONE,
+        emission: DVec3::ZERO,
+        ambient: DVec3::new(0.2, 0.0, 0.0),
+        diffuse: DVec3::new(0.8, 0.1, 0.1),
+        specular: DVec3::ONE,
         k_spec: 0.25,
         k_trans: 0.0,
     };
@@ -167,21 +168,24 @@ fn the_contract_example_parses_into_the_expected_description() {
         panic!("not directional")
     };
     // (-1, -1, -0.5) has length 1.5.
-    assert_close(sun.direction, Vec3::new(-2.0 / 3.0, -2.0 / 3.0, -1.0 / 3.0));
-    assert_eq!(sun.color, Vec3::ONE);
+    assert_close(
+        sun.direction,
+        DVec3::new(-2.0 / 3.0, -2.0 / 3.0, -1.0 / 3.0),
+    );
+    assert_eq!(sun.color, DVec3::ONE);
     assert_eq!(
         scene.lights[1].light,
-        Light::Point(lumen_shading::PointLight {
-            position: Vec3::new(2.0, 4.0, 2.0),
-            color: Vec3::ONE,
+        Light::Point(lumen_shading::double::PointLight {
+            position: DVec3::new(2.0, 4.0, 2.0),
+            color: DVec3::ONE,
             attenuation: Attenuation::new(1.0, 0.0, 0.05),
         })
     );
     let Light::Spot(spot) = scene.lights[2].light else {
         panic!("not a spot")
     };
-    assert_eq!(spot.position, Vec3::new(0.0, 4.0, 0.0));
-    assert_eq!(spot.direction, Vec3::NEG_Y);
+    assert_eq!(spot.position, DVec3::new(0.0, 4.0, 0.0));
+    assert_eq!(spot.direction, DVec3::NEG_Y);
     assert_eq!(spot.attenuation, Attenuation::new(1.0, 0.0, 0.0));
     assert!((spot.cos_cutoff - 0.866_025_4).abs() < 1e-6); // cos 30° = √3/2
     assert!((spot.exponent - 12.8).abs() < 1e-5); // 128 · 0.1
@@ -193,15 +197,15 @@ fn the_contract_example_parses_into_the_expected_description() {
     };
     let expected_shapes = [
         Shape::Sphere(Sphere {
-            center: Vec3::new(0.0, 0.5, 0.0),
+            center: DVec3::new(0.0, 0.5, 0.0),
             radius: 0.5,
         }),
         Shape::Plane(Plane {
-            point: Vec3::ZERO,
-            normal: Vec3::Y,
+            point: DVec3::ZERO,
+            normal: DVec3::Y,
         }),
         Shape::Triangle(Triangle {
-            v: [Vec3::ZERO, Vec3::X, Vec3::Y],
+            v: [DVec3::ZERO, DVec3::X, DVec3::Y],
             normals: None,
         }),
         Shape::Mesh(Arc::new(blob())),
@@ -232,11 +236,11 @@ fn directions_are_normalized() {
     let Shape::Plane(plane) = &scene.objects[1].shape else {
         panic!("not a plane")
     };
-    assert_eq!(plane.normal, Vec3::NEG_Z);
+    assert_eq!(plane.normal, DVec3::NEG_Z);
     let Light::Directional(sun) = scene.lights[0].light else {
         panic!("not directional")
     };
-    assert_eq!(sun.direction, Vec3::NEG_Y); // written (0, -2, 0)
+    assert_eq!(sun.direction, DVec3::NEG_Y); // written (0, -2, 0)
 }
 
 #[test]
@@ -254,20 +258,21 @@ fn mesh_transform_is_read_into_the_placement() {
     assert_eq!(
         placement,
         Placement {
-            translate: Vec3::new(1.0, 2.0, 3.0),
-            rotate_degrees: Vec3::new(90.0, 0.0, 90.0),
+            translate: DVec3::new(1.0, 2.0, 3.0),
+            rotate_degrees: DVec3::new(90.0, 0.0, 90.0),
             scale: 2.0,
+            origin: DVec3::ZERO,
         }
     );
     // Vertex (0, 0, 1): scaled (0, 0, 2); Rx(90°) takes z to -y: (0, -2, 0);
     // Rz(90°) takes -y to x: (2, 0, 0); plus (1, 2, 3): (3, 2, 3).
     assert_close(
-        placement.to_affine().transform_point3(Vec3::Z),
-        Vec3::new(3.0, 2.0, 3.0),
+        placement.to_affine().transform_point3(DVec3::Z),
+        DVec3::new(3.0, 2.0, 3.0),
     );
 }
 
-fn rotated(degrees: Vec3, p: Vec3) -> Vec3 {
+fn rotated(degrees: DVec3, p: DVec3) -> DVec3 {
     let placement = Placement {
         rotate_degrees: degrees,
         ..Placement::default()
@@ -277,44 +282,45 @@ fn rotated(degrees: Vec3, p: Vec3) -> Vec3 {
 
 #[test]
 fn rotation_about_x_takes_y_to_z() {
-    assert_close(rotated(Vec3::new(90.0, 0.0, 0.0), Vec3::Y), Vec3::Z);
+    assert_close(rotated(DVec3::new(90.0, 0.0, 0.0), DVec3::Y), DVec3::Z);
 }
 
 #[test]
 fn rotation_about_y_takes_z_to_x() {
-    assert_close(rotated(Vec3::new(0.0, 90.0, 0.0), Vec3::Z), Vec3::X);
-    assert_close(rotated(Vec3::new(0.0, 90.0, 0.0), Vec3::X), Vec3::NEG_Z);
+    assert_close(rotated(DVec3::new(0.0, 90.0, 0.0), DVec3::Z), DVec3::X);
+    assert_close(rotated(DVec3::new(0.0, 90.0, 0.0), DVec3::X), DVec3::NEG_Z);
 }
 
 #[test]
 fn rotation_about_z_takes_x_to_y() {
-    assert_close(rotated(Vec3::new(0.0, 0.0, 90.0), Vec3::X), Vec3::Y);
+    assert_close(rotated(DVec3::new(0.0, 0.0, 90.0), DVec3::X), DVec3::Y);
 }
 
 #[test]
 fn rotations_apply_x_first() {
     // x first: Rx(90°)·(0, 0, 1) = (0, -1, 0), then Rz(90°) gives (1, 0, 0).
     // (z first would give Rx(90°)·Rz(90°)·(0, 0, 1) = (0, -1, 0).)
-    assert_close(rotated(Vec3::new(90.0, 0.0, 90.0), Vec3::Z), Vec3::X);
+    assert_close(rotated(DVec3::new(90.0, 0.0, 90.0), DVec3::Z), DVec3::X);
     // All three: Rx(90°)·(1, 1, 0) = (1, 0, 1); Ry(90°): (x, z) -> (z, -x) gives (1, 0, -1);
     // Rz(90°): (x, y) -> (-y, x) gives (0, 1, -1).
     assert_close(
-        rotated(Vec3::new(90.0, 90.0, 90.0), Vec3::new(1.0, 1.0, 0.0)),
-        Vec3::new(0.0, 1.0, -1.0),
+        rotated(DVec3::new(90.0, 90.0, 90.0), DVec3::new(1.0, 1.0, 0.0)),
+        DVec3::new(0.0, 1.0, -1.0),
     );
 }
 
 #[test]
 fn scale_applies_before_rotation_and_translation() {
     let placement = Placement {
-        translate: Vec3::new(0.0, 0.0, 10.0),
-        rotate_degrees: Vec3::new(0.0, 0.0, 90.0),
+        translate: DVec3::new(0.0, 0.0, 10.0),
+        rotate_degrees: DVec3::new(0.0, 0.0, 90.0),
         scale: 3.0,
+        origin: DVec3::ZERO,
     };
     // (1, 0, 0) -> scaled (3, 0, 0) -> rotated (0, 3, 0) -> moved (0, 3, 10).
     assert_close(
-        placement.to_affine().transform_point3(Vec3::X),
-        Vec3::new(0.0, 3.0, 10.0),
+        placement.to_affine().transform_point3(DVec3::X),
+        DVec3::new(0.0, 3.0, 10.0),
     );
 }
 
@@ -353,8 +359,8 @@ fn spawn_makes_one_entity_per_object_and_light() {
     scene.spawn(&mut world);
 
     assert_eq!(*world.resource::<Camera>(), scene.camera);
-    assert_eq!(world.resource::<Ambient>().0, Vec3::splat(0.1));
-    assert_eq!(world.resource::<Background>().0, Vec3::ZERO);
+    assert_eq!(world.resource::<Ambient>().0, DVec3::splat(0.1));
+    assert_eq!(world.resource::<Background>().0, DVec3::ZERO);
 
     let objects: Vec<(Shape, SurfaceMaterial)> = world
         .query::<(&Shape, &SurfaceMaterial)>()
@@ -409,7 +415,7 @@ fn light_entities_carry_labels() {
         .collect();
     assert_eq!(named.len(), 1);
     assert_eq!(named[0].1, Label("sun".to_string()));
-    assert_eq!(named[0].0 .0.direction, Vec3::NEG_Y);
+    assert_eq!(named[0].0 .0.direction, DVec3::NEG_Y);
 }
 
 #[test]

@@ -32,12 +32,12 @@ impl Fields {
         }
     }
 
-    pub(crate) fn number(&mut self, key: &str) -> Result<f32, String> {
+    pub(crate) fn number(&mut self, key: &str) -> Result<f64, String> {
         let v = self.required(key)?;
         number(&v).map_err(|m| format!("`{key}`: {m}"))
     }
 
-    pub(crate) fn number_or(&mut self, key: &str, default: f32) -> Result<f32, String> {
+    pub(crate) fn number_or(&mut self, key: &str, default: f64) -> Result<f64, String> {
         match self.take(key) {
             Some(v) => number(&v).map_err(|m| format!("`{key}`: {m}")),
             None => Ok(default),
@@ -84,7 +84,7 @@ impl Fields {
         let mut out = [(0.0, 0.0, 0.0, 0.0); 3];
         for (slot, row) in out.iter_mut().zip(&rows) {
             let n = list(row, 4).map_err(|m| format!("`{key}`: each row: {m} numbers"))?;
-            let x: Vec<f32> = n.iter().map(number).collect::<Result<_, _>>()?;
+            let x: Vec<f64> = n.iter().map(number).collect::<Result<_, _>>()?;
             let r: Row = (x[0], x[1], x[2], x[3]);
             *slot = r;
         }
@@ -137,11 +137,11 @@ pub(crate) fn triple(v: &Dynamic) -> Result<Triple, String> {
     Ok((number(&items[0])?, number(&items[1])?, number(&items[2])?))
 }
 
-fn number(v: &Dynamic) -> Result<f32, String> {
+fn number(v: &Dynamic) -> Result<f64, String> {
     if let Some(x) = v.clone().try_cast::<f64>() {
-        Ok(x as f32)
+        Ok(x)
     } else if let Some(i) = v.clone().try_cast::<i64>() {
-        Ok(i as f32)
+        Ok(i as f64)
     } else {
         Err(format!("expected a number, got {}", show(v)))
     }

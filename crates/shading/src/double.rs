@@ -1,9 +1,9 @@
 //! The model in f64: the reference path (`--precision f64`).
 //!
-//! The same source as [`crate::single`], compiled with `Real = f64`. The `From` conversions
-//! widen the scene's f32 values exactly, and renormalise light directions (unit in f32 is not
-//! unit in f64). A spot light's cutoff cosine is widened as stored, with its f32 rounding:
-//! recompute it from the angle with [`SpotLight::new`] to get the f64 cosine instead.
+//! The same source as [`crate::single`], compiled with `Real = f64`. Scenes are described in
+//! f64 (the values their files give); the `From` conversions round them to the f32 of the fast
+//! path, and widen f32 values exactly the other way (renormalising light directions, since unit
+//! in f32 is not unit in f64).
 
 /// The working float type of this instantiation.
 pub type Real = f64;
@@ -96,5 +96,68 @@ impl From<Terms> for crate::single::Terms {
             specular: t.specular.as_vec3(),
             transmission: t.transmission.as_vec3(),
         }
+    }
+}
+
+/// Rounds an f64 material to the f32 of the fast path.
+impl From<Material> for crate::single::Material {
+    fn from(m: Material) -> Self {
+        crate::single::Material {
+            emission: m.emission.as_vec3(),
+            ambient: m.ambient.as_vec3(),
+            diffuse: m.diffuse.as_vec3(),
+            specular: m.specular.as_vec3(),
+            k_spec: m.k_spec as f32,
+            k_trans: m.k_trans as f32,
+        }
+    }
+}
+
+/// Rounds f64 attenuation coefficients to f32.
+impl From<Attenuation> for crate::single::Attenuation {
+    fn from(a: Attenuation) -> Self {
+        crate::single::Attenuation::new(a.constant as f32, a.linear as f32, a.quadratic as f32)
+    }
+}
+
+/// Rounds an f64 light to f32, kind by kind; directions are renormalised in f32 (unit in f64
+/// is not quite unit once rounded), a spot light's cutoff cosine is the f64 one rounded.
+impl From<Light> for crate::single::Light {
+    fn from(l: Light) -> Self {
+        use crate::single as s;
+        let unit = |v: Vec3| v.as_vec3().normalize();
+        match l {
+            Light::Directional(d) => s::Light::Directional(s::DirectionalLight {
+                direction: unit(d.direction),
+                color: d.color.as_vec3(),
+            }),
+            Light::Point(p) => s::Light::Point(s::PointLight {
+                position: p.position.as_vec3(),
+                color: p.color.as_vec3(),
+                attenuation: p.attenuation.into(),
+            }),
+            Light::Spot(p) => s::Light::Spot(s::SpotLight {
+                position: p.position.as_vec3(),
+                direction: unit(p.direction),
+                color: p.color.as_vec3(),
+                attenuation: p.attenuation.into(),
+                cos_cutoff: p.cos_cutoff as f32,
+                exponent: p.exponent as f32,
+            }),
+        }
+    }
+}
+
+impl Light {
+    /// The same light with its position (if it has one) moved by `-origin`: the light in
+    /// coordinates whose origin is `origin`.
+    pub fn relative_to(&self, origin: Vec3) -> Light {
+        let mut l = *self;
+        match &mut l {
+            Light::Directional(_) => {}
+            Light::Point(p) => p.position -= origin,
+            Light::Spot(s) => s.position -= origin,
+        }
+        l
     }
 }

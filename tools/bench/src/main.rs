@@ -204,7 +204,7 @@ fn squash(objects: &mut [lumen_scene::format::Object]) {
     use glam::{Affine3A, Vec3};
     for (i, object) in objects.iter_mut().enumerate() {
         if let lumen_scene::format::Object::Sphere { center, matrix, .. } = object {
-            let c = Vec3::from(*center);
+            let c = glam::DVec3::from(*center).as_vec3();
             let k = i as f32;
             let scale = Vec3::new(
                 1.0 + (k * 0.37).fract(),
@@ -215,7 +215,11 @@ fn squash(objects: &mut [lumen_scene::format::Object]) {
                 * Affine3A::from_rotation_y(k * 2.399)
                 * Affine3A::from_scale(scale)
                 * Affine3A::from_translation(-c);
-            *matrix = Some(lumen_scene::format::Matrix::from_affine(map));
+            let wide = glam::DAffine3::from_mat3_translation(
+                glam::Mat3::from(map.matrix3).as_dmat3(),
+                glam::Vec3::from(map.translation).as_dvec3(),
+            );
+            *matrix = Some(lumen_scene::format::Matrix::from_affine(wide));
         }
     }
 }

@@ -18,6 +18,7 @@
 #![warn(missing_docs)]
 
 pub mod blob;
+pub mod far;
 
 use lumen_scene::format::{Camera, Light, Material, Scene};
 
@@ -98,7 +99,7 @@ pub fn sphere_field(p: &SphereField) -> Scene {
     let materials = p.materials.max(1);
     let mut builder = Scene::builder()
         .camera(Camera::new(
-            [0.0, p.extent * 0.9, p.extent * 1.8],
+            [0.0, dec(p.extent * 0.9), dec(p.extent * 1.8)],
             [0.0, 0.0, 0.0],
             40.0,
             p.width,
@@ -114,9 +115,10 @@ pub fn sphere_field(p: &SphereField) -> Scene {
     for i in 0..materials {
         let colour = triple(&mut rng, 0.1, 1.0);
         let shiny = rng.next_f32() < 0.5;
+        let colour = (dec(colour.0), dec(colour.1), dec(colour.2));
         let mut m = Material::new().ambient(colour).diffuse(colour);
         if shiny {
-            m = m.specular([0.8, 0.8, 0.8]).k_spec(rng.range(0.1, 0.5));
+            m = m.specular([0.8, 0.8, 0.8]).k_spec(dec(rng.range(0.1, 0.5)));
         }
         builder = builder.material(material_name(i), m);
     }
@@ -138,7 +140,7 @@ pub fn sphere_field(p: &SphereField) -> Scene {
             if free {
                 placed.push((x, z, r));
                 let m = (rng.next_u64() % materials as u64) as usize;
-                builder = builder.sphere([x, r, z], r, &material_name(m));
+                builder = builder.sphere([dec(x), dec(r), dec(z)], dec(r), &material_name(m));
                 break;
             }
         }
@@ -190,7 +192,7 @@ pub fn light_grid(p: &LightGrid) -> Scene {
     let reach = half_x.max(half_z).max(2.0);
     let mut builder = Scene::builder()
         .camera(Camera::new(
-            [0.0, reach * 1.5, reach * 2.5],
+            [0.0, dec(reach * 1.5), dec(reach * 2.5)],
             [0.0, 0.0, 0.0],
             45.0,
             p.width,
@@ -222,8 +224,12 @@ pub fn light_grid(p: &LightGrid) -> Scene {
             builder = builder
                 .light(Light::Point {
                     name: None,
-                    position: (x, p.height, z),
-                    color: (base * jitter.0, base * jitter.1, base * jitter.2),
+                    position: (dec(x), dec(p.height), dec(z)),
+                    color: (
+                        dec(base * jitter.0),
+                        dec(base * jitter.1),
+                        dec(base * jitter.2),
+                    ),
                     attenuation: (1.0, 0.0, 0.05),
                 })
                 .named(format!("light_{i}_{k}"));
@@ -231,9 +237,15 @@ pub fn light_grid(p: &LightGrid) -> Scene {
     }
     for i in 0..5 {
         let x = (i as f32 - 2.0) * reach * 0.4;
-        builder = builder.sphere([x, 0.5, 0.0], 0.5, "ball");
+        builder = builder.sphere([dec(x), 0.5, 0.0], 0.5, "ball");
     }
     builder.build()
+}
+
+/// The f32 a generator computed, as the decimal it is written as (its shortest round-trip
+/// text), which is what a scene file means by it: the written files stay as they were.
+fn dec(x: f32) -> f64 {
+    x.to_string().parse().unwrap_or(f64::from(x))
 }
 
 /// The scene as RON text, as `lumen` reads it.

@@ -56,8 +56,8 @@ fn light_grids_have_every_light_and_repeat() {
     assert_eq!(desc.lights.len(), 15);
     assert_eq!(desc.lights[14].name.as_deref(), Some("light_2_4"));
     // Grid corners: x = ±2 (3 lights, spacing 2), z = ±4 (5 lights).
-    let lumen_shading::Light::Point(first) = desc.lights[0].light else {
+    let lumen_shading::double::Light::Point(first) = desc.lights[0].light else {
         panic!()
     };
-    assert_eq!(first.position, glam::Vec3::new(-2.0, 3.0, -4.0));
+    assert_eq!(first.position, glam::DVec3::new(-2.0, 3.0, -4.0));
 }

@@ -4,7 +4,7 @@ use std::ops::Range;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use super::{real3, Affine, Mat3, Real, Vec3};
+use super::{narrow3, narrow_mat3, real3, Affine, Mat3, Real, Vec3};
 
 use rayon::prelude::*;
 
@@ -115,20 +115,42 @@ impl GeometryBuilder {
     /// indices (see [`TriangleMesh::validate`]) keep their PrimId but are never hit; vertex normals
     /// are ignored if their count does not match the positions.
     pub fn mesh(&mut self, mesh: &TriangleMesh, transform: Affine) -> Range<PrimId> {
+        let place = |&p: &glam::Vec3| transform.transform_point3(real3(p));
+        let normal_matrix: Mat3 = transform.matrix3.inverse().transpose();
+        let mirror = transform.matrix3.determinant() < 0.0;
+        self.placed_mesh(mesh, place, normal_matrix, mirror)
+    }
+
+    /// [`mesh`](Self::mesh) with the map in f64: each vertex is placed in f64 and rounded to
+    /// this precision once, so a mesh placed far from the origin (or made relative to a far
+    /// camera) keeps the shape its f32 object coordinates give it.
+    pub fn mesh_f64(&mut self, mesh: &TriangleMesh, transform: glam::DAffine3) -> Range<PrimId> {
+        let place = |&p: &glam::Vec3| narrow3(transform.transform_point3(p.as_dvec3()));
+        let normal_matrix = narrow_mat3(transform.matrix3.inverse().transpose());
+        let mirror = transform.matrix3.determinant() < 0.0;
+        self.placed_mesh(mesh, place, normal_matrix, mirror)
+    }
+
+    /// Adds the faces of `mesh` with vertices placed by `place`, normals turned by `normal_matrix`.
+    fn placed_mesh(
+        &mut self,
+        mesh: &TriangleMesh,
+        place: impl Fn(&glam::Vec3) -> Vec3 + Sync + Send,
+        normal_matrix: Mat3,
+        mirror: bool,
+    ) -> Range<PrimId> {
         let start = PrimId::try_from(self.inputs.len()).expect("more than u32::MAX primitives");
         let base = self.positions.len();
         // Faces index the shared vertex table with u32s: a mesh that would overflow it (over
         // 4G vertices in all) keeps its PrimIds but is never hit.
         let fits = u32::try_from(base + mesh.positions.len()).is_ok();
         if fits {
-            let place = |&p: &glam::Vec3| transform.transform_point3(real3(p));
             extend_mapped(&mut self.positions, &mesh.positions, place);
             let normals = mesh
                 .normals
                 .as_ref()
                 .filter(|n| n.len() == mesh.positions.len());
             if let Some(normals) = normals {
-                let normal_matrix: Mat3 = transform.matrix3.inverse().transpose();
                 // Earlier meshes without normals get zeros, which shade as no normals.
                 self.vertex_normals.resize(base, Vec3::ZERO);
                 let turn = |&n: &glam::Vec3| (normal_matrix * real3(n)).normalize_or_zero();
@@ -138,7 +160,6 @@ impl GeometryBuilder {
             }
         }
         let count = mesh.positions.len();
-        let mirror = transform.matrix3.determinant() < 0.0;
         // The check `push` makes per primitive, once for the whole mesh: an `end` that fits
         // u32 keeps the last PrimId below NO_PRIM.
         let end = PrimId::try_from(self.inputs.len() + mesh.indices.len())

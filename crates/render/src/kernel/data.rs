@@ -1,12 +1,13 @@
 //! Flat render data: what the per-pixel pass reads instead of the world.
 
 use bevy_ecs::prelude::{Entity, Resource};
+use glam::{DAffine3, DVec3};
 use lumen_geometry::PrimId;
 use lumen_scene::{Affine, Placement, Shape};
 
 use super::geometry::{self, Geometry, GeometryBuilder, PinholeCamera};
 use super::shading::{Light, Material};
-use super::{affine, real3, Vec3};
+use super::{affine, real, real3, Vec3};
 
 /// The intersection data: every primitive of every object, and which object each belongs to.
 #[derive(Resource)]
@@ -22,6 +23,9 @@ pub struct RenderGeometry {
     prim_object: Vec<u32>,
     /// The entity of each object, in object-index order.
     pub objects: Vec<Entity>,
+    /// The world point the primitives are relative to (the camera's eye): every position of
+    /// the geometry is `world - anchor`, computed in f64 before it was rounded.
+    pub anchor: DVec3,
 }
 
 impl RenderGeometry {
@@ -32,15 +36,18 @@ impl RenderGeometry {
             object_starts: Vec::new(),
             prim_object: Vec::new(),
             objects: Vec::new(),
+            anchor: DVec3::ZERO,
         }
     }
 
     /// Puts `objects` (entity, shape, placement, general affine map), in the order given, into
-    /// one geometry: each object's primitives get consecutive PrimIds.
+    /// one geometry: each object's primitives get consecutive PrimIds. Positions are made
+    /// relative to `anchor` in f64, then rounded to this precision.
     pub fn extract<'a>(
         objects: impl IntoIterator<
             Item = (Entity, &'a Shape, Option<&'a Placement>, Option<&'a Affine>),
         >,
+        anchor: DVec3,
     ) -> Self {
         let mut builder = GeometryBuilder::new();
         let mut object_starts = Vec::new();
@@ -49,7 +56,7 @@ impl RenderGeometry {
             // The builder hands out u32 PrimIds (it refuses more), so its count fits.
             let start = builder.prim_count();
             object_starts.push(start as u32);
-            let added = add_object(&mut builder, shape, placement, general);
+            let added = add_object(&mut builder, shape, placement, general, anchor);
             debug_assert_eq!(builder.prim_count(), start + added);
             ids.push(entity);
         }
@@ -58,6 +65,7 @@ impl RenderGeometry {
             object_starts,
             prim_object: Vec::new(),
             objects: ids,
+            anchor,
         };
         if extracted.objects.len() > SEARCH_OBJECTS {
             let objects = 0..extracted.objects.len() as u32;
@@ -107,6 +115,9 @@ pub struct RenderCamera {
     pub ambient: Vec3,
     /// The colour of rays that hit nothing.
     pub background: Vec3,
+    /// The world point the camera's rays start from (its eye), the origin of every position
+    /// of the render data.
+    pub anchor: DVec3,
 }
 
 /// Borrowed view of all render data: the only input of the per-pixel pass.
@@ -122,58 +133,71 @@ pub struct SceneView<'a> {
     pub camera: &'a RenderCamera,
 }
 
-/// Adds one object's primitives; returns how many.
+/// Adds one object's primitives, relative to `anchor`; returns how many.
 fn add_object(
     builder: &mut GeometryBuilder,
     shape: &Shape,
     placement: Option<&Placement>,
     general: Option<&Affine>,
+    anchor: DVec3,
 ) -> usize {
+    // The world map of the object's own coordinates, then moved so that `anchor` is the origin.
+    let relative = |m: DAffine3| DAffine3::from_translation(-anchor) * m;
     match (shape, general) {
-        // A general affine map: spheres become ellipsoids, flat shapes are mapped here
+        // A general affine map: spheres become ellipsoids, flat shapes are mapped here in f64
         // (normals by the inverse transpose).
         (Shape::Sphere(s), Some(Affine(m))) => {
-            builder.ellipsoid(geometry::Ellipsoid::new((*s).into(), affine(*m)));
+            // The centre goes into the map, so that the object-space sphere sits at the origin.
+            let to_world = relative(*m * DAffine3::from_translation(s.center));
+            let sphere = geometry::Sphere {
+                center: Vec3::ZERO,
+                radius: real(s.radius),
+            };
+            builder.ellipsoid(geometry::Ellipsoid::new(sphere, affine(to_world)));
             1
         }
         (Shape::Plane(p), Some(Affine(m))) => {
-            let m = affine(*m);
-            let normal = m.matrix3.inverse().transpose() * real3(p.normal);
+            let normal = m.matrix3.inverse().transpose() * p.normal;
             builder.plane(geometry::Plane {
-                point: m.transform_point3(real3(p.point)),
-                normal: Vec3::from(normal).normalize_or_zero(),
+                point: real3(relative(*m).transform_point3(p.point)),
+                normal: real3(normal.normalize_or_zero()).normalize_or_zero(),
             });
             1
         }
         (Shape::Triangle(t), Some(Affine(m))) => {
-            let m = affine(*m);
-            let v = t.v.map(|p| m.transform_point3(real3(p)));
+            let v = t.v.map(|p| real3(relative(*m).transform_point3(p)));
             let n = m.matrix3.inverse().transpose();
             let normals = t
                 .normals
-                .map(|ns| ns.map(|x| Vec3::from(n * real3(x)).normalize_or_zero()));
+                .map(|ns| ns.map(|x| real3((n * x).normalize_or_zero()).normalize_or_zero()));
             builder.triangle(geometry::Triangle { v, normals });
             1
         }
-        (Shape::Mesh(mesh), Some(Affine(m))) => {
+        (Shape::Mesh(mesh), general) => {
             let placed = placement.copied().unwrap_or_default().to_affine();
-            builder.mesh(mesh, affine(*m * placed)).len()
+            let world = general.map_or(placed, |Affine(m)| *m * placed);
+            builder.mesh_f64(mesh, relative(world)).len()
         }
         (Shape::Sphere(s), None) => {
-            builder.sphere((*s).into());
+            builder.sphere(geometry::Sphere {
+                center: real3(s.center - anchor),
+                radius: real(s.radius),
+            });
             1
         }
         (Shape::Plane(p), None) => {
-            builder.plane((*p).into());
+            builder.plane(geometry::Plane {
+                point: real3(p.point - anchor),
+                normal: real3(p.normal).normalize_or_zero(),
+            });
             1
         }
         (Shape::Triangle(t), None) => {
-            builder.triangle((*t).into());
+            builder.triangle(geometry::Triangle {
+                v: t.v.map(|p| real3(p - anchor)),
+                normals: t.normals.map(|ns| ns.map(|n| real3(n).normalize_or_zero())),
+            });
             1
-        }
-        (Shape::Mesh(mesh), None) => {
-            let placed = placement.copied().unwrap_or_default().to_affine();
-            builder.mesh(mesh, affine(placed)).len()
         }
     }
 }
