@@ -6,6 +6,7 @@ mod bad_inputs;
 mod cli;
 mod debug;
 mod ecs;
+mod far;
 mod hard;
 mod precision;
 mod rayfile;
