@@ -230,7 +230,8 @@ fn ray_from_inside_a_sphere() {
     with_view(&world, |view| {
         let t = trace(view, &view.camera.camera.pixel_ray(2, 2));
         let hit = t.hit.unwrap();
-        assert_close(hit.point, Vec3::new(0.0, 0.0, -2.5), 1e-6); // relative to the eye at z = 0.5
+        let at = (view.camera.anchor + hit.point.as_dvec3()).as_vec3();
+        assert_close(at, Vec3::new(0.0, 0.0, -2.0), 1e-6);
         assert!((hit.t - 2.5).abs() < 1e-6);
     });
     assert_close(frame.pixel(2, 2), Vec3::splat(0.75), 1e-6);

@@ -53,7 +53,7 @@ pub use trace::{
 use crate::RenderError;
 
 /// The f64 tables, camera and colours of a world: everything of a [`SceneView`] but the
-/// geometry, all relative to the camera's eye as the f32 data are.
+/// geometry, all relative to the anchor as the f32 data are.
 pub struct Widened<'a> {
     /// Materials by object.
     pub materials: &'a [shading::Material],
@@ -113,26 +113,22 @@ pub fn with_view<R>(
 }
 
 impl RenderCamera {
-    /// The f64 camera of the scene's camera, ambient light and background, at the eye.
+    /// The f64 camera of the scene's camera, ambient light and background, relative to
+    /// [`anchor`](crate::systems::anchor).
     pub fn of(
         c: &lumen_scene::Camera,
         ambient: Vec3,
         background: Vec3,
     ) -> Result<Self, RenderError> {
-        let camera = geometry::PinholeCamera::new(
-            Vec3::ZERO,
-            c.look_at - c.eye,
-            c.up,
-            c.fov_y,
-            c.width,
-            c.height,
-        )
-        .map_err(|e| RenderError::Camera(e.to_string()))?;
+        let at = crate::systems::anchor(c);
+        let (eye, target) = (c.eye - at, c.look_at - at);
+        let camera = geometry::PinholeCamera::new(eye, target, c.up, c.fov_y, c.width, c.height)
+            .map_err(|e| RenderError::Camera(e.to_string()))?;
         Ok(RenderCamera {
             camera,
             ambient,
             background,
-            anchor: c.eye,
+            anchor: at,
         })
     }
 }

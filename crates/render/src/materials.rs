@@ -27,7 +27,7 @@ impl RenderMaterials {
 }
 
 /// Every light of the scene, flattened, with the entity each came from, in coordinates
-/// relative to the camera's eye (see [`RenderLights::anchor`]).
+/// relative to the point near the camera that [`crate::systems::anchor`] gives.
 #[derive(Resource, Default)]
 pub struct RenderLights {
     /// The lights, in scene-file order (by entity index), rounded to f32.
@@ -36,7 +36,7 @@ pub struct RenderLights {
     pub wide: Vec<double::Light>,
     /// The entity of each light.
     pub entities: Vec<Entity>,
-    /// The world point the positions are relative to: the camera's eye.
+    /// The world point the positions are relative to.
     pub anchor: DVec3,
 }
 

@@ -21,13 +21,12 @@ pub struct LightProbe {
 pub struct Probe {
     /// Column and row.
     pub pixel: (u32, u32),
-    /// The camera ray through the pixel's centre, in the render's eye-relative coordinates
-    /// (its origin is zero; [`Probe::origin`] is where it starts in the world).
+    /// The camera ray through the pixel's centre, in the render's coordinates (relative to
+    /// the anchor, see [`crate::systems::anchor`]; [`Probe::origin`] is where it starts in the world).
     pub ray: Ray,
     /// The ray's origin in world coordinates, as the scene gives it: the camera's eye.
     pub origin: DVec3,
-    /// The hit point `P` in world coordinates: the eye plus the render's eye-relative point,
-    /// added in f64.
+    /// The hit point `P` in world coordinates: the anchor plus the render's point, added in f64.
     pub point: Option<DVec3>,
     /// The hit, the normal, the five terms and the value, exactly as the render has them.
     pub trace: PixelTrace,
@@ -54,11 +53,11 @@ pub fn probe(view: &SceneView<'_>, i: u32, j: u32) -> Probe {
             eval,
         })
         .collect();
-    let origin = view.camera.anchor;
+    let origin = view.camera.anchor + ray.origin.as_dvec3();
     Probe {
         pixel: (i, j),
         origin,
-        point: trace.hit.map(|h| origin + h.point.as_dvec3()),
+        point: trace.hit.map(|h| view.camera.anchor + h.point.as_dvec3()),
         ray,
         material: trace.object.map(|o| view.materials[o as usize]),
         trace,

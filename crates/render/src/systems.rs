@@ -8,7 +8,7 @@ use std::sync::atomic::AtomicU64;
 use std::sync::Arc;
 
 use bevy_ecs::prelude::*;
-use glam::{DVec3, Vec3};
+use glam::DVec3;
 use lumen_geometry::{CameraError, PinholeCamera};
 use lumen_scene::{
     Affine, Ambient, Background, Camera, DirectionalLight, Placement, PointLight, Shape, SpotLight,
@@ -141,7 +141,7 @@ pub fn build_geometry(
     let removed =
         removed.0.read().count() + removed.1.read().count() + removed.2.read().count() > 0;
     let precision = settings.map(|s| s.options.precision).unwrap_or_default();
-    // Positions are stored relative to the eye, so moving the eye moves every primitive.
+    // Positions are stored relative to a point near the eye: moving it moves every primitive.
     let anchor = anchor_of(camera.as_deref());
     let built = match precision {
         Precision::F32 => single.as_ref().map(|g| g.anchor),
@@ -260,17 +260,16 @@ pub fn build_camera(
         return;
     }
     let c = *camera;
-    // The eye is the origin of the render data: the camera sits at zero, looking the same way.
-    let target = (c.look_at - c.eye).as_vec3();
-    let fov = c.fov_y as f32;
-    let up = c.up.as_vec3();
-    match PinholeCamera::new(Vec3::ZERO, target, up, fov, c.width, c.height) {
+    let at = anchor(&c);
+    let (eye, target) = ((c.eye - at).as_vec3(), (c.look_at - at).as_vec3());
+    let (fov, up) = (c.fov_y as f32, c.up.as_vec3());
+    match PinholeCamera::new(eye, target, up, fov, c.width, c.height) {
         Ok(pinhole) => {
             commands.insert_resource(RenderCamera {
                 camera: pinhole,
                 ambient: ambient.map(|a| a.0).unwrap_or_default().as_vec3(),
                 background: background.map(|b| b.0).unwrap_or_default().as_vec3(),
-                anchor: c.eye,
+                anchor: at,
             });
             commands.remove_resource::<RenderError>();
             counts.camera += 1;
@@ -349,7 +348,23 @@ pub fn render(
     counts.frames += 1;
 }
 
-/// The world point render data are relative to: the camera's eye (the origin without a camera).
+/// The world point render data are relative to (the origin without a camera); see [`anchor`].
 fn anchor_of(camera: Option<&Camera>) -> DVec3 {
-    camera.map_or(DVec3::ZERO, |c| c.eye)
+    camera.map_or(DVec3::ZERO, anchor)
+}
+
+/// The world point the render data of a scene seen by `camera` are relative to: the camera's
+/// eye rounded to a grid whose spacing is the power of two at or above four times the distance
+/// from the eye to `look_at`. Every position is then at most a few view distances from it, so
+/// f32 holds the visible scene as finely wherever it sits, and a scene near the origin keeps
+/// the origin (its f32 values are then the file's own).
+pub fn anchor(camera: &Camera) -> DVec3 {
+    let view = (camera.look_at - camera.eye).length();
+    let grid = (4.0 * view).log2().ceil().exp2();
+    let anchor = (camera.eye / grid).round() * grid;
+    if anchor.is_finite() {
+        anchor
+    } else {
+        camera.eye
+    }
 }

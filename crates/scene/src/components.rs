@@ -6,7 +6,7 @@
 //! carry a [`Label`] with its name from the scene file.
 //!
 //! Every value is f64, as the scene file wrote it (world coordinates, colours, coefficients):
-//! the render systems subtract the camera's eye in f64 before they round anything to the f32
+//! the render systems subtract a point near the camera in f64 before they round anything to the f32
 //! of the fast path, so a scene far from the origin renders as it does at the origin. Mesh
 //! vertices are the exception: they are object-space data, f32 in [`TriangleMesh`].
 

@@ -23,7 +23,8 @@ pub struct RenderGeometry {
     prim_object: Vec<u32>,
     /// The entity of each object, in object-index order.
     pub objects: Vec<Entity>,
-    /// The world point the primitives are relative to (the camera's eye): every position of
+    /// The world point the primitives are relative to (near the camera's eye, see
+    /// [`crate::systems::anchor`]): every position of
     /// the geometry is `world - anchor`, computed in f64 before it was rounded.
     pub anchor: DVec3,
 }
@@ -115,8 +116,8 @@ pub struct RenderCamera {
     pub ambient: Vec3,
     /// The colour of rays that hit nothing.
     pub background: Vec3,
-    /// The world point the camera's rays start from (its eye), the origin of every position
-    /// of the render data.
+    /// The world point every position of the render data is relative to: near the camera's
+    /// eye (see [`crate::systems::anchor`]).
     pub anchor: DVec3,
 }
 
