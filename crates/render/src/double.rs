@@ -47,7 +47,8 @@ mod trace;
 
 pub use data::{RenderCamera, RenderGeometry, SceneView};
 pub use trace::{
-    render_frame, render_pass, shade_pixel, trace, trace_observed, LightEval, PixelTrace,
+    render_frame, render_pass, render_rows, shade_pixel, trace, trace_observed, LightEval,
+    PixelTrace,
 };
 
 use crate::RenderError;

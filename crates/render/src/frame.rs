@@ -74,6 +74,20 @@ impl Frame {
     }
 }
 
+/// The pixels of some rows of an image (a part of it rendered alone): see
+/// [`crate::RenderRows`].
+#[derive(Resource, Clone, Debug, PartialEq)]
+pub struct RowFrame {
+    /// Width of the image in pixels.
+    pub width: u32,
+    /// Height of the whole image in pixels.
+    pub height: u32,
+    /// The image rows held, in the order of `pixels`.
+    pub rows: Vec<u32>,
+    /// `width * rows.len()` pixels, row `rows[r]` of the image at `r * width`.
+    pub pixels: Vec<Vec3>,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

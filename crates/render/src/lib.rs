@@ -44,17 +44,18 @@ pub mod overlay;
 mod pass;
 mod probe;
 pub mod sampling;
+pub mod shard;
 pub mod single;
 pub mod systems;
 
-pub use frame::Frame;
+pub use frame::{Frame, RowFrame};
 pub use materials::{RenderLights, RenderMaterials};
-pub use pass::{run_pass, Precision, RenderOptions, RenderStats};
+pub use pass::{run_pass, run_pass_rows, Precision, RenderOptions, RenderStats};
 pub use probe::{probe, LightProbe, Probe};
 pub use single::{
-    render_frame, render_pass, shade_pixel, trace, trace_observed, LightEval, PixelTrace,
-    RenderCamera, RenderGeometry, SceneView,
+    render_frame, render_pass, render_rows, shade_pixel, trace, trace_observed, LightEval,
+    PixelTrace, RenderCamera, RenderGeometry, SceneView,
 };
 pub use systems::{
-    run, schedule, Progress, RebuildCounts, RenderError, RenderSchedule, RenderSettings,
+    run, schedule, Progress, RebuildCounts, RenderError, RenderRows, RenderSchedule, RenderSettings,
 };

@@ -75,7 +75,55 @@ where
     T: Send + Default,
     F: Fn(u32, u32, &mut RenderStats) -> T + Sync,
 {
-    let (w, h) = (width as usize, height as usize);
+    run_over(
+        width,
+        height as usize,
+        |r| r as u32,
+        options,
+        rows_done,
+        per_pixel,
+    )
+}
+
+/// [`run_pass`] over the listed rows only, in the list's order: the results are those rows'
+/// pixels one row after another (`width · rows.len()` values), each the same bit for bit as
+/// [`run_pass`] computes it for the whole image.
+pub fn run_pass_rows<T, F>(
+    width: u32,
+    rows: &[u32],
+    options: &RenderOptions,
+    rows_done: Option<&AtomicU64>,
+    per_pixel: F,
+) -> (Vec<T>, RenderStats)
+where
+    T: Send + Default,
+    F: Fn(u32, u32, &mut RenderStats) -> T + Sync,
+{
+    run_over(
+        width,
+        rows.len(),
+        |r| rows[r],
+        options,
+        rows_done,
+        per_pixel,
+    )
+}
+
+/// The parallel loop: `count` rows of `width` pixels, the `r`-th being image row `row_of(r)`.
+fn run_over<T, F, R>(
+    width: u32,
+    count: usize,
+    row_of: R,
+    options: &RenderOptions,
+    rows_done: Option<&AtomicU64>,
+    per_pixel: F,
+) -> (Vec<T>, RenderStats)
+where
+    T: Send + Default,
+    F: Fn(u32, u32, &mut RenderStats) -> T + Sync,
+    R: Fn(usize) -> u32 + Sync,
+{
+    let (w, h) = (width as usize, count);
     let pass = || {
         // Written in place: the image is the only pixel buffer (no per-row vectors to join).
         let mut pixels: Vec<T> = lumen_pages::vec_with_capacity(w * h);
@@ -89,14 +137,15 @@ where
             .map(|(band_index, band)| {
                 let mut stats = RenderStats::default();
                 let rows = band.len() / w;
-                let j0 = band_index * BAND_ROWS;
+                let r0 = band_index * BAND_ROWS;
                 // Tile by tile across the band: neighbouring rays in both directions run one
                 // after another, so the BVH nodes and triangles they visit stay in cache.
                 for x0 in (0..w).step_by(TILE_WIDTH) {
                     for r in 0..rows {
+                        let j = row_of(r0 + r);
                         let row = &mut band[r * w..(r + 1) * w];
                         for (i, px) in row.iter_mut().enumerate().skip(x0).take(TILE_WIDTH) {
-                            *px = per_pixel(i as u32, (j0 + r) as u32, &mut stats);
+                            *px = per_pixel(i as u32, j, &mut stats);
                         }
                     }
                 }

@@ -55,11 +55,7 @@ pub fn offsets(n: u32) -> Vec<(f32, f32)> {
 pub fn needs_more(pixels: &[Vec3], width: u32, height: u32, threshold: f32) -> Vec<bool> {
     let (w, h) = (width as usize, height as usize);
     let mut marks = vec![false; pixels.len()];
-    let differs = |a: Vec3, b: Vec3| {
-        let d = (a - b).abs().max_element();
-        // A non-finite neighbour pair always counts as different.
-        d.is_nan() || d > threshold
-    };
+    let differs = |a, b| differs(a, b, threshold);
     for j in 0..h {
         for i in 0..w {
             let k = j * w + i;
@@ -74,6 +70,14 @@ pub fn needs_more(pixels: &[Vec3], width: u32, height: u32, threshold: f32) -> V
         }
     }
     marks
+}
+
+/// Whether two neighbouring pixels differ by more than `threshold` in some channel (a
+/// non-finite pair always does): the test [`needs_more`] applies to every 4-neighbour pair.
+#[inline]
+pub fn differs(a: Vec3, b: Vec3, threshold: f32) -> bool {
+    let d = (a - b).abs().max_element();
+    d.is_nan() || d > threshold
 }
 
 #[cfg(test)]

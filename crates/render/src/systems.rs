@@ -17,9 +17,9 @@ use lumen_scene::{
 use lumen_shading::double::Light;
 
 use crate::double;
-use crate::frame::Frame;
+use crate::frame::{Frame, RowFrame};
 use crate::pass::{Precision, RenderOptions, RenderStats};
-use crate::single::{render_frame, RenderCamera, RenderGeometry, SceneView};
+use crate::single::{render_frame, render_rows, RenderCamera, RenderGeometry, SceneView};
 use crate::{RenderLights, RenderMaterials};
 
 /// How many times each piece of render data was rebuilt, and how many frames were rendered.
@@ -43,6 +43,12 @@ pub struct RenderSettings {
     /// The pass options.
     pub options: RenderOptions,
 }
+
+/// Renders only these rows of the image (each below the camera's height): the render system
+/// then puts a [`RowFrame`] in the world instead of a [`Frame`], with the same values for
+/// those rows as the whole frame has.
+#[derive(Resource, Clone, Debug, Default, PartialEq, Eq)]
+pub struct RenderRows(pub Vec<u32>);
 
 /// Rows finished by the current render, for progress bars on another thread.
 #[derive(Resource, Clone, Debug, Default)]
@@ -293,6 +299,7 @@ pub fn render(
     settings: Option<Res<RenderSettings>>,
     progress: Option<Res<Progress>>,
     frame: Option<Res<Frame>>,
+    (only, row_frame): (Option<Res<RenderRows>>, Option<Res<RowFrame>>),
     mut counts: ResMut<RebuildCounts>,
 ) {
     let (Some(materials), Some(lights), Some(camera)) = (materials, lights, camera) else {
@@ -306,7 +313,12 @@ pub fn render(
     let Some(geometry_changed) = geometry_changed else {
         return;
     };
-    let stale = frame.is_none()
+    let missing = match &only {
+        Some(_) => row_frame.is_none(),
+        None => frame.is_none(),
+    };
+    let stale = missing
+        || only.as_ref().is_some_and(|o| o.is_changed())
         || geometry_changed
         || materials.is_changed()
         || lights.is_changed()
@@ -324,7 +336,14 @@ pub fn render(
                 lights: &lights.lights,
                 camera: &camera,
             };
-            render_frame(&view, &options, rows)
+            match &only {
+                Some(only) => rows_of(
+                    (view.camera.camera.width(), view.camera.camera.height()),
+                    only,
+                    |r| render_rows(&view, &options, r, rows),
+                ),
+                None => Rendered::full(render_frame(&view, &options, rows)),
+            }
         }
         (Precision::F64, _, Some(geometry)) => {
             let Some(scene_camera) = scene_camera else {
@@ -339,11 +358,22 @@ pub fn render(
                     return;
                 }
             };
-            double::render_frame(&widened.view(geometry), &options, rows)
+            let view = widened.view(geometry);
+            match &only {
+                Some(only) => rows_of(
+                    (view.camera.camera.width(), view.camera.camera.height()),
+                    only,
+                    |r| double::render_rows(&view, &options, r, rows),
+                ),
+                None => Rendered::full(double::render_frame(&view, &options, rows)),
+            }
         }
         _ => return,
     };
-    commands.insert_resource(frame);
+    match frame {
+        Rendered::Full(frame) => commands.insert_resource(frame),
+        Rendered::Rows(part) => commands.insert_resource(part),
+    }
     commands.insert_resource(LastRenderStats(stats));
     counts.frames += 1;
 }
@@ -367,4 +397,33 @@ pub fn anchor(camera: &Camera) -> DVec3 {
     } else {
         camera.eye
     }
+}
+
+/// What the render system made: the whole frame, or the rows of [`RenderRows`].
+enum Rendered {
+    Full(Frame),
+    Rows(RowFrame),
+}
+
+impl Rendered {
+    fn full((frame, stats): (Frame, RenderStats)) -> (Rendered, RenderStats) {
+        (Rendered::Full(frame), stats)
+    }
+}
+
+/// Renders the rows of `only` (those inside the image) with `render`, as a [`RowFrame`].
+fn rows_of(
+    (width, height): (u32, u32),
+    only: &RenderRows,
+    render: impl FnOnce(&[u32]) -> (Vec<glam::Vec3>, RenderStats),
+) -> (Rendered, RenderStats) {
+    let rows: Vec<u32> = only.0.iter().copied().filter(|&j| j < height).collect();
+    let (pixels, stats) = render(&rows);
+    let part = RowFrame {
+        width,
+        height,
+        rows,
+        pixels,
+    };
+    (Rendered::Rows(part), stats)
 }

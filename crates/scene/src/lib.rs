@@ -60,6 +60,7 @@ mod desc;
 mod error;
 mod files;
 pub mod format;
+mod hash;
 mod locate;
 pub mod obj;
 mod recentre;
@@ -68,6 +69,7 @@ mod validate;
 pub use components::*;
 pub use desc::{LightDesc, ObjectDesc, SceneDesc};
 pub use error::{ErrorKind, Location, SceneError};
+pub use hash::{content_hash, HashError};
 
 /// Largest scene file [`load`] reads and [`parse`] accepts, in bytes (64 MiB).
 pub const MAX_SCENE_BYTES: u64 = 64 << 20;

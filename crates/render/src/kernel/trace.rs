@@ -13,8 +13,8 @@ use super::geometry::{Hit, OccluderHint, Ray};
 use super::shading::{face_forward, light_terms, reflect, shade, LightSample, LightTerms, Terms};
 use super::{to_f32, Real, Vec3};
 use crate::frame::Frame;
-use crate::pass::{run_pass, RenderOptions, RenderStats};
-use crate::sampling::{needs_more, offsets, Sampling};
+use crate::pass::{run_pass, run_pass_rows, RenderOptions, RenderStats};
+use crate::sampling::{differs, needs_more, offsets, Sampling};
 
 /// Everything the pass found along one camera ray (the default is a miss on a black background).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -224,4 +224,83 @@ fn render_samples(
         }
         to_f32(sum * scale)
     })
+}
+
+/// The beauty image's pixels of the listed rows only (each `< height`), one row after another
+/// in the list's order: the same values, bit for bit, as [`render_frame`] gives those rows.
+///
+/// Every pixel is a function of its own rays; adaptive sampling also looks at the centre
+/// values of the 4-neighbours, so it first traces the rows with a one-row halo above and below.
+pub fn render_rows(
+    view: &SceneView<'_>,
+    options: &RenderOptions,
+    rows: &[u32],
+    rows_done: Option<&AtomicU64>,
+) -> (Vec<glam::Vec3>, RenderStats) {
+    let cam = &view.camera.camera;
+    let (width, height) = (cam.width(), cam.height());
+    let centre = |i, j, stats: &mut RenderStats| {
+        to_f32(trace_observed(view, &cam.pixel_ray(i, j), stats, |_| {}).value)
+    };
+    let samples = |n: u32| {
+        let cells = offsets(n);
+        let scale = 1.0 / cells.len() as Real;
+        move |i: u32, j: u32, stats: &mut RenderStats| {
+            let mut sum = Vec3::ZERO;
+            for &(dx, dy) in &cells {
+                let ray = cam.ray_at(i as Real + dx as Real, j as Real + dy as Real);
+                sum += trace_observed(view, &ray, stats, |_| {}).value;
+            }
+            to_f32(sum * scale)
+        }
+    };
+    match options.sampling {
+        Sampling::Center | Sampling::Stratified(0 | 1) => {
+            run_pass_rows(width, rows, options, rows_done, centre)
+        }
+        Sampling::Stratified(n) => run_pass_rows(width, rows, options, rows_done, samples(n)),
+        Sampling::Adaptive { max_spp, threshold } => {
+            // The centre image of the rows and their neighbours, and where each row sits in it.
+            let mut halo: Vec<u32> = rows
+                .iter()
+                .flat_map(|&j| {
+                    [
+                        j.saturating_sub(1),
+                        j,
+                        (j + 1).min(height.saturating_sub(1)),
+                    ]
+                })
+                .collect();
+            halo.sort_unstable();
+            halo.dedup();
+            let (first, stats) = run_pass_rows(width, &halo, options, None, centre);
+            let w = width as usize;
+            let at = |i: u32, j: u32| -> Option<glam::Vec3> {
+                let r = halo.binary_search(&j).ok()?;
+                first.get(r * w + i as usize).copied()
+            };
+            let refine = samples(max_spp);
+            let (refined, more) = run_pass_rows(width, rows, options, rows_done, |i, j, s| {
+                let Some(p) = at(i, j) else {
+                    return glam::Vec3::ZERO;
+                };
+                let neighbours = [
+                    (i > 0).then(|| (i - 1, j)),
+                    (i + 1 < width).then_some((i + 1, j)),
+                    (j > 0).then(|| (i, j - 1)),
+                    (j + 1 < height).then_some((i, j + 1)),
+                ];
+                let marked = neighbours
+                    .into_iter()
+                    .flatten()
+                    .any(|(x, y)| at(x, y).is_some_and(|q| differs(p, q, threshold)));
+                if marked {
+                    refine(i, j, s)
+                } else {
+                    p
+                }
+            });
+            (refined, stats.add(more))
+        }
+    }
 }
