@@ -14,3 +14,4 @@ mod reliability;
 mod sampling;
 mod scenes;
 mod script;
+mod shard;

@@ -82,15 +82,23 @@ pub fn render_frames(args: &RenderArgs, frames: Frames) -> Result<(), CliError> 
         .threads
         .map(|n| n as usize)
         .unwrap_or_else(rayon::current_num_threads);
-    let count = (frames.last - frames.first + 1) as usize;
+    let all: Vec<i64> = frames.range().collect();
+    let mine = crate::shard::frames_of(&all, crate::shard::part_of(&args.shard)?);
+    let count = mine.len();
     let one = |frame: i64, threads: u32| -> Result<PathBuf, CliError> {
         // Warnings about the scene are the same for every frame: print them once.
-        let quiet = args.quiet || frame != frames.first;
+        let quiet = args.quiet || Some(&frame) != mine.first();
         let desc = load_scene_with(&args.scene, &args.input.quiet(quiet), frame)?;
         let mut world = crate::world_for(&desc, args.width, args.height, Some(threads));
         crate::apply_options(&mut world, args);
-        let image = crate::render_world(&mut world, &args.scene, false)?;
         let path = frame_path(&args.output, frame);
+        let camera = *world.resource::<lumen_scene::Camera>();
+        if args.shard.skip_existing
+            && crate::shard::frame_is_complete(&path, camera.width, camera.height)
+        {
+            return Ok(path);
+        }
+        let image = crate::render_world(&mut world, &args.scene, false)?;
         lumen_render::output::write(&image, &path)?;
         if !args.quiet {
             eprintln!("lumen: wrote {}", path.display());
@@ -102,15 +110,13 @@ pub fn render_frames(args: &RenderArgs, frames: Frames) -> Result<(), CliError> 
             .num_threads(threads)
             .build()
             .map_err(|e| CliError::Render(format!("cannot start {threads} threads: {e}")))?;
-        let frames: Vec<i64> = frames.range().collect();
         pool.install(|| {
-            frames
-                .par_iter()
+            mine.par_iter()
                 .map(|&f| one(f, 1))
                 .collect::<Result<Vec<_>, _>>()
         })?;
     } else {
-        for frame in frames.range() {
+        for &frame in &mine {
             one(frame, threads.max(1) as u32)?;
         }
     }

@@ -13,6 +13,7 @@ mod frames;
 mod inspect;
 mod load;
 mod progress;
+mod shard;
 mod signals;
 
 use bevy_ecs::world::World;
@@ -47,6 +48,8 @@ enum Command {
     Debug(DebugArgs),
     /// Print everything about one pixel: ray, hit, and every light's vectors and terms.
     Probe(ProbeArgs),
+    /// Join the shards of `render --shard` into the whole image (.png or .exr).
+    Merge(shard::MergeArgs),
     /// Write any scene (.ray, .rhai, .ron) as a RON scene file.
     Convert(convert::ConvertArgs),
     /// Validate a scene and say what is wrong with it, without rendering.
@@ -102,6 +105,8 @@ struct RenderArgs {
     frames: Option<frames::Frames>,
     #[command(flatten)]
     input: load::InputArgs,
+    #[command(flatten)]
+    shard: shard::ShardArgs,
 }
 
 #[derive(clap::Args)]
@@ -164,6 +169,8 @@ pub enum CliError {
     Output(#[from] output::OutputError),
     #[error(transparent)]
     Load(#[from] load::LoadError),
+    #[error(transparent)]
+    Shard(#[from] shard::ShardError),
     #[error("{0}")]
     Render(String),
 }
@@ -174,6 +181,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render(&args),
         Command::Debug(args) => debug(&args),
         Command::Probe(args) => probe(&args),
+        Command::Merge(args) => shard::merge(&args),
         Command::Convert(args) => convert::convert(&args),
         Command::Check { scene, input } => check(&scene, &input),
     };
@@ -221,6 +229,9 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     signals::clean_up_on_interrupt(&args.output);
     if let Some(range) = args.frames {
         return frames::render_frames(args, range);
+    }
+    if let Some(part) = shard::part_of(&args.shard)? {
+        return shard::render_part(args, part);
     }
     let start = Instant::now();
     let desc = load::load_scene_with(&args.scene, &args.input.quiet(args.quiet), 0)?;

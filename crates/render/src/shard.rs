@@ -173,12 +173,16 @@ fn list(parts: &[u32], n: u32) -> String {
         .join(", ")
 }
 
-/// Attribute names in every header of a shard file.
-const SCENE: &str = "lumen.scene";
-const OPTIONS: &str = "lumen.options";
-const PART: &str = "lumen.part";
-const LAYOUT_ATTR: &str = "lumen.layout";
-const VERSION: &str = "lumen.version";
+/// The one custom attribute of every header of a shard file: `key: value` lines. One attribute
+/// rather than five because the EXR library keeps custom attributes in a `HashMap`, whose
+/// order (and so the file's bytes) would change from run to run.
+const ATTRIBUTE: &str = "lumen.shard";
+/// The keys of its lines.
+const SCENE: &str = "scene";
+const OPTIONS: &str = "options";
+const PART: &str = "part";
+const LAYOUT_ATTR: &str = "layout";
+const VERSION: &str = "version";
 /// The name of the one 1x1 placeholder part of an empty shard (EXR has no empty parts).
 const EMPTY: &str = "empty";
 
@@ -186,17 +190,19 @@ const EMPTY: &str = "empty";
 pub fn encode_shard(meta: &ShardMeta, part: &RowFrame) -> Result<Vec<u8>, exr::error::Error> {
     let display = IntegerBounds::from_dimensions((meta.width as usize, meta.height as usize));
     let mut attributes = ImageAttributes::new(display);
-    let text = |s: &str| AttributeValue::Text(Text::from(s));
     let part_name = format!("{}/{}", meta.k, meta.n);
-    for (name, value) in [
+    let lines: Vec<String> = [
         (SCENE, meta.scene.as_str()),
         (OPTIONS, meta.options.as_str()),
         (PART, part_name.as_str()),
         (LAYOUT_ATTR, meta.layout.as_str()),
         (VERSION, meta.version.as_str()),
-    ] {
-        attributes.other.insert(Text::from(name), text(value));
-    }
+    ]
+    .iter()
+    .map(|(key, value)| format!("{key}: {value}"))
+    .collect();
+    let value = AttributeValue::Text(Text::from(lines.join("\n").as_str()));
+    attributes.other.insert(Text::from(ATTRIBUTE), value);
     let w = part.width as usize;
     let encoding = Encoding::SMALL_LOSSLESS;
     let mut layers = SmallVec::new();
@@ -318,17 +324,21 @@ fn is_empty_part(header: &Header) -> bool {
 /// The shard attributes of one header.
 fn meta_of(header: &Header) -> Result<ShardMeta, String> {
     let attrs = &header.shared_attributes;
+    // The reader files custom attributes with the part's own ones.
+    let key = Text::from(ATTRIBUTE);
+    let all = match attrs
+        .other
+        .get(&key)
+        .or_else(|| header.own_attributes.other.get(&key))
+    {
+        Some(AttributeValue::Text(t)) => t.to_string(),
+        _ => return Err(format!("no {ATTRIBUTE} attribute")),
+    };
     let text = |name: &str| -> Result<String, String> {
-        // The reader files custom attributes with the part's own ones.
-        let key = Text::from(name);
-        let value = attrs
-            .other
-            .get(&key)
-            .or_else(|| header.own_attributes.other.get(&key));
-        match value {
-            Some(AttributeValue::Text(t)) => Ok(t.to_string()),
-            _ => Err(format!("no {name} attribute")),
-        }
+        all.lines()
+            .find_map(|line| line.strip_prefix(name)?.strip_prefix(": "))
+            .map(str::to_string)
+            .ok_or_else(|| format!("no {name} in its {ATTRIBUTE} attribute"))
     };
     let part = text(PART)?;
     let parse = |s: &str| s.parse::<u32>().map_err(|_| format!("{PART} is {part:?}"));
