@@ -1,0 +1,1 @@
+// The page script (placeholder until the page lands).
