@@ -439,17 +439,10 @@ impl Overlay {
         length_px: f32,
         style: &ArrowStyle,
     ) -> bool {
-        if !(origin.is_finite() && dir.is_finite() && length_px.is_finite() && length_px > 0.0) {
-            return false;
-        }
-        let dir = dir.normalize_or_zero();
-        if dir == Vec3::ZERO {
-            return false;
-        }
-        let Some(p0) = project(origin).filter(|&p| finite2(p)) else {
+        let Some((p0, along)) = vector_direction(project, origin, dir, length_px) else {
             return false;
         };
-        match screen_direction(project, origin, dir, p0) {
+        match along {
             ScreenDir::Along(d) => {
                 let to = (p0.0 + d.0 * length_px, p0.1 + d.1 * length_px);
                 self.draw_arrow(p0, to, style)
@@ -473,6 +466,23 @@ impl Overlay {
                 }
             }
             ScreenDir::Unknown => false,
+        }
+    }
+
+    /// The screen segment `[from, to]` that [`Overlay::vector`] draws as an arrow for these
+    /// arguments; `None` where it draws none (or only the circled cross of a vector pointing
+    /// at the camera).
+    pub fn vector_segment(
+        project: &dyn Fn(Vec3) -> Option<(f32, f32)>,
+        origin: Vec3,
+        dir: Vec3,
+        length_px: f32,
+    ) -> Option<[(f32, f32); 2]> {
+        match vector_direction(project, origin, dir, length_px)? {
+            (p0, ScreenDir::Along(d)) => {
+                Some([p0, (p0.0 + d.0 * length_px, p0.1 + d.1 * length_px)])
+            }
+            _ => None,
         }
     }
 
@@ -679,6 +689,24 @@ enum ScreenDir {
     AtCamera,
     /// Nothing near the origin projects.
     Unknown,
+}
+
+/// Where `origin` projects and the screen direction of `dir` there, for a drawable vector.
+fn vector_direction(
+    project: &dyn Fn(Vec3) -> Option<(f32, f32)>,
+    origin: Vec3,
+    dir: Vec3,
+    length_px: f32,
+) -> Option<((f32, f32), ScreenDir)> {
+    if !(origin.is_finite() && dir.is_finite() && length_px.is_finite() && length_px > 0.0) {
+        return None;
+    }
+    let dir = dir.normalize_or_zero();
+    if dir == Vec3::ZERO {
+        return None;
+    }
+    let p0 = project(origin).filter(|&p| finite2(p))?;
+    Some((p0, screen_direction(project, origin, dir, p0)))
 }
 
 /// The unit screen direction of `dir` at `origin` (projected to `p0`).

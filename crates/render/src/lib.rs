@@ -58,4 +58,5 @@ pub use single::{
 };
 pub use systems::{
     run, schedule, Progress, RebuildCounts, RenderError, RenderRows, RenderSchedule, RenderSettings,
+    StepTimes,
 };

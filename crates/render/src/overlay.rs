@@ -132,6 +132,66 @@ pub fn draw_overlay(
     Ok(overlay.to_rgb8())
 }
 
+/// The arrows the debug view draws at one pixel, as screen segments `[from, to]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PixelArrows {
+    /// The face-forwarded normal `n`.
+    pub n: Option<[(f32, f32); 2]>,
+    /// The normal was flipped to face the ray.
+    pub flipped: bool,
+    /// Per light, in scene order.
+    pub lights: Vec<LightArrows>,
+}
+
+/// One light's arrows at a pixel.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LightArrows {
+    /// The light's index.
+    pub index: usize,
+    /// `ld`, arriving at the point (ends at it).
+    pub ld: Option<[(f32, f32); 2]>,
+    /// `dr`, leaving the point (drawn only where the light reaches the side seen).
+    pub dr: Option<[(f32, f32); 2]>,
+    /// Occluded, or unable to reach the point (drawn dashed).
+    pub occluded: bool,
+}
+
+/// The arrows [`draw_overlay`] draws at pixel `(i, j)` with arrows `length` pixels long;
+/// `None` where the ray hits nothing.
+pub fn pixel_arrows(view: &SceneView<'_>, i: u32, j: u32, length: f32) -> Option<PixelArrows> {
+    let cam = &view.camera.camera;
+    let project = |p: Vec3| cam.project(p);
+    let ray = cam.pixel_ray(i, j);
+    let mut evals = Vec::new();
+    let trace = trace_observed(view, &ray, &mut RenderStats::default(), |e| evals.push(*e));
+    let p = trace.hit?.point;
+    let lights = evals
+        .iter()
+        .map(|e| {
+            let ld = e.sample.and_then(|s| {
+                let head = project(p)?;
+                let (dx, dy) = screen_direction(&project, p, -s.ld)?;
+                Some([(head.0 + dx * length, head.1 + dy * length), head])
+            });
+            let dr = e
+                .sample
+                .filter(|s| trace.normal.dot(-s.ld) > 0.0)
+                .and_then(|_| Overlay::vector_segment(&project, p, e.dr, length));
+            LightArrows {
+                index: e.light,
+                ld,
+                dr,
+                occluded: e.occluded || !e.shadow_ray,
+            }
+        })
+        .collect();
+    Some(PixelArrows {
+        n: Overlay::vector_segment(&project, p, trace.normal, length),
+        flipped: trace.flipped,
+        lights,
+    })
+}
+
 /// `ld` drawn as an arrow that ends at the point, coming from the light's side.
 fn arriving(
     overlay: &mut Overlay,

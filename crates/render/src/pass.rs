@@ -1,7 +1,10 @@
 //! The parts of the pass that do not depend on the float type: options, ray counts, and the
 //! parallel loop over the pixels.
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Arc;
+
+use bevy_ecs::prelude::Resource;
 
 use rayon::prelude::*;
 
@@ -53,6 +56,24 @@ impl RenderStats {
     }
 }
 
+/// Rows finished by the current render, for progress bars on another thread, and a flag that
+/// abandons it: a caller whose input changed mid-render (a newer scene) need not wait for it.
+#[derive(Resource, Clone, Debug, Default)]
+pub struct Progress {
+    /// Rows done so far.
+    pub rows_done: Arc<AtomicU64>,
+    /// Set by another thread to abandon the render: bands not yet started are skipped and the
+    /// render system keeps no frame (the next run renders again).
+    pub cancel: Arc<AtomicBool>,
+}
+
+impl Progress {
+    /// Whether the render was asked to stop.
+    pub fn cancelled(&self) -> bool {
+        self.cancel.load(Ordering::Relaxed)
+    }
+}
+
 /// Rows of one parallel work item (a band): 135 bands for 1080p keep two threads balanced.
 const BAND_ROWS: usize = 8;
 /// Width of the tiles a band is traced in (8x8 pixels).
@@ -62,13 +83,15 @@ const TILE_WIDTH: usize = 8;
 /// returns the results row-major from the top.
 ///
 /// Bands of rows are independent work items and every pixel is computed from its own ray
-/// only, so the result is the same bit for bit whatever the number of threads. `rows_done`
-/// is incremented by each band's rows when it is done, for progress display.
+/// only, so the result is the same bit for bit whatever the number of threads.
+/// `progress.rows_done` is incremented by each band's rows when it is done, for progress
+/// display; once `progress.cancel` is set, the bands not yet started are left at
+/// `T::default()` (the result is then to be thrown away).
 pub fn run_pass<T, F>(
     width: u32,
     height: u32,
     options: &RenderOptions,
-    rows_done: Option<&AtomicU64>,
+    progress: Option<&Progress>,
     per_pixel: F,
 ) -> (Vec<T>, RenderStats)
 where
@@ -136,6 +159,9 @@ where
             .enumerate()
             .map(|(band_index, band)| {
                 let mut stats = RenderStats::default();
+                if progress.is_some_and(Progress::cancelled) {
+                    return stats;
+                }
                 let rows = band.len() / w;
                 let r0 = band_index * BAND_ROWS;
                 // Tile by tile across the band: neighbouring rays in both directions run one
@@ -149,8 +175,8 @@ where
                         }
                     }
                 }
-                if let Some(done) = rows_done {
-                    done.fetch_add(rows as u64, Ordering::Relaxed);
+                if let Some(p) = progress {
+                    p.rows_done.fetch_add(rows as u64, Ordering::Relaxed);
                 }
                 stats
             })

@@ -4,9 +4,6 @@
 //! components, `Res::is_changed`) and rebuilds its resource only when its inputs changed;
 //! [`RebuildCounts`] records every rebuild so that callers (and tests) can see it.
 
-use std::sync::atomic::AtomicU64;
-use std::sync::Arc;
-
 use bevy_ecs::prelude::*;
 use glam::DVec3;
 use lumen_geometry::{CameraError, PinholeCamera};
@@ -18,6 +15,7 @@ use lumen_shading::double::Light;
 
 use crate::double;
 use crate::frame::{Frame, RowFrame};
+pub use crate::pass::Progress;
 use crate::pass::{Precision, RenderOptions, RenderStats};
 use crate::single::{render_frame, render_rows, RenderCamera, RenderGeometry, SceneView};
 use crate::{RenderLights, RenderMaterials};
@@ -37,6 +35,22 @@ pub struct RebuildCounts {
     pub frames: u32,
 }
 
+/// How long each extraction and the render took in the last run of the schedule (zero for
+/// the steps that had nothing to rebuild), for tools that show where an update's time went.
+#[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepTimes {
+    /// Building the intersection data.
+    pub geometry: std::time::Duration,
+    /// Building the material table.
+    pub materials: std::time::Duration,
+    /// Building the light list.
+    pub lights: std::time::Duration,
+    /// Building the camera.
+    pub camera: std::time::Duration,
+    /// Rendering the frame.
+    pub render: std::time::Duration,
+}
+
 /// Options of the render pass, as a resource.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq)]
 pub struct RenderSettings {
@@ -49,13 +63,6 @@ pub struct RenderSettings {
 /// those rows as the whole frame has.
 #[derive(Resource, Clone, Debug, Default, PartialEq, Eq)]
 pub struct RenderRows(pub Vec<u32>);
-
-/// Rows finished by the current render, for progress bars on another thread.
-#[derive(Resource, Clone, Debug, Default)]
-pub struct Progress {
-    /// Rows done so far.
-    pub rows_done: Arc<AtomicU64>,
-}
 
 /// Why the world could not be rendered.
 #[derive(Resource, Clone, Debug, PartialEq, thiserror::Error)]
@@ -121,6 +128,7 @@ fn init_resources(mut commands: Commands, counts: Option<Res<RebuildCounts>>) {
     if counts.is_none() {
         commands.init_resource::<RebuildCounts>();
     }
+    commands.insert_resource(StepTimes::default());
 }
 
 type GeometryChanged = Or<(Changed<Shape>, Changed<Placement>, Changed<Affine>)>;
@@ -143,6 +151,7 @@ pub fn build_geometry(
     objects: Query<(Entity, &Shape, Option<&Placement>, Option<&Affine>)>,
     camera: Option<Res<Camera>>,
     mut counts: ResMut<RebuildCounts>,
+    mut times: ResMut<StepTimes>,
 ) {
     let removed =
         removed.0.read().count() + removed.1.read().count() + removed.2.read().count() > 0;
@@ -156,6 +165,7 @@ pub fn build_geometry(
     if built == Some(anchor) && changed.is_empty() && !removed {
         return;
     }
+    let start = std::time::Instant::now();
     let mut entities: Vec<_> = objects.iter().collect();
     // Entity-index order is spawn order for a fresh world (scene-file order), and keeps the
     // object numbering stable whatever the archetype layout. (`Entity`'s own `Ord` is not
@@ -172,6 +182,7 @@ pub fn build_geometry(
         }
     }
     counts.geometry += 1;
+    times.geometry = start.elapsed();
 }
 
 /// Rebuilds [`RenderMaterials`] when a material or the object list changed.
@@ -183,6 +194,7 @@ pub fn build_materials(
     changed: Query<(), Changed<SurfaceMaterial>>,
     materials: Query<&SurfaceMaterial>,
     mut counts: ResMut<RebuildCounts>,
+    mut times: ResMut<StepTimes>,
 ) {
     // Whichever precision the geometry was built in: both number the objects alike.
     let (objects, geometry_changed) = match (&single, &wide) {
@@ -193,12 +205,14 @@ pub fn build_materials(
     if current.is_some() && !geometry_changed && changed.is_empty() {
         return;
     }
+    let start = std::time::Instant::now();
     let table = objects
         .iter()
         .map(|e| materials.get(*e).map(|m| m.material).unwrap_or_default())
         .collect();
     commands.insert_resource(RenderMaterials::new(table));
     counts.materials += 1;
+    times.materials = start.elapsed();
 }
 
 type LightChanged = Or<(
@@ -227,6 +241,7 @@ pub fn build_lights(
     lights: Query<AnyLight>,
     camera: Option<Res<Camera>>,
     mut counts: ResMut<RebuildCounts>,
+    mut times: ResMut<StepTimes>,
 ) {
     let removed = removed_d.read().count() + removed_p.read().count() + removed_s.read().count();
     let anchor = anchor_of(camera.as_deref());
@@ -234,6 +249,7 @@ pub fn build_lights(
     if current.is_some() && !moved && changed.is_empty() && removed == 0 {
         return;
     }
+    let start = std::time::Instant::now();
     let mut found: Vec<(Entity, Light)> = Vec::new();
     for (e, d, p, s) in &lights {
         // An entity may carry more than one light component; each is a light.
@@ -244,6 +260,7 @@ pub fn build_lights(
     found.sort_by_key(|(e, _)| e.index_u32());
     commands.insert_resource(RenderLights::new(found, anchor));
     counts.lights += 1;
+    times.lights = start.elapsed();
 }
 
 /// Rebuilds [`RenderCamera`] when the camera, ambient light or background changed.
@@ -254,6 +271,7 @@ pub fn build_camera(
     ambient: Option<Res<Ambient>>,
     background: Option<Res<Background>>,
     mut counts: ResMut<RebuildCounts>,
+    mut times: ResMut<StepTimes>,
 ) {
     let Some(camera) = camera else {
         commands.insert_resource(RenderError::NoCamera);
@@ -265,6 +283,7 @@ pub fn build_camera(
     if current.is_some() && !changed {
         return;
     }
+    let start = std::time::Instant::now();
     let c = *camera;
     let at = anchor(&c);
     let (eye, target) = ((c.eye - at).as_vec3(), (c.look_at - at).as_vec3());
@@ -279,6 +298,7 @@ pub fn build_camera(
             });
             commands.remove_resource::<RenderError>();
             counts.camera += 1;
+            times.camera = start.elapsed();
         }
         Err(e) => commands.insert_resource(RenderError::from(e)),
     }
@@ -301,6 +321,7 @@ pub fn render(
     frame: Option<Res<Frame>>,
     (only, row_frame): (Option<Res<RenderRows>>, Option<Res<RowFrame>>),
     mut counts: ResMut<RebuildCounts>,
+    mut times: ResMut<StepTimes>,
 ) {
     let (Some(materials), Some(lights), Some(camera)) = (materials, lights, camera) else {
         return;
@@ -327,7 +348,8 @@ pub fn render(
     if !stale {
         return;
     }
-    let rows = progress.as_ref().map(|p| p.rows_done.as_ref());
+    let start = std::time::Instant::now();
+    let rows = progress.as_deref();
     let (frame, stats) = match (options.precision, &single, &wide) {
         (Precision::F32, Some(geometry), _) => {
             let view = SceneView {
@@ -370,12 +392,19 @@ pub fn render(
         }
         _ => return,
     };
+    if rows.is_some_and(Progress::cancelled) {
+        // Abandoned: no frame, so that the next run renders this state again.
+        commands.remove_resource::<Frame>();
+        commands.remove_resource::<RowFrame>();
+        return;
+    }
     match frame {
         Rendered::Full(frame) => commands.insert_resource(frame),
         Rendered::Rows(part) => commands.insert_resource(part),
     }
     commands.insert_resource(LastRenderStats(stats));
     counts.frames += 1;
+    times.render = start.elapsed();
 }
 
 /// The world point render data are relative to (the origin without a camera); see [`anchor`].

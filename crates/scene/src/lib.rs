@@ -64,12 +64,14 @@ mod hash;
 mod locate;
 pub mod obj;
 mod recentre;
+pub mod sync;
 mod validate;
 
 pub use components::*;
 pub use desc::{LightDesc, ObjectDesc, SceneDesc};
 pub use error::{ErrorKind, Location, SceneError};
 pub use hash::{content_hash, HashError};
+pub use sync::{SyncReport, SyncedScene};
 
 /// Largest scene file [`load`] reads and [`parse`] accepts, in bytes (64 MiB).
 pub const MAX_SCENE_BYTES: u64 = 64 << 20;
@@ -112,6 +114,22 @@ pub fn parse(text: &str, origin: &Path) -> Result<SceneDesc, SceneError> {
 /// meshes are found relative to the folder of `origin`.
 pub fn check(scene: &format::Scene, origin: &Path) -> Result<SceneDesc, SceneError> {
     validate::check(scene, "", origin)
+}
+
+/// The mesh files `scene` reads (paths relative to the folder of `origin`, as
+/// [`check`] resolves them), each once, in file order.
+pub fn mesh_paths(scene: &format::Scene, origin: &Path) -> Vec<std::path::PathBuf> {
+    let base = origin.parent().unwrap_or(Path::new(""));
+    let mut paths: Vec<std::path::PathBuf> = Vec::new();
+    for object in &scene.objects {
+        if let format::Object::Mesh { path, .. } = object {
+            let full = base.join(path);
+            if !paths.contains(&full) {
+                paths.push(full);
+            }
+        }
+    }
+    paths
 }
 
 /// Writes `scene` as pretty RON to `path` (readable by [`load`]).

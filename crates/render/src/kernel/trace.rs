@@ -6,14 +6,13 @@
 //! apart.
 
 use std::cell::Cell;
-use std::sync::atomic::AtomicU64;
 
 use super::data::SceneView;
 use super::geometry::{Hit, OccluderHint, Ray};
 use super::shading::{face_forward, light_terms, reflect, shade, LightSample, LightTerms, Terms};
 use super::{to_f32, Real, Vec3};
 use crate::frame::Frame;
-use crate::pass::{run_pass, run_pass_rows, RenderOptions, RenderStats};
+use crate::pass::{run_pass, run_pass_rows, Progress, RenderOptions, RenderStats};
 use crate::sampling::{differs, needs_more, offsets, Sampling};
 
 /// Everything the pass found along one camera ray (the default is a miss on a black background).
@@ -155,7 +154,7 @@ pub fn shade_pixel(view: &SceneView<'_>, i: u32, j: u32) -> Vec3 {
 pub fn render_pass<T, F>(
     view: &SceneView<'_>,
     options: &RenderOptions,
-    rows_done: Option<&AtomicU64>,
+    progress: Option<&Progress>,
     per_pixel: F,
 ) -> (Vec<T>, RenderStats)
 where
@@ -163,14 +162,14 @@ where
     F: Fn(u32, u32, &mut RenderStats) -> T + Sync,
 {
     let cam = &view.camera.camera;
-    run_pass(cam.width(), cam.height(), options, rows_done, per_pixel)
+    run_pass(cam.width(), cam.height(), options, progress, per_pixel)
 }
 
 /// Renders the beauty image: the luminance of every pixel, sampled as `options.sampling` says.
 pub fn render_frame(
     view: &SceneView<'_>,
     options: &RenderOptions,
-    rows_done: Option<&AtomicU64>,
+    progress: Option<&Progress>,
 ) -> (Frame, RenderStats) {
     let cam = &view.camera.camera;
     let (width, height) = (cam.width(), cam.height());
@@ -178,14 +177,14 @@ pub fn render_frame(
         to_f32(trace_observed(view, &cam.pixel_ray(i, j), stats, |_| {}).value)
     };
     let (pixels, stats) = match options.sampling {
-        Sampling::Center => render_pass(view, options, rows_done, centre),
-        Sampling::Stratified(n) if n <= 1 => render_pass(view, options, rows_done, centre),
-        Sampling::Stratified(n) => render_samples(view, options, rows_done, n, None),
+        Sampling::Center => render_pass(view, options, progress, centre),
+        Sampling::Stratified(n) if n <= 1 => render_pass(view, options, progress, centre),
+        Sampling::Stratified(n) => render_samples(view, options, progress, n, None),
         Sampling::Adaptive { max_spp, threshold } => {
-            let (first, stats) = render_pass(view, options, None, centre);
+            let (first, stats) = render_pass(view, options, progress, centre);
             let marks = needs_more(&first, width, height, threshold);
             let (refined, more) =
-                render_samples(view, options, rows_done, max_spp, Some((&marks, &first)));
+                render_samples(view, options, progress, max_spp, Some((&marks, &first)));
             (refined, stats.add(more))
         }
     };
@@ -202,7 +201,7 @@ pub fn render_frame(
 fn render_samples(
     view: &SceneView<'_>,
     options: &RenderOptions,
-    rows_done: Option<&AtomicU64>,
+    progress: Option<&Progress>,
     n: u32,
     only: Option<(&[bool], &[glam::Vec3])>,
 ) -> (Vec<glam::Vec3>, RenderStats) {
@@ -210,7 +209,7 @@ fn render_samples(
     let width = cam.width() as usize;
     let cells = offsets(n);
     let scale = 1.0 / cells.len() as Real;
-    render_pass(view, options, rows_done, |i, j, stats| {
+    render_pass(view, options, progress, |i, j, stats| {
         if let Some((marks, image)) = only {
             let k = j as usize * width + i as usize;
             if !marks.get(k).copied().unwrap_or(true) {
