@@ -97,6 +97,9 @@ pub struct RayScene {
     pub scene: Scene,
     /// The features outside lumen's model, one report per object or material.
     pub unsupported: Vec<Unsupported>,
+    /// Every file read: the scene file, then each `#rayfile_include` in reading order (once
+    /// each), for watchers.
+    pub files: Vec<PathBuf>,
 }
 
 /// One feature outside lumen's model: `file:line:col: #box "b": boxes are ... (skipped)`.
@@ -235,6 +238,8 @@ struct Reader {
     references: Vec<Reference>,
     /// The files being read, outermost first, for include cycles.
     stack: Vec<PathBuf>,
+    /// The included files read so far (as joined, not canonical), each once.
+    included: Vec<PathBuf>,
 }
 
 /// One directive with its flags and numbers.
@@ -445,6 +450,7 @@ impl Reader {
             unsupported: Vec::new(),
             references: Vec::new(),
             stack: Vec::new(),
+            included: Vec::new(),
         }
     }
 
@@ -763,6 +769,9 @@ impl Reader {
                         ));
                     }
                     let text = read(&path, Some((file, d.token)))?;
+                    if !self.included.contains(&path) {
+                        self.included.push(path.clone());
+                    }
                     self.stack.push(id);
                     self.file(&text, &path, current)?;
                     self.stack.pop();
@@ -911,6 +920,9 @@ impl Reader {
                 objects: self.objects,
             },
             unsupported: self.unsupported,
+            files: std::iter::once(origin.to_path_buf())
+                .chain(self.included)
+                .collect(),
         })
     }
 }

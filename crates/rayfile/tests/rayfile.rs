@@ -391,6 +391,15 @@ fn includes_are_relative_to_the_including_file_and_cycles_are_refused() {
         if *center == (1.0, 0.0, -5.0) && name.as_deref() == Some("inner"))
     );
     assert!(matches!(&r.scene.objects[1], Object::Triangle { b, .. } if *b == (1.0, 0.0, -5.0)));
+    // Every file read, for watchers: the scene, then its includes in reading order.
+    assert_eq!(
+        r.files,
+        [
+            dir.path().join("main.ray"),
+            dir.path().join("parts/ball.ray"),
+            sub.join("more.ray"),
+        ]
+    );
 
     // more.ray includes ball.ray again: a cycle.
     std::fs::write(
