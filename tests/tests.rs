@@ -14,4 +14,5 @@ mod reliability;
 mod sampling;
 mod scenes;
 mod script;
+mod serve;
 mod shard;

@@ -5,7 +5,6 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use bevy_ecs::world::World;
-use glam::Vec3;
 use lumen_render::aov::{render_aovs, Aov};
 use lumen_render::output::{self, OutputFormat};
 use lumen_render::overlay::{draw_overlay, OverlayOptions};
@@ -13,7 +12,7 @@ use lumen_render::{
     Frame, Probe, RenderCamera, RenderGeometry, RenderLights, RenderMaterials, RenderOptions,
     SceneView,
 };
-use lumen_scene::Label;
+use lumen_serve::probe::{light_name, object_name};
 use lumen_shading::Light;
 
 use crate::CliError;
@@ -46,26 +45,6 @@ pub fn parse_pixel(s: &str) -> Result<(u32, u32), String> {
             .map_err(|e| format!("{s:?}: {t:?} is not a pixel index: {e}"))
     };
     Ok((n(x)?, n(y)?))
-}
-
-/// The name of light `index` (its `name:` in the scene, or `L<index>`).
-pub fn light_name(world: &World, index: usize) -> String {
-    world
-        .get_resource::<RenderLights>()
-        .and_then(|l| l.entities.get(index).copied())
-        .and_then(|e| world.get::<Label>(e))
-        .map(|l| l.0.clone())
-        .unwrap_or_else(|| format!("L{index}"))
-}
-
-/// The name of object `index` (its `name:` in the scene, or `object <index>`).
-pub fn object_name(world: &World, index: u32) -> String {
-    world
-        .get_resource::<RenderGeometry>()
-        .and_then(|g| g.objects.get(index as usize).copied())
-        .and_then(|e| world.get::<Label>(e))
-        .map(|l| l.0.clone())
-        .unwrap_or_else(|| format!("object {index}"))
 }
 
 /// Resolves `--lights` entries (indices or names) to light indices.
@@ -156,143 +135,6 @@ pub fn write_aovs(
     Ok(written)
 }
 
-fn v3(v: Vec3) -> String {
-    format!("[{}, {}, {}]", num(v.x), num(v.y), num(v.z))
-}
-
-/// A world-space f64 vector as a JSON array.
-fn d3(v: glam::DVec3) -> String {
-    let n = |x: f64| {
-        if x.is_finite() {
-            format!("{x}")
-        } else {
-            format!("\"{x}\"")
-        }
-    };
-    format!("[{}, {}, {}]", n(v.x), n(v.y), n(v.z))
-}
-
-/// A JSON number; non-finite values (which JSON lacks) become strings.
-fn num(x: f32) -> String {
-    if x.is_finite() {
-        format!("{x}")
-    } else {
-        format!("\"{x}\"")
-    }
-}
-
-fn json_str(s: &str) -> String {
-    let mut out = String::from("\"");
-    for c in s.chars() {
-        match c {
-            '"' => out.push_str("\\\""),
-            '\\' => out.push_str("\\\\"),
-            c if (c as u32) < 0x20 => {
-                let _ = write!(out, "\\u{:04x}", c as u32);
-            }
-            c => out.push(c),
-        }
-    }
-    out.push('"');
-    out
-}
-
-fn kind(light: &Light) -> &'static str {
-    match light {
-        Light::Directional(_) => "directional",
-        Light::Point(_) => "point",
-        Light::Spot(_) => "spot",
-    }
-}
-
-/// The probe as JSON (one object; vectors as `[x, y, z]`).
-pub fn probe_json(world: &World, lights: &[Light], p: &Probe) -> String {
-    let t = &p.trace;
-    let mut s = String::from("{\n");
-    let _ = writeln!(s, "  \"pixel\": [{}, {}],", p.pixel.0, p.pixel.1);
-    let _ = writeln!(
-        s,
-        "  \"ray\": {{ \"origin\": {}, \"direction\": {} }},",
-        d3(p.origin),
-        v3(p.ray.dir)
-    );
-    match (t.hit, t.object) {
-        (Some(hit), Some(o)) => {
-            let _ = writeln!(
-                s,
-                "  \"hit\": {{ \"t\": {}, \"object\": {}, \"object_index\": {o}, \"P\": {}, \"n\": {}, \"flipped\": {}, \"v\": {} }},",
-                num(hit.t),
-                json_str(&object_name(world, o)),
-                d3(p.point.unwrap_or(hit.point.as_dvec3())),
-                v3(t.normal),
-                t.flipped,
-                v3(p.ray.dir)
-            );
-        }
-        _ => s.push_str("  \"hit\": null,\n"),
-    }
-    if let Some(m) = &p.material {
-        let _ = writeln!(
-            s,
-            "  \"material\": {{ \"emission\": {}, \"ambient\": {}, \"diffuse\": {}, \"specular\": {}, \"k_spec\": {}, \"k_trans\": {} }},",
-            v3(m.emission), v3(m.ambient), v3(m.diffuse), v3(m.specular), num(m.k_spec), num(m.k_trans)
-        );
-    }
-    s.push_str("  \"lights\": [");
-    for (k, l) in p.lights.iter().enumerate() {
-        let e = &l.eval;
-        s.push_str(if k == 0 { "\n" } else { ",\n" });
-        let _ = write!(
-            s,
-            "    {{ \"index\": {}, \"name\": {}, \"kind\": \"{}\"",
-            e.light,
-            json_str(&light_name(world, e.light)),
-            kind(&lights[e.light])
-        );
-        if let Some(smp) = e.sample {
-            let d = if smp.distance.is_finite() {
-                num(smp.distance)
-            } else {
-                "null".into()
-            };
-            let _ = write!(
-                s,
-                ", \"ld\": {}, \"dr\": {}, \"d\": {d}, \"A\": {}, \"SP\": {}, \"shadow_ray\": {}, \"occluded\": {}, \"occluder\": {}, \"R_D\": {}, \"R_S\": {}, \"R_T\": {}",
-                v3(smp.ld),
-                v3(e.dr),
-                num(smp.attenuation),
-                num(smp.spot),
-                e.shadow_ray,
-                e.occluded,
-                l.occluder.map_or("null".into(), |o| json_str(&object_name(world, o))),
-                v3(e.terms.diffuse),
-                v3(e.terms.specular),
-                v3(e.terms.transmission)
-            );
-        } else {
-            s.push_str(", \"at_point\": true");
-        }
-        s.push_str(" }");
-    }
-    s.push_str(if p.lights.is_empty() {
-        "],\n"
-    } else {
-        "\n  ],\n"
-    });
-    let _ = writeln!(
-        s,
-        "  \"terms\": {{ \"emission\": {}, \"ambient\": {}, \"diffuse\": {}, \"specular\": {}, \"transmission\": {} }},",
-        v3(t.terms.emission),
-        v3(t.terms.ambient),
-        v3(t.terms.diffuse),
-        v3(t.terms.specular),
-        v3(t.terms.transmission)
-    );
-    let _ = writeln!(s, "  \"value\": {}", v3(t.value));
-    s.push('}');
-    s
-}
-
 /// The probe as text for people.
 pub fn probe_text(world: &World, lights: &[Light], p: &Probe) -> String {
     let t = &p.trace;
@@ -325,7 +167,7 @@ pub fn probe_text(world: &World, lights: &[Light], p: &Probe) -> String {
             "light {} ({}, {})",
             e.light,
             light_name(world, e.light),
-            kind(&lights[e.light])
+            lumen_serve::probe::light_kind(&lights[e.light])
         );
         let Some(smp) = e.sample else {
             let _ = writeln!(s, ": exactly at P, contributes nothing");

@@ -74,6 +74,51 @@ pub fn load_scene_with(path: &Path, input: &InputArgs, frame: i64) -> Result<Sce
     }
 }
 
+/// Loads the scene at `path` for a live view (`lumen serve`, `render --watch`): the format's
+/// types (what in-memory edits change), the checked scene, and every file read (the scene,
+/// its `.ray` includes, the meshes), for the watcher.
+pub fn load_live(path: &Path, input: &InputArgs) -> Result<lumen_serve::Loaded, CliError> {
+    let (scene, desc, mut files) = match extension(path).as_deref() {
+        Some("rhai") | Some("ray") => {
+            let (scene, files) = load_format_files(path, input, 0)?;
+            let desc = lumen_scene::check(&scene, path)?;
+            (scene, desc, files)
+        }
+        other => {
+            refuse_defines(path, input, other)?;
+            // One read for both, so that a save in between cannot make them differ.
+            let text = read_small(path).ok_or_else(|| match lumen_scene::load(path) {
+                Err(e) => CliError::from(e),
+                Ok(_) => CliError::Render(format!("{}: cannot read the file", path.display())),
+            })?;
+            let desc = lumen_scene::parse(&text, path)?;
+            let scene = lumen_scene::format::from_str(&text)
+                .map_err(|e| CliError::Render(format!("{}: {e}", path.display())))?;
+            (scene, desc, vec![path.to_path_buf()])
+        }
+    };
+    files.extend(lumen_scene::mesh_paths(&scene, path));
+    Ok(lumen_serve::Loaded { scene, desc, files })
+}
+
+/// The text of `path` if it is a readable UTF-8 file within the scene size limit (else
+/// [`lumen_scene::load`] says what is wrong).
+fn read_small(path: &Path) -> Option<String> {
+    let len = std::fs::metadata(path).ok()?.len();
+    if len > lumen_scene::MAX_SCENE_BYTES {
+        return None;
+    }
+    String::from_utf8(std::fs::read(path).ok()?).ok()
+}
+
+/// The RON file at `path` in the format's types, unchecked.
+fn parse_ron(path: &Path) -> Result<lumen_scene::format::Scene, CliError> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| LoadError::Read(path.display().to_string(), e))?;
+    lumen_scene::format::from_str(&text)
+        .map_err(|e| CliError::Render(format!("{}: {e}", path.display())))
+}
+
 /// The lower-case extension of `path`, which chooses the reader.
 fn extension(path: &Path) -> Option<String> {
     path.extension()
@@ -97,12 +142,23 @@ pub fn load_format(
     input: &InputArgs,
     frame: i64,
 ) -> Result<lumen_scene::format::Scene, CliError> {
+    Ok(load_format_files(path, input, frame)?.0)
+}
+
+/// [`load_format`], with the scene files it read (the file itself and any `.ray` includes;
+/// meshes are found from the scene by [`lumen_scene::mesh_paths`]).
+fn load_format_files(
+    path: &Path,
+    input: &InputArgs,
+    frame: i64,
+) -> Result<(lumen_scene::format::Scene, Vec<std::path::PathBuf>), CliError> {
     let ext = extension(path);
     refuse_defines(path, input, ext.as_deref())?;
     match ext.as_deref() {
         Some("rhai") => {
             let params = lumen_script::Params::parse(&input.defines).map_err(LoadError::from)?;
-            Ok(lumen_script::load(path, &params, frame).map_err(LoadError::from)?)
+            let scene = lumen_script::load(path, &params, frame).map_err(LoadError::from)?;
+            Ok((scene, vec![path.to_path_buf()]))
         }
         Some("ray") => {
             let options = lumen_rayfile::Options {
@@ -114,15 +170,12 @@ pub fn load_format(
                     eprintln!("lumen: warning: {report}");
                 }
             }
-            Ok(ray.scene)
+            Ok((ray.scene, ray.files))
         }
         _ => {
             // Validate first (within the size limit): its messages name lines and columns.
             lumen_scene::load(path)?;
-            let text = std::fs::read_to_string(path)
-                .map_err(|e| LoadError::Read(path.display().to_string(), e))?;
-            lumen_scene::format::from_str(&text)
-                .map_err(|e| CliError::Render(format!("{}: {e}", path.display())))
+            Ok((parse_ron(path)?, vec![path.to_path_buf()]))
         }
     }
 }

@@ -11,6 +11,7 @@ use std::time::Instant;
 mod convert;
 mod frames;
 mod inspect;
+mod live;
 mod load;
 mod progress;
 mod shard;
@@ -52,6 +53,8 @@ enum Command {
     Merge(shard::MergeArgs),
     /// Write any scene (.ray, .rhai, .ron) as a RON scene file.
     Convert(convert::ConvertArgs),
+    /// Serve the live lighting debugger: a local page that re-renders on every save.
+    Serve(live::ServeArgs),
     /// Validate a scene and say what is wrong with it, without rendering.
     Check {
         /// The scene file (.ron, .rhai or .ray).
@@ -103,6 +106,9 @@ struct RenderArgs {
     /// Render frames A..B (both included), one image each: -o out.png writes out_0001.png, ...
     #[arg(long, value_parser = frames::parse_frames)]
     frames: Option<frames::Frames>,
+    /// Keep running: re-render OUT after every save of the scene or a file it reads.
+    #[arg(long)]
+    watch: bool,
     #[command(flatten)]
     input: load::InputArgs,
     #[command(flatten)]
@@ -183,6 +189,7 @@ fn main() -> ExitCode {
         Command::Probe(args) => probe(&args),
         Command::Merge(args) => shard::merge(&args),
         Command::Convert(args) => convert::convert(&args),
+        Command::Serve(args) => live::serve(&args),
         Command::Check { scene, input } => check(&scene, &input),
     };
     match result {
@@ -227,6 +234,9 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
         ));
     }
     signals::clean_up_on_interrupt(&args.output);
+    if args.watch {
+        return live::render_watch(args, render_options(args));
+    }
     if let Some(range) = args.frames {
         return frames::render_frames(args, range);
     }
@@ -320,7 +330,7 @@ fn probe(args: &ProbeArgs) -> Result<(), CliError> {
     }
     let p = lumen_render::probe(&view, i, j);
     let text = if args.json {
-        inspect::probe_json(&world, view.lights, &p)
+        lumen_serve::probe::probe_json(&world, view.lights, &p)
     } else {
         inspect::probe_text(&world, view.lights, &p)
     };
@@ -338,8 +348,15 @@ fn parse_threshold(s: &str) -> Result<f32, String> {
 
 /// Sets the antialiasing and precision the command line asks for (one image or each frame).
 fn apply_options(world: &mut World, args: &RenderArgs) {
+    let options = render_options(args);
     let mut settings = world.resource_mut::<RenderSettings>();
-    settings.options.sampling = match (args.adaptive, args.spp) {
+    settings.options.sampling = options.sampling;
+    settings.options.precision = options.precision;
+}
+
+/// The render options the command line asks for.
+fn render_options(args: &RenderArgs) -> lumen_render::RenderOptions {
+    let sampling = match (args.adaptive, args.spp) {
         (Some(threshold), spp) => Sampling::Adaptive {
             max_spp: spp.unwrap_or(16),
             threshold,
@@ -347,10 +364,15 @@ fn apply_options(world: &mut World, args: &RenderArgs) {
         (None, Some(n)) if n > 1 => Sampling::Stratified(n),
         (None, _) => Sampling::Center,
     };
-    settings.options.precision = match args.precision {
+    let precision = match args.precision {
         PrecisionArg::F32 => Precision::F32,
         PrecisionArg::F64 => Precision::F64,
     };
+    lumen_render::RenderOptions {
+        threads: args.threads.map(|n| n as usize),
+        sampling,
+        precision,
+    }
 }
 
 /// The scene's world with the command line's overrides applied.

@@ -7,6 +7,8 @@
 //! status 128 + the signal number, as shells report a process killed by that signal.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::{Duration, SystemTime};
 
 use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
@@ -35,6 +37,24 @@ pub fn clean_up_on_interrupt(output: &Path) {
         });
     // Without the thread the default actions stay in place, which also write nothing.
     drop(spawned);
+}
+
+/// A flag set by the first SIGINT, SIGTERM or SIGHUP, for commands that stop by themselves
+/// (`lumen serve`). Without a handler the signals keep their default action.
+pub fn stop_flag() -> Arc<AtomicBool> {
+    let flag = Arc::new(AtomicBool::new(false));
+    if let Ok(mut signals) = Signals::new([SIGINT, SIGTERM, SIGHUP]) {
+        let set = Arc::clone(&flag);
+        let spawned = std::thread::Builder::new()
+            .name("signals".into())
+            .spawn(move || {
+                if signals.forever().next().is_some() {
+                    set.store(true, Ordering::Relaxed);
+                }
+            });
+        drop(spawned);
+    }
+    flag
 }
 
 fn name(signal: i32) -> &'static str {

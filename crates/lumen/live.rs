@@ -1,0 +1,166 @@
+//! `lumen serve` (the live lighting debugger in a browser) and `lumen render --watch`: both
+//! keep one world and re-render it after every save, rebuilding only what changed.
+
+use std::net::IpAddr;
+use std::path::PathBuf;
+use std::sync::mpsc;
+use std::time::Instant;
+
+use lumen_render::output;
+use lumen_render::RenderOptions;
+use lumen_serve::session::{ms, RenderFailure};
+use lumen_serve::watch::FileWatcher;
+use lumen_serve::{Loader, ServeOptions, Server, Session};
+
+use crate::load::{load_live, InputArgs};
+use crate::{CliError, RenderArgs};
+
+/// `lumen serve`'s arguments.
+#[derive(clap::Args)]
+pub struct ServeArgs {
+    /// The scene file (.ron, .rhai or .ray).
+    scene: PathBuf,
+    /// The port to listen on; 0 picks a free one (the printed URL names it).
+    #[arg(long, default_value_t = 8000)]
+    port: u16,
+    /// Listen on this address instead of 127.0.0.1 (other machines may then reach it).
+    #[arg(long)]
+    bind: Option<IpAddr>,
+    /// Open the page in the desktop's browser (xdg-open).
+    #[arg(long)]
+    open: bool,
+    /// Worker threads of the render (default: all cores).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    threads: Option<u32>,
+    #[command(flatten)]
+    input: InputArgs,
+}
+
+/// The loader the server calls after each save: the scene's files read anew.
+fn loader(path: PathBuf, input: InputArgs) -> Loader {
+    Box::new(move || load_live(&path, &input).map_err(|e| e.to_string()))
+}
+
+/// Runs the server until Ctrl-C.
+pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
+    let bind = args.bind.unwrap_or(IpAddr::from([127, 0, 0, 1]));
+    if !bind.is_loopback() {
+        eprintln!(
+            "lumen: warning: listening on {bind}: other machines may reach this server and its scene"
+        );
+    }
+    let options = ServeOptions {
+        bind,
+        port: args.port,
+        scene: args.scene.clone(),
+        render: RenderOptions {
+            threads: args.threads.map(|n| n as usize),
+            ..RenderOptions::default()
+        },
+    };
+    let server = Server::start(options, loader(args.scene.clone(), args.input.clone()))
+        .map_err(|e| CliError::Render(e.to_string()))?;
+    let url = server.url();
+    println!("{url}");
+    if args.open {
+        open(&url);
+    }
+    let stop = crate::signals::stop_flag();
+    server.run(&stop);
+    Ok(())
+}
+
+fn open(url: &str) {
+    let status = std::process::Command::new("xdg-open")
+        .arg(url)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status();
+    match status {
+        Ok(s) if s.success() => {}
+        Ok(s) => eprintln!("lumen: warning: xdg-open {url} failed ({s}): open the page by hand"),
+        Err(e) => eprintln!("lumen: warning: cannot run xdg-open ({e}): open {url} by hand"),
+    }
+}
+
+/// `lumen render --watch`: renders, then re-renders `OUT` after every save of the scene's
+/// files, through one world (only what changed is rebuilt), until Ctrl-C.
+pub fn render_watch(args: &RenderArgs, options: RenderOptions) -> Result<(), CliError> {
+    if !args.aov.is_empty() || args.frames.is_some() {
+        return Err(CliError::Render(
+            "--watch writes the image only: drop --aov and --frames".into(),
+        ));
+    }
+    let load = loader(args.scene.clone(), args.input.quiet(args.quiet));
+    let start = Instant::now();
+    let loaded = load().map_err(CliError::Render)?;
+    let mut session = Session::new(loaded, &args.scene, options, (args.width, args.height));
+    let (tx, rx) = mpsc::channel();
+    let mut watcher = FileWatcher::new(move || {
+        let _ = tx.send(());
+    })
+    .map_err(|e| CliError::Render(e.to_string()))?;
+    watcher
+        .watch(session.files())
+        .map_err(|e| CliError::Render(e.to_string()))?;
+    write_update(&mut session, args, start)?;
+    while rx.recv().is_ok() {
+        // A burst of saves is one update.
+        while rx.try_recv().is_ok() {}
+        let start = Instant::now();
+        let reloaded = load().and_then(|l| session.reload(l, ms(start)));
+        match reloaded {
+            Ok(report) if report.is_empty() => {}
+            Ok(_) => {
+                let _ = watcher.watch(session.files());
+                if let Err(e) = write_update(&mut session, args, start) {
+                    eprintln!("lumen: error: {e}");
+                }
+            }
+            Err(e) => eprintln!("lumen: error: {e}"),
+        }
+    }
+    Ok(())
+}
+
+/// Renders what changed, writes `OUT` atomically and prints one line: what was rebuilt and
+/// what each step took.
+fn write_update(session: &mut Session, args: &RenderArgs, start: Instant) -> Result<(), CliError> {
+    let before = session.world().get_resource::<lumen_render::RebuildCounts>().copied();
+    let rendered = session
+        .render(&lumen_render::Progress::default())
+        .map_err(|e| match e {
+            RenderFailure::Cancelled => CliError::Render("the render was abandoned".into()),
+            RenderFailure::Scene(m) => CliError::Render(m),
+        })?;
+    output::write(&rendered.frame, &args.output)?;
+    let b = before.unwrap_or_default();
+    let r = rendered.rebuilds;
+    let rebuilt: Vec<&str> = [
+        ("geometry", r.geometry > b.geometry),
+        ("materials", r.materials > b.materials),
+        ("lights", r.lights > b.lights),
+        ("camera", r.camera > b.camera),
+    ]
+    .iter()
+    .filter(|(_, yes)| *yes)
+    .map(|(n, _)| *n)
+    .collect();
+    let steps: Vec<String> = rendered
+        .timings
+        .iter()
+        .map(|(step, t)| format!("{step} {t:.1}"))
+        .collect();
+    println!(
+        "lumen: wrote {} in {:.1} ms: rebuilt {} ({} ms)",
+        args.output.display(),
+        ms(start),
+        if rebuilt.is_empty() {
+            "nothing".to_string()
+        } else {
+            rebuilt.join(", ")
+        },
+        steps.join(", ")
+    );
+    Ok(())
+}

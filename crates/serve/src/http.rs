@@ -1,0 +1,351 @@
+//! The HTTP API: request checks (Host, Origin, sizes, queries) and the routes.
+
+use std::io::Read;
+use std::sync::Arc;
+
+use lumen_render::aov::{render_aovs, Aov, AovSet};
+use lumen_render::output::{encode, OutputFormat};
+use lumen_render::{Frame, RenderOptions};
+use tiny_http::{Header, Method, Request, Response, StatusCode};
+
+use crate::edit::Edit;
+use crate::live::{lock, Shared};
+use crate::probe::probe_json;
+use crate::view;
+
+/// Largest request body accepted (an edit is a few dozen bytes).
+pub const MAX_BODY: usize = 64 << 10;
+
+const INDEX_HTML: &str = include_str!("../assets/index.html");
+const APP_JS: &str = include_str!("../assets/app.js");
+const APP_CSS: &str = include_str!("../assets/app.css");
+
+/// A finished answer.
+pub struct Answer {
+    status: u16,
+    content_type: &'static str,
+    body: Vec<u8>,
+    headers: Vec<(&'static str, String)>,
+}
+
+impl Answer {
+    fn new(status: u16, content_type: &'static str, body: impl Into<Vec<u8>>) -> Answer {
+        Answer {
+            status,
+            content_type,
+            body: body.into(),
+            headers: Vec::new(),
+        }
+    }
+
+    /// A plain-text error or message.
+    pub fn text(status: u16, message: impl Into<String>) -> Answer {
+        let mut body = message.into();
+        body.push('\n');
+        Answer::new(status, "text/plain; charset=utf-8", body)
+    }
+
+    fn json(status: u16, body: String) -> Answer {
+        Answer::new(status, "application/json", body)
+    }
+
+    fn header(mut self, name: &'static str, value: String) -> Answer {
+        self.headers.push((name, value));
+        self
+    }
+
+    /// Sends the answer; a client that went away is no one's problem.
+    pub fn send(self, request: Request) {
+        // Always with a Content-Length (never chunked): the simplest answer for any client.
+        let mut response = Response::from_data(self.body)
+            .with_status_code(StatusCode(self.status))
+            .with_chunked_threshold(usize::MAX);
+        let mut headers = vec![
+            ("Content-Type", self.content_type.to_string()),
+            ("Cache-Control", "no-store".to_string()),
+            ("X-Content-Type-Options", "nosniff".to_string()),
+        ];
+        headers.extend(self.headers.into_iter().map(|(n, v)| (n, v)));
+        for (name, value) in headers {
+            if let Ok(h) = Header::from_bytes(name.as_bytes(), value.as_bytes()) {
+                response.add_header(h);
+            }
+        }
+        let _ = request.respond(response);
+    }
+}
+
+/// The hosts a request may name: loopback names and addresses with the server's port (and
+/// the address given to `--bind`, if it is a specific one).
+pub struct Hosts {
+    allowed: Vec<String>,
+}
+
+impl Hosts {
+    /// The allowed `Host` values for a server on `bind`:`port`.
+    pub fn new(bind: std::net::IpAddr, port: u16) -> Hosts {
+        let mut allowed = vec![
+            format!("127.0.0.1:{port}"),
+            format!("localhost:{port}"),
+            format!("[::1]:{port}"),
+        ];
+        if !bind.is_unspecified() && !bind.is_loopback() {
+            allowed.push(std::net::SocketAddr::new(bind, port).to_string());
+        }
+        Hosts { allowed }
+    }
+
+    fn allows(&self, host: &str) -> bool {
+        self.allowed.iter().any(|a| a.eq_ignore_ascii_case(host))
+    }
+}
+
+fn header<'r>(request: &'r Request, name: &'static str) -> Option<&'r str> {
+    request
+        .headers()
+        .iter()
+        .find(|h| h.field.equiv(name))
+        .map(|h| h.value.as_str())
+}
+
+/// Handles one request (an SSE request keeps the thread until its client leaves).
+pub fn handle(shared: &Arc<Shared>, hosts: &Hosts, mut request: Request) {
+    // DNS rebinding: a page on another name that resolves here must not reach the API.
+    let Some(host) = header(&request, "Host").map(str::to_string) else {
+        return Answer::text(403, "a Host header is required").send(request);
+    };
+    if !hosts.allows(&host) {
+        return Answer::text(403, format!("Host {host:?} is not this server")).send(request);
+    }
+    let url = request.url().to_string();
+    let (path, query) = url.split_once('?').unwrap_or((url.as_str(), ""));
+    let method = request.method().clone();
+    if method == Method::Post {
+        let origin = header(&request, "Origin");
+        if origin != Some(format!("http://{host}").as_str()) {
+            return Answer::text(403, "a change must come from the page's own origin")
+                .send(request);
+        }
+        if path != "/api/edit" {
+            return Answer::text(404, format!("no POST {path}")).send(request);
+        }
+        let answer = match read_body(&mut request) {
+            Ok(body) => post_edit(shared, &body),
+            Err(a) => a,
+        };
+        return answer.send(request);
+    }
+    if method != Method::Get && method != Method::Head {
+        return Answer::text(405, "only GET and POST").send(request);
+    }
+    if path == "/events" {
+        let rx = shared.hub.subscribe();
+        let first = format!("event: state\ndata: {}\n\n", shared.state_line());
+        return crate::sse::stream(request.into_writer(), rx, &first);
+    }
+    let answer = get(shared, path, query).unwrap_or_else(|e| e);
+    answer.send(request);
+}
+
+fn read_body(request: &mut Request) -> Result<Vec<u8>, Answer> {
+    if request.body_length().is_some_and(|n| n > MAX_BODY) {
+        return Err(Answer::text(413, format!("the body is over {MAX_BODY} bytes")));
+    }
+    let mut body = Vec::new();
+    request
+        .as_reader()
+        .take(MAX_BODY as u64 + 1)
+        .read_to_end(&mut body)
+        .map_err(|e| Answer::text(400, format!("cannot read the body: {e}")))?;
+    if body.len() > MAX_BODY {
+        return Err(Answer::text(413, format!("the body is over {MAX_BODY} bytes")));
+    }
+    Ok(body)
+}
+
+fn post_edit(shared: &Shared, body: &[u8]) -> Answer {
+    let value: serde_json::Value = match serde_json::from_slice(body) {
+        Ok(v) => v,
+        Err(e) => return Answer::text(400, format!("the body is not JSON: {e}")),
+    };
+    match Edit::from_json(&value).and_then(|edit| shared.edit(&edit)) {
+        Ok(state) => Answer::json(202, state),
+        Err(e) => Answer::text(400, e),
+    }
+}
+
+fn get(shared: &Shared, path: &str, query: &str) -> Result<Answer, Answer> {
+    Ok(match path {
+        "/" | "/index.html" => Answer::new(200, "text/html; charset=utf-8", INDEX_HTML),
+        "/app.js" => Answer::new(200, "text/javascript; charset=utf-8", APP_JS),
+        "/app.css" => Answer::new(200, "text/css; charset=utf-8", APP_CSS),
+        "/api/state" => Answer::json(200, shared.state_line()),
+        "/api/probe" => probe(shared, query)?,
+        "/api/arrows" => arrows(shared, query)?,
+        "/api/layer" => layer(shared, query)?,
+        "/api/preview" => Answer::text(404, "no preview: the latest state is fully rendered"),
+        "/api/image.png" => image(shared, OutputFormat::Png)?,
+        "/api/image.exr" => image(shared, OutputFormat::Exr)?,
+        "/api/export.ron" => {
+            let scene = lock(&shared.session).edited_scene();
+            let text = lumen_scene::format::to_string(&scene)
+                .map_err(|e| Answer::text(500, format!("cannot write RON: {e}")))?;
+            Answer::new(200, "text/plain; charset=utf-8", text)
+                .header("Content-Disposition", "inline; filename=\"scene.ron\"".into())
+        }
+        _ => return Err(Answer::text(404, format!("no {path}"))),
+    })
+}
+
+/// The value of `name` in a query string (`a=1&b=2`); no endpoint needs escapes.
+pub fn query_value<'q>(query: &'q str, name: &str) -> Option<&'q str> {
+    query
+        .split('&')
+        .filter_map(|kv| kv.split_once('='))
+        .find(|(k, _)| *k == name)
+        .map(|(_, v)| v)
+}
+
+/// The pixel `x`, `y` of the query, inside a `width` x `height` image.
+pub fn pixel(query: &str, width: u32, height: u32) -> Result<(u32, u32), Answer> {
+    let coord = |name: &str, limit: u32| -> Result<u32, Answer> {
+        let v = query_value(query, name)
+            .ok_or_else(|| Answer::text(400, format!("the query needs {name}=N")))?;
+        let n: u32 = v
+            .parse()
+            .map_err(|_| Answer::text(400, format!("{name}={v:?} is not a pixel index")))?;
+        if n >= limit {
+            return Err(Answer::text(
+                400,
+                format!("{name}={n} is outside the {width}x{height} image"),
+            ));
+        }
+        Ok(n)
+    };
+    Ok((coord("x", width)?, coord("y", height)?))
+}
+
+fn probe(shared: &Shared, query: &str) -> Result<Answer, Answer> {
+    let session = lock(&shared.session);
+    let world = session.world();
+    let view = view(world).ok_or_else(|| Answer::text(503, "no image rendered yet"))?;
+    let cam = &view.camera.camera;
+    let (x, y) = pixel(query, cam.width(), cam.height())?;
+    let p = lumen_render::probe(&view, x, y);
+    let mut text = probe_json(world, view.lights, &p);
+    // `lumen probe --json` prints it with a line end.
+    text.push('\n');
+    Ok(Answer::json(200, text))
+}
+
+fn arrows(shared: &Shared, query: &str) -> Result<Answer, Answer> {
+    let length = match query_value(query, "length") {
+        None => 40.0,
+        Some(v) => match v.parse::<f32>() {
+            Ok(l) if l.is_finite() && l > 0.0 && l <= 10_000.0 => l,
+            _ => return Err(Answer::text(400, format!("length={v:?}: use pixels in (0, 10000]"))),
+        },
+    };
+    let session = lock(&shared.session);
+    let view = view(session.world()).ok_or_else(|| Answer::text(503, "no image rendered yet"))?;
+    let cam = &view.camera.camera;
+    let (x, y) = pixel(query, cam.width(), cam.height())?;
+    let segment = |s: Option<[(f32, f32); 2]>| s.map(|[a, b]| serde_json::json!([[a.0, a.1], [b.0, b.1]]));
+    let body = match lumen_render::overlay::pixel_arrows(&view, x, y, length) {
+        None => serde_json::json!({"x": x, "y": y, "n": null, "flipped": false, "lights": []}),
+        Some(a) => serde_json::json!({
+            "x": x,
+            "y": y,
+            "n": segment(a.n),
+            "flipped": a.flipped,
+            "lights": a.lights.iter().map(|l| serde_json::json!({
+                "index": l.index,
+                "ld": segment(l.ld),
+                "dr": segment(l.dr),
+                "occluded": l.occluded,
+            })).collect::<Vec<_>>(),
+        }),
+    };
+    Ok(Answer::json(200, body.to_string()))
+}
+
+fn latest(shared: &Shared) -> Result<(u64, Arc<Frame>), Answer> {
+    let p = lock(&shared.published);
+    let frame = p
+        .frame
+        .clone()
+        .ok_or_else(|| Answer::text(503, "no image rendered yet"))?;
+    Ok((p.generation, frame))
+}
+
+fn image(shared: &Shared, format: OutputFormat) -> Result<Answer, Answer> {
+    let (generation, frame) = latest(shared)?;
+    let fail = |e: image::ImageError| Answer::text(500, format!("cannot encode: {e}"));
+    let (bytes, kind) = match format {
+        OutputFormat::Png => {
+            let mut cache = lock(&shared.png);
+            let bytes = match &*cache {
+                Some((g, b)) if *g == generation => Arc::clone(b),
+                _ => {
+                    let b = Arc::new(encode(&frame, OutputFormat::Png).map_err(fail)?);
+                    *cache = Some((generation, Arc::clone(&b)));
+                    b
+                }
+            };
+            ((*bytes).clone(), "image/png")
+        }
+        OutputFormat::Exr => (encode(&frame, format).map_err(fail)?, "image/x-exr"),
+    };
+    Ok(Answer::new(200, kind, bytes).header("X-Generation", generation.to_string()))
+}
+
+fn layer(shared: &Shared, query: &str) -> Result<Answer, Answer> {
+    let name = query_value(query, "name")
+        .ok_or_else(|| Answer::text(400, "the query needs name=LAYER"))?;
+    let (generation, frame) = latest(shared)?;
+    let values = if name == "beauty" {
+        (*frame).clone()
+    } else {
+        let set = aovs(shared, generation)?;
+        layer_of(&set, name).ok_or_else(|| Answer::text(400, format!("no layer {name:?}")))?
+    };
+    let body: Vec<u8> = values
+        .pixels
+        .iter()
+        .flat_map(|p| p.to_array())
+        .flat_map(f32::to_le_bytes)
+        .collect();
+    Ok(Answer::new(200, "application/octet-stream", body)
+        .header("X-Width", values.width.to_string())
+        .header("X-Height", values.height.to_string())
+        .header("X-Generation", generation.to_string()))
+}
+
+/// The AOVs of the world's current render data, cached for `generation`.
+fn aovs(shared: &Shared, generation: u64) -> Result<Arc<AovSet>, Answer> {
+    let mut cache = lock(&shared.layers);
+    if let Some((g, set)) = &*cache {
+        if *g == generation {
+            return Ok(Arc::clone(set));
+        }
+    }
+    let session = lock(&shared.session);
+    let view = view(session.world()).ok_or_else(|| Answer::text(503, "no image rendered yet"))?;
+    let set = Arc::new(render_aovs(&view, &RenderOptions::default(), true));
+    *cache = Some((generation, Arc::clone(&set)));
+    Ok(set)
+}
+
+fn layer_of(set: &AovSet, name: &str) -> Option<Frame> {
+    if let Some((term, light)) = name.split_once(".L") {
+        let aov: Aov = term.parse().ok()?;
+        return set.light_values(aov, light.parse().ok()?);
+    }
+    let aov: Aov = name.parse().ok()?;
+    // The clip layer is the marking itself (red: clipped, magenta: not finite).
+    Some(if aov == Aov::Clip {
+        set.preview(aov)
+    } else {
+        set.values(aov)
+    })
+}

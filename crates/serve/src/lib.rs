@@ -1,0 +1,194 @@
+//! `lumen serve`: a live lighting debugger on a local web page.
+//!
+//! The scene's files are watched ([`watch`]); after a save the loader the caller gave re-reads
+//! them and the difference is applied to the existing world ([`session`], through
+//! [`lumen_scene::sync`]), so that only what changed is rebuilt. One worker thread renders
+//! the newest state, abandoning a render in progress when a newer state arrives ([`live`]).
+//! The page and scripts use a small HTTP API ([`http`]; the contract is in the README):
+//! the state, pixel probes, layers, the image, in-memory edits and Server-Sent Events.
+//!
+//! This crate knows HTTP; the scene and render crates do not, and it does not know the scene
+//! formats other than RON: the binary passes in a [`Loader`].
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+use std::net::{IpAddr, SocketAddr};
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use bevy_ecs::world::World;
+use lumen_render::{
+    Progress, RenderCamera, RenderGeometry, RenderLights, RenderMaterials, RenderOptions,
+    SceneView,
+};
+
+pub mod edit;
+pub mod http;
+pub mod live;
+pub mod probe;
+pub mod session;
+pub mod sse;
+pub mod state;
+pub mod watch;
+
+pub use session::{Loaded, Loader, Session};
+
+/// Requests handled at once (SSE streams included); more are answered 503 at once.
+pub const MAX_CONNECTIONS: usize = 32;
+
+/// The render data of a world the schedule has run on, if it has them all.
+pub fn view(world: &World) -> Option<SceneView<'_>> {
+    Some(SceneView {
+        geometry: world.get_resource::<RenderGeometry>()?,
+        materials: &world.get_resource::<RenderMaterials>()?.materials,
+        lights: &world.get_resource::<RenderLights>()?.lights,
+        camera: world.get_resource::<RenderCamera>()?,
+    })
+}
+
+/// Where and what to serve.
+#[derive(Clone, Debug)]
+pub struct ServeOptions {
+    /// The address to listen on (loopback unless the user asked otherwise).
+    pub bind: IpAddr,
+    /// The port; 0 picks a free one.
+    pub port: u16,
+    /// The scene file as the user named it.
+    pub scene: PathBuf,
+    /// How to render.
+    pub render: RenderOptions,
+}
+
+/// Why the server could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum ServeError {
+    /// The scene could not be loaded the first time.
+    #[error("{0}")]
+    Load(String),
+    /// The address could not be bound.
+    #[error("cannot listen on {addr}: {message}")]
+    Bind {
+        /// The address.
+        addr: SocketAddr,
+        /// Why.
+        message: String,
+    },
+    /// The files could not be watched.
+    #[error(transparent)]
+    Watch(#[from] watch::WatchError),
+}
+
+/// A running server: threads for loading, rendering and watching, and the listener.
+pub struct Server {
+    http: tiny_http::Server,
+    shared: Arc<Shared>,
+    hosts: Arc<http::Hosts>,
+    addr: SocketAddr,
+    threads: Vec<std::thread::JoinHandle<()>>,
+    _watcher: Arc<Mutex<watch::FileWatcher>>,
+}
+
+use live::{lock, Shared};
+
+impl Server {
+    /// Loads the scene, starts watching its files and listening, and starts the first render.
+    pub fn start(options: ServeOptions, loader: Loader) -> Result<Server, ServeError> {
+        let loaded = loader().map_err(ServeError::Load)?;
+        let files = loaded.files.clone();
+        let session = Session::new(loaded, &options.scene, options.render, (None, None));
+        let info = state::scene_info(&session);
+        let shared = Arc::new(Shared {
+            session: Mutex::new(session),
+            loader,
+            published: Mutex::new(state::Published {
+                scene: options.scene.display().to_string(),
+                info,
+                ..Default::default()
+            }),
+            progress: Progress::default(),
+            files_changed: live::Signal::default(),
+            dirty: live::Signal::default(),
+            hub: sse::Hub::default(),
+            quit: AtomicBool::new(false),
+            layers: Mutex::new(None),
+            png: Mutex::new(None),
+        });
+        let notify = Arc::clone(&shared);
+        let mut watcher = watch::FileWatcher::new(move || notify.files_changed.raise())?;
+        watcher.watch(&files)?;
+        let watcher = Arc::new(Mutex::new(watcher));
+        let addr = SocketAddr::new(options.bind, options.port);
+        let server = tiny_http::Server::http(addr).map_err(|e| ServeError::Bind {
+            addr,
+            message: e.to_string(),
+        })?;
+        let addr = server
+            .server_addr()
+            .to_ip()
+            .ok_or_else(|| ServeError::Bind {
+                addr,
+                message: "not an IP listener".into(),
+            })?;
+        let mut threads = Vec::new();
+        let s = Arc::clone(&shared);
+        threads.push(std::thread::spawn(move || s.render_thread()));
+        let (s, w) = (Arc::clone(&shared), Arc::clone(&watcher));
+        threads.push(std::thread::spawn(move || s.loader_thread(&w)));
+        shared.dirty.raise();
+        Ok(Server {
+            http: server,
+            hosts: Arc::new(http::Hosts::new(options.bind, addr.port())),
+            shared,
+            addr,
+            threads,
+            _watcher: watcher,
+        })
+    }
+
+    /// The page's URL, `http://127.0.0.1:PORT/` (or the bound address).
+    pub fn url(&self) -> String {
+        let ip = if self.addr.ip().is_unspecified() {
+            IpAddr::from([127, 0, 0, 1])
+        } else {
+            self.addr.ip()
+        };
+        format!("http://{}/", SocketAddr::new(ip, self.addr.port()))
+    }
+
+    /// Answers requests until `stop` is set, then stops every thread.
+    pub fn run(self, stop: &AtomicBool) {
+        let active = Arc::new(AtomicUsize::new(0));
+        while !stop.load(Ordering::Relaxed) {
+            let request = match self.http.recv_timeout(Duration::from_millis(200)) {
+                Ok(Some(r)) => r,
+                Ok(None) => continue,
+                Err(_) => break,
+            };
+            if active.fetch_add(1, Ordering::AcqRel) >= MAX_CONNECTIONS {
+                active.fetch_sub(1, Ordering::AcqRel);
+                http::Answer::text(503, "too many connections").send(request);
+                continue;
+            }
+            let (shared, hosts, done) = (
+                Arc::clone(&self.shared),
+                Arc::clone(&self.hosts),
+                Arc::clone(&active),
+            );
+            let spawned = std::thread::Builder::new().spawn(move || {
+                http::handle(&shared, &hosts, request);
+                done.fetch_sub(1, Ordering::AcqRel);
+            });
+            if spawned.is_err() {
+                active.fetch_sub(1, Ordering::AcqRel);
+            }
+        }
+        self.shared.quit.store(true, Ordering::Relaxed);
+        self.shared.progress.cancel.store(true, Ordering::Relaxed);
+        for t in self.threads {
+            let _ = t.join();
+        }
+        drop(lock(&self.shared.published));
+    }
+}

@@ -1,0 +1,211 @@
+//! One scene kept live: the world, the scene as loaded, the in-memory edits on top, and
+//! incremental renders. Both `lumen serve` and `lumen render --watch` run on it.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use bevy_ecs::world::World;
+use lumen_render::{
+    Frame, Progress, RebuildCounts, RenderError, RenderOptions, RenderSettings, StepTimes,
+};
+use lumen_scene::format::Scene;
+use lumen_scene::{SceneDesc, SyncReport, SyncedScene};
+
+use crate::edit::{Edit, Edits};
+
+/// What a loader produced from the scene's files.
+#[derive(Clone, Debug)]
+pub struct Loaded {
+    /// The scene in the format's types, as the files say (what in-page edits change).
+    pub scene: Scene,
+    /// The same scene, checked.
+    pub desc: SceneDesc,
+    /// Every file the scene was read from (scene, includes, script, meshes), to watch.
+    pub files: Vec<PathBuf>,
+}
+
+/// Reads the scene's files anew; the error is the message to show, with `file:line:column`.
+pub type Loader = Box<dyn Fn() -> Result<Loaded, String> + Send + Sync>;
+
+/// One timed step of an update: `load`, `sync`, `geometry`, `materials`, `lights`,
+/// `camera` or `render`, in milliseconds.
+pub type Timing = (&'static str, f64);
+
+/// A finished render of the session's current state.
+#[derive(Clone, Debug)]
+pub struct Rendered {
+    /// The beauty image.
+    pub frame: Frame,
+    /// Rebuilds since the session started.
+    pub rebuilds: RebuildCounts,
+    /// What each step of this render took (only the steps that ran).
+    pub timings: Vec<Timing>,
+}
+
+/// Why a render produced no image.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RenderFailure {
+    /// A newer state arrived: the render was abandoned.
+    #[error("the render was abandoned for a newer state")]
+    Cancelled,
+    /// The scene cannot be rendered.
+    #[error("{0}")]
+    Scene(String),
+}
+
+/// The live scene: a world kept in step with the files and the edits.
+pub struct Session {
+    world: World,
+    synced: SyncedScene,
+    origin: PathBuf,
+    loaded: Loaded,
+    edits: Edits,
+    size: (Option<u32>, Option<u32>),
+    /// Timings of the load and sync that led to the next render.
+    pending: Vec<Timing>,
+    /// The world changed since the last finished render.
+    stale: bool,
+}
+
+impl Session {
+    /// A session on `loaded` (from the scene at `origin`), rendered with `options`; `size`
+    /// overrides the camera's width and height.
+    pub fn new(
+        loaded: Loaded,
+        origin: &Path,
+        options: RenderOptions,
+        size: (Option<u32>, Option<u32>),
+    ) -> Session {
+        let mut world = World::new();
+        world.insert_resource(RenderSettings { options });
+        let synced = SyncedScene::spawn(resized(loaded.desc.clone(), size), &mut world);
+        Session {
+            world,
+            synced,
+            origin: origin.to_path_buf(),
+            loaded,
+            edits: Edits::default(),
+            size,
+            pending: Vec::new(),
+            stale: true,
+        }
+    }
+
+    /// The world (render data of the last render and the scene's entities).
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The scene the world holds, edits included.
+    pub fn desc(&self) -> &SceneDesc {
+        self.synced.desc()
+    }
+
+    /// The files the scene was read from.
+    pub fn files(&self) -> &[PathBuf] {
+        &self.loaded.files
+    }
+
+    /// The in-memory edits.
+    pub fn edits(&self) -> &Edits {
+        &self.edits
+    }
+
+    /// The scene as loaded, with the edits applied: what `/api/export.ron` writes.
+    pub fn edited_scene(&self) -> Scene {
+        self.edits.apply(&self.loaded.scene)
+    }
+
+    /// Replaces the scene by a new load of the files (edits stay); `load_ms` is what the
+    /// load took. Fails, leaving the session as it was, if the edits no longer fit.
+    pub fn reload(&mut self, loaded: Loaded, load_ms: f64) -> Result<SyncReport, String> {
+        let desc = self.desc_with(&loaded, &self.edits)?;
+        self.loaded = loaded;
+        self.pending = vec![("load", load_ms)];
+        Ok(self.sync(desc))
+    }
+
+    /// Applies an in-page edit; refused (and forgotten) if the edited scene is invalid.
+    pub fn edit(&mut self, edit: &Edit) -> Result<SyncReport, String> {
+        let mut edits = self.edits.clone();
+        edits.add(edit, &self.loaded.scene)?;
+        let desc = self.desc_with(&self.loaded, &edits)?;
+        self.edits = edits;
+        self.pending.clear();
+        Ok(self.sync(desc))
+    }
+
+    fn desc_with(&self, loaded: &Loaded, edits: &Edits) -> Result<SceneDesc, String> {
+        if edits.is_empty() {
+            return Ok(loaded.desc.clone());
+        }
+        let scene = edits.apply(&loaded.scene);
+        lumen_scene::check(&scene, &self.origin).map_err(|e| e.to_string())
+    }
+
+    fn sync(&mut self, desc: SceneDesc) -> SyncReport {
+        let start = Instant::now();
+        let report = self.synced.sync(&mut self.world, resized(desc, self.size));
+        self.pending.push(("sync", ms(start)));
+        self.stale |= !report.is_empty();
+        report
+    }
+
+    /// Whether the world changed since the last finished render.
+    pub fn is_stale(&self) -> bool {
+        self.stale
+    }
+
+    /// Renders what changed since the last render; `progress` may abandon it.
+    pub fn render(&mut self, progress: &Progress) -> Result<Rendered, RenderFailure> {
+        self.world.insert_resource(progress.clone());
+        lumen_render::run(&mut self.world);
+        self.world.remove_resource::<Progress>();
+        if let Some(e) = self.world.get_resource::<RenderError>() {
+            return Err(RenderFailure::Scene(format!("{}: {e}", self.origin.display())));
+        }
+        // Taken out, not cloned; without a frame the next run renders again, which is what
+        // an abandoned render needs too.
+        let Some(frame) = self.world.remove_resource::<Frame>() else {
+            return Err(RenderFailure::Cancelled);
+        };
+        let times = self
+            .world
+            .get_resource::<StepTimes>()
+            .copied()
+            .unwrap_or_default();
+        let mut timings = std::mem::take(&mut self.pending);
+        for (step, d) in [
+            ("geometry", times.geometry),
+            ("materials", times.materials),
+            ("lights", times.lights),
+            ("camera", times.camera),
+            ("render", times.render),
+        ] {
+            if !d.is_zero() {
+                timings.push((step, d.as_secs_f64() * 1e3));
+            }
+        }
+        self.stale = false;
+        Ok(Rendered {
+            frame,
+            rebuilds: self
+                .world
+                .get_resource::<RebuildCounts>()
+                .copied()
+                .unwrap_or_default(),
+            timings,
+        })
+    }
+}
+
+fn resized(mut desc: SceneDesc, size: (Option<u32>, Option<u32>)) -> SceneDesc {
+    desc.camera.width = size.0.unwrap_or(desc.camera.width);
+    desc.camera.height = size.1.unwrap_or(desc.camera.height);
+    desc
+}
+
+/// Milliseconds since `start`.
+pub fn ms(start: Instant) -> f64 {
+    start.elapsed().as_secs_f64() * 1e3
+}

@@ -1,0 +1,136 @@
+//! What the server shows: the last full image and the state JSON of `/api/state`.
+
+use std::sync::Arc;
+
+use glam::Vec3;
+use lumen_geometry::PinholeCamera;
+use lumen_render::aov::Aov;
+use lumen_render::{Frame, RebuildCounts};
+use lumen_shading::Light;
+use serde_json::{json, Value};
+
+use crate::probe::light_kind;
+use crate::session::{Session, Timing};
+
+/// The published state: the latest full image and everything `/api/state` says.
+#[derive(Clone, Debug, Default)]
+pub struct Published {
+    /// Full images rendered so far.
+    pub generation: u64,
+    /// The latest full image.
+    pub frame: Option<Arc<Frame>>,
+    /// Rebuild counts since the start.
+    pub rebuilds: RebuildCounts,
+    /// The steps of the latest update.
+    pub timings: Vec<Timing>,
+    /// The latest load's or edit's error.
+    pub error: Option<String>,
+    /// The scene as the command line named it.
+    pub scene: String,
+    /// Lights, materials, size, layers and whether there are edits.
+    pub info: Value,
+}
+
+fn arr(v: Vec3) -> Value {
+    json!([v.x, v.y, v.z])
+}
+
+/// The scene-dependent part of the state: size, lights, materials, layers, edits.
+pub fn scene_info(session: &Session) -> Value {
+    let desc = session.desc();
+    let c = desc.camera;
+    let camera = PinholeCamera::new(c.eye, c.look_at, c.up, c.fov_y, c.width, c.height).ok();
+    let screen = |p: Vec3| {
+        camera
+            .as_ref()
+            .and_then(|cam| cam.project(p))
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .map(|(x, y)| json!([x, y]))
+    };
+    let lights: Vec<Value> = desc
+        .lights
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let (position, direction) = match l.light {
+                Light::Directional(d) => (None, Some(d.direction)),
+                Light::Point(p) => (Some(p.position), None),
+                Light::Spot(s) => (Some(s.position), Some(s.direction)),
+            };
+            json!({
+                "index": i,
+                "name": l.name,
+                "kind": light_kind(&l.light),
+                "muted": session.edits().muted(i),
+                "solo": session.edits().solo() == Some(i),
+                "position": position.map(arr),
+                "direction": direction.map(arr),
+                "screen": position.and_then(screen),
+            })
+        })
+        .collect();
+    let materials: Vec<Value> = desc
+        .materials
+        .iter()
+        .map(|(name, m)| {
+            json!({
+                "name": name,
+                "emission": arr(m.emission),
+                "ambient": arr(m.ambient),
+                "diffuse": arr(m.diffuse),
+                "specular": arr(m.specular),
+                "k_spec": m.k_spec,
+                "k_trans": m.k_trans,
+            })
+        })
+        .collect();
+    json!({
+        "width": c.width,
+        "height": c.height,
+        "lights": lights,
+        "materials": materials,
+        "layers": layer_names(desc.lights.len()),
+        "edited": !session.edits().is_empty(),
+    })
+}
+
+/// The layers `/api/layer` serves: the beauty image, every AOV, and per light its terms.
+pub fn layer_names(lights: usize) -> Vec<String> {
+    let mut names = vec!["beauty".to_string()];
+    names.extend(Aov::ALL.iter().map(|a| a.name().to_string()));
+    for i in 0..lights {
+        for term in ["diffuse", "specular", "transmission"] {
+            names.push(format!("{term}.L{i}"));
+        }
+    }
+    names
+}
+
+impl Published {
+    /// The state JSON.
+    pub fn to_json(&self) -> Value {
+        let timings: Vec<Value> = self
+            .timings
+            .iter()
+            .map(|(step, ms)| json!({"step": step, "ms": ms}))
+            .collect();
+        let mut v = json!({
+            "generation": self.generation,
+            "rebuilds": {
+                "geometry": self.rebuilds.geometry,
+                "materials": self.rebuilds.materials,
+                "lights": self.rebuilds.lights,
+                "camera": self.rebuilds.camera,
+            },
+            "timings": timings,
+            "error": self.error,
+            "scene": self.scene,
+        });
+        if let (Some(out), Some(info)) = (v.as_object_mut(), self.info.as_object()) {
+            for (k, x) in info {
+                out.insert(k.clone(), x.clone());
+            }
+        }
+        v
+    }
+}

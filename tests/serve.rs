@@ -1,0 +1,354 @@
+//! `lumen serve` over real HTTP: the real binary on port 0, requests written by hand over a
+//! TCP stream (so that Host and Origin can be anything), files edited as an editor would.
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+use crate::util::{lumen, root};
+
+/// A server on a copy of the showcase (small, so that renders are quick) in a temp folder.
+struct Served {
+    child: Child,
+    port: u16,
+    scene: PathBuf,
+    _dir: tempfile::TempDir,
+}
+
+/// The showcase at 160x90, meshes beside it.
+fn showcase_text() -> String {
+    std::fs::read_to_string(root().join("scenes/showcase.ron"))
+        .unwrap()
+        .replace("width: 640", "width: 160")
+        .replace("height: 360", "height: 90")
+}
+
+/// How long a test waits for the server to show an update (the machine may be busy).
+const PATIENCE: Duration = Duration::from_secs(60);
+
+impl Served {
+    fn start() -> Served {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::create_dir(dir.path().join("meshes")).unwrap();
+        std::fs::copy(
+            root().join("scenes/meshes/blob.obj"),
+            dir.path().join("meshes/blob.obj"),
+        )
+        .unwrap();
+        let scene = dir.path().join("scene.ron");
+        std::fs::write(&scene, showcase_text()).unwrap();
+        let mut child = Command::new(env!("CARGO_BIN_EXE_lumen"))
+            .args(["serve", scene.to_str().unwrap(), "--port", "0"])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .expect("lumen serve starts");
+        let mut line = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
+        let port = line
+            .trim()
+            .strip_prefix("http://127.0.0.1:")
+            .and_then(|r| r.strip_suffix('/'))
+            .and_then(|p| p.parse().ok())
+            .unwrap_or_else(|| panic!("not the URL line: {line:?}"));
+        let served = Served {
+            child,
+            port,
+            scene,
+            _dir: dir,
+        };
+        served.wait(|s| s["generation"].as_u64() >= Some(1));
+        served
+    }
+
+    fn host(&self) -> String {
+        format!("127.0.0.1:{}", self.port)
+    }
+
+    /// One request with exactly these headers (and a body); the status and body back.
+    fn raw(&self, method: &str, path: &str, headers: &[(&str, &str)], body: &[u8]) -> Reply {
+        let mut s = TcpStream::connect(("127.0.0.1", self.port)).unwrap();
+        s.set_read_timeout(Some(PATIENCE)).unwrap();
+        let mut head = format!("{method} {path} HTTP/1.1\r\nConnection: close\r\n");
+        for (k, v) in headers {
+            head.push_str(&format!("{k}: {v}\r\n"));
+        }
+        head.push_str(&format!("Content-Length: {}\r\n\r\n", body.len()));
+        s.write_all(head.as_bytes()).unwrap();
+        s.write_all(body).unwrap();
+        let mut bytes = Vec::new();
+        s.read_to_end(&mut bytes).unwrap();
+        Reply::parse(&bytes)
+    }
+
+    fn get(&self, path: &str) -> Reply {
+        self.raw("GET", path, &[("Host", &self.host())], b"")
+    }
+
+    fn state(&self) -> Value {
+        let r = self.get("/api/state");
+        assert_eq!(r.status, 200);
+        serde_json::from_slice(&r.body).unwrap()
+    }
+
+    /// Polls the state until `done` holds; returns it.
+    fn wait(&self, done: impl Fn(&Value) -> bool) -> Value {
+        let start = Instant::now();
+        loop {
+            let s = self.state();
+            if done(&s) {
+                return s;
+            }
+            assert!(start.elapsed() < PATIENCE, "no such state came: {s}");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+
+    /// Saves the scene as editors that write a new file and rename it do.
+    fn save_by_rename(&self, text: &str) {
+        let tmp = self.scene.with_extension("ron.swp");
+        std::fs::write(&tmp, text).unwrap();
+        std::fs::rename(&tmp, &self.scene).unwrap();
+    }
+}
+
+impl Drop for Served {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+struct Reply {
+    status: u16,
+    headers: Vec<(String, String)>,
+    body: Vec<u8>,
+}
+
+impl Reply {
+    fn parse(bytes: &[u8]) -> Reply {
+        let split = bytes
+            .windows(4)
+            .position(|w| w == b"\r\n\r\n")
+            .expect("a header");
+        let head = String::from_utf8_lossy(&bytes[..split]).into_owned();
+        let mut lines = head.lines();
+        let status = lines.next().unwrap().split(' ').nth(1).unwrap().parse().unwrap();
+        let headers = lines
+            .filter_map(|l| l.split_once(':'))
+            .map(|(k, v)| (k.trim().to_ascii_lowercase(), v.trim().to_string()))
+            .collect();
+        Reply {
+            status,
+            headers,
+            body: bytes[split + 4..].to_vec(),
+        }
+    }
+
+    fn header(&self, name: &str) -> Option<&str> {
+        self.headers
+            .iter()
+            .find(|(k, _)| k == name)
+            .map(|(_, v)| v.as_str())
+    }
+
+    fn text(&self) -> String {
+        String::from_utf8_lossy(&self.body).into_owned()
+    }
+}
+
+fn counts(s: &Value) -> [u64; 4] {
+    ["geometry", "materials", "lights", "camera"].map(|k| s["rebuilds"][k].as_u64().unwrap())
+}
+
+#[test]
+fn probe_and_image_equal_the_command_line() {
+    let s = Served::start();
+    let scene = s.scene.to_str().unwrap().to_string();
+    for (x, y) in [(80, 60), (30, 50), (120, 40), (0, 0), (159, 89)] {
+        let served = s.get(&format!("/api/probe?x={x}&y={y}"));
+        assert_eq!(served.status, 200, "{}", served.text());
+        let pixel = format!("{x},{y}");
+        let cli = lumen(&["probe", &scene, "--pixel", &pixel, "--json"]);
+        assert!(cli.status.success());
+        assert_eq!(served.text(), String::from_utf8(cli.stdout).unwrap(), "pixel {pixel}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for ext in ["png", "exr"] {
+        let out = dir.path().join(format!("out.{ext}"));
+        let cli = lumen(&["render", &scene, "-o", out.to_str().unwrap(), "--quiet"]);
+        assert!(cli.status.success());
+        let served = s.get(&format!("/api/image.{ext}"));
+        assert_eq!(served.status, 200);
+        let written = std::fs::read(&out).unwrap();
+        if ext == "png" {
+            assert!(served.body == written, "the PNG bytes differ");
+        }
+        let a = image::load_from_memory(&served.body).unwrap().into_rgb32f();
+        let b = image::load_from_memory(&written).unwrap().into_rgb32f();
+        assert!(a == b, "the {ext} pixels differ");
+    }
+    // Arrows: `n` starts where the hit point projects, the pixel's centre, and is as long as
+    // asked; on the floor (normal +y, camera upright) it points up the screen.
+    let floor = (80, 85);
+    let probe: Value =
+        serde_json::from_slice(&s.get(&format!("/api/probe?x={}&y={}", floor.0, floor.1)).body)
+            .unwrap();
+    assert_eq!(probe["hit"]["object"], "floor");
+    let arrows: Value = serde_json::from_slice(
+        &s.get(&format!("/api/arrows?x={}&y={}&length=30", floor.0, floor.1)).body,
+    )
+    .unwrap();
+    let n = &arrows["n"];
+    let (x0, y0) = (n[0][0].as_f64().unwrap(), n[0][1].as_f64().unwrap());
+    let (x1, y1) = (n[1][0].as_f64().unwrap(), n[1][1].as_f64().unwrap());
+    assert!((x0 - 80.5).abs() < 1e-3 && (y0 - 85.5).abs() < 1e-3, "{n}");
+    assert!(((x1 - x0).hypot(y1 - y0) - 30.0).abs() < 1e-3, "{n}");
+    assert!(y1 < y0, "{n}");
+    assert_eq!(arrows["lights"].as_array().unwrap().len(), 3);
+    // The beauty layer is the EXR's values, as little-endian f32 RGB.
+    let layer = s.get("/api/layer?name=beauty");
+    assert_eq!(layer.header("x-width"), Some("160"));
+    let exr = image::load_from_memory(&s.get("/api/image.exr").body)
+        .unwrap()
+        .into_rgb32f();
+    let floats: Vec<f32> = layer
+        .body
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect();
+    assert!(floats == exr.into_raw(), "the beauty layer differs");
+}
+
+#[test]
+fn file_edits_rebuild_only_what_changed_and_bad_edits_keep_the_last_image() {
+    let s = Served::start();
+    let first = s.state();
+    let [geometry, materials, lights, camera] = counts(&first);
+    let text = showcase_text();
+
+    // A material edit, saved by rename.
+    let blue = text.replace("diffuse: (0.1, 0.25, 0.8)", "diffuse: (0.8, 0.25, 0.1)");
+    s.save_by_rename(&blue);
+    let after = s.wait(|st| st["generation"].as_u64() > first["generation"].as_u64());
+    assert_eq!(counts(&after), [geometry, materials + 1, lights, camera]);
+    let steps: Vec<&str> = after["timings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| t["step"].as_str().unwrap())
+        .collect();
+    assert!(steps.contains(&"materials") && !steps.contains(&"geometry"), "{steps:?}");
+
+    // A light edit, written in place.
+    let lit = blue.replace("color: (1.6, 1.5, 1.3)", "color: (0.2, 1.5, 0.3)");
+    std::fs::write(&s.scene, &lit).unwrap();
+    let lit_state = s.wait(|st| st["generation"].as_u64() > after["generation"].as_u64());
+    assert_eq!(counts(&lit_state), [geometry, materials + 1, lights + 1, camera]);
+    let image = s.get("/api/image.png").body;
+
+    // A broken edit: the error names the file, line and column; the image stays.
+    let line = lit.lines().position(|l| l.contains("\"blue ball\"")).unwrap() + 1;
+    let broken = lit.replace("radius: 0.45", "radius: -1");
+    std::fs::write(&s.scene, &broken).unwrap();
+    let bad = s.wait(|st| !st["error"].is_null());
+    let error = bad["error"].as_str().unwrap();
+    let at = format!("scene.ron:{line}:");
+    assert!(error.contains(&at) && error.contains("radius"), "{error}");
+    assert_eq!(bad["generation"], lit_state["generation"]);
+    assert!(s.get("/api/image.png").body == image, "the last image was lost");
+    assert_eq!(s.get("/api/probe?x=80&y=60").status, 200);
+
+    // Fixing it recovers.
+    std::fs::write(&s.scene, text.replace("radius: 0.45", "radius: 0.5")).unwrap();
+    let fixed = s.wait(|st| st["error"].is_null() && st["generation"] != bad["generation"]);
+    assert_eq!(counts(&fixed)[0], geometry + 1);
+}
+
+#[test]
+fn requests_from_elsewhere_and_bad_queries_are_refused() {
+    let s = Served::start();
+    let host = s.host();
+    // DNS rebinding: another name, or the right name with another port.
+    for foreign in ["evil.example:80", "evil.example", "127.0.0.1:1"] {
+        let r = s.raw("GET", "/api/state", &[("Host", foreign)], b"");
+        assert_eq!(r.status, 403, "Host {foreign}");
+    }
+    assert_eq!(s.raw("GET", "/api/state", &[], b"").status, 403);
+    assert_eq!(
+        s.raw("GET", "/", &[("Host", &format!("localhost:{}", s.port))], b"").status,
+        200
+    );
+    let edit = br#"{"light": 0, "muted": true}"#;
+    let json = ("Content-Type", "application/json");
+    let own = format!("http://{host}");
+    for origin in [None, Some("http://evil.example"), Some("null")] {
+        let mut headers = vec![("Host", host.as_str()), json];
+        headers.extend(origin.map(|o| ("Origin", o)));
+        assert_eq!(s.raw("POST", "/api/edit", &headers, edit).status, 403, "{origin:?}");
+    }
+    assert_eq!(s.state()["lights"][0]["muted"], false);
+    let ok = s.raw(
+        "POST",
+        "/api/edit",
+        &[("Host", &host), json, ("Origin", &own)],
+        edit,
+    );
+    assert_eq!(ok.status, 202, "{}", ok.text());
+    assert_eq!(s.state()["lights"][0]["muted"], true);
+    let big = vec![b' '; 100_000];
+    let r = s.raw("POST", "/api/edit", &[("Host", &host), json, ("Origin", &own)], &big);
+    assert_eq!(r.status, 413);
+    for bad in [
+        "/api/probe?x=abc&y=1",
+        "/api/probe?x=160&y=0",
+        "/api/probe?x=0&y=90",
+        "/api/probe?x=1",
+        "/api/probe?x=-1&y=2",
+        "/api/layer?name=nothing",
+        "/api/layer?name=diffuse.L9",
+    ] {
+        let r = s.get(bad);
+        assert_eq!(r.status, 400, "{bad}: {}", r.text());
+        assert!(!r.text().trim().is_empty(), "{bad}: no message");
+    }
+    let r = s.raw("POST", "/api/edit", &[("Host", &host), json, ("Origin", &own)], b"{\"light\": 7, \"muted\": true}");
+    assert_eq!(r.status, 400);
+}
+
+#[test]
+fn events_deliver_a_state_after_a_file_edit() {
+    let s = Served::start();
+    let mut stream = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
+    stream.set_read_timeout(Some(PATIENCE)).unwrap();
+    write!(stream, "GET /events HTTP/1.1\r\nHost: {}\r\n\r\n", s.host()).unwrap();
+    let mut reader = BufReader::new(stream);
+    let mut events = Vec::new();
+    let mut next_state = |events: &mut Vec<Value>| loop {
+        let mut line = String::new();
+        assert!(reader.read_line(&mut line).unwrap() > 0, "the stream ended");
+        if let Some(data) = line.strip_prefix("data: ") {
+            let v: Value = serde_json::from_str(data).unwrap();
+            events.push(v.clone());
+            return v;
+        }
+    };
+    let now = next_state(&mut events);
+    let text = showcase_text().replace("k_spec: 0.4", "k_spec: 0.9");
+    std::fs::write(&s.scene, text).unwrap();
+    let start = Instant::now();
+    loop {
+        let e = next_state(&mut events);
+        if e["generation"].as_u64() > now["generation"].as_u64() {
+            assert_eq!(e["rebuilds"]["geometry"], now["rebuilds"]["geometry"]);
+            break;
+        }
+        assert!(start.elapsed() < PATIENCE);
+    }
+}
