@@ -1,0 +1,276 @@
+//! `serve-latency`: how long `lumen serve` takes from a save of the scene file to the new
+//! state's Server-Sent Event (the full image is published at that moment) and to the new PNG
+//! in hand, for a material, a light and a geometry edit, on the showcase (640x360) and on the
+//! 1M-triangle blob (960x540). Medians of several saves; prints a Markdown table.
+//!
+//! ```sh
+//! cargo build --release && cargo run --release -p lumen-bench --bin serve-latency -- --runs 7
+//! ```
+
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitCode, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::Value;
+
+const USAGE: &str = "usage: serve-latency [--lumen PATH] [--runs N] [--dir DIR] [--scenes showcase,blob_1m]";
+
+struct Args {
+    lumen: PathBuf,
+    runs: usize,
+    dir: PathBuf,
+    scenes: Vec<String>,
+}
+
+fn parse_args() -> Result<Args, String> {
+    let mut args = Args {
+        lumen: PathBuf::from("target/release/lumen"),
+        runs: 7,
+        dir: std::env::temp_dir().join("lumen-serve-latency"),
+        scenes: vec!["showcase".into(), "blob_1m".into()],
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(a) = it.next() {
+        let mut value = || it.next().ok_or(format!("{a} needs a value\n{USAGE}"));
+        match a.as_str() {
+            "--lumen" => args.lumen = PathBuf::from(value()?),
+            "--runs" => args.runs = value()?.parse().map_err(|e| format!("--runs: {e}"))?,
+            "--dir" => args.dir = PathBuf::from(value()?),
+            "--scenes" => args.scenes = value()?.split(',').map(str::to_string).collect(),
+            _ => return Err(USAGE.into()),
+        }
+    }
+    Ok(args)
+}
+
+/// One edit: the two texts a save alternates between, so that every save changes something.
+struct Edit {
+    kind: &'static str,
+    from: &'static str,
+    to: &'static str,
+}
+
+/// A scene to measure: its file's text and its edits.
+struct Case {
+    name: &'static str,
+    image: &'static str,
+    text: String,
+    edits: Vec<Edit>,
+}
+
+fn showcase(dir: &Path) -> Result<Case, String> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let text = std::fs::read_to_string(root.join("scenes/showcase.ron")).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(dir.join("meshes")).map_err(|e| e.to_string())?;
+    std::fs::copy(root.join("scenes/meshes/blob.obj"), dir.join("meshes/blob.obj"))
+        .map_err(|e| e.to_string())?;
+    Ok(Case {
+        name: "showcase",
+        image: "640x360",
+        text,
+        edits: vec![
+            Edit { kind: "material", from: "diffuse: (0.1, 0.25, 0.8)", to: "diffuse: (0.8, 0.25, 0.1)" },
+            Edit { kind: "light", from: "color: (1.6, 1.5, 1.3)", to: "color: (0.4, 1.5, 0.3)" },
+            Edit { kind: "geometry", from: "center: (0.25, 0.45, 1.3)", to: "center: (0.45, 0.45, 1.3)" },
+        ],
+    })
+}
+
+/// The blob scene of `lumen-bench` (1M triangles, seed 12345) at 960x540.
+fn blob(dir: &Path) -> Result<Case, String> {
+    std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+    let mesh = dir.join("blob_n289_s12345.obj");
+    if !mesh.exists() {
+        let (positions, faces) = lumen_tools::blob::blob(289, 12345, 0.12);
+        lumen_tools::blob::write_obj(&mesh, &positions, &faces).map_err(|e| e.to_string())?;
+    }
+    let ground = "v -100 0 -100\nv 100 0 -100\nv 100 0 100\nv -100 0 100\nf 1 4 3\nf 1 3 2\n";
+    std::fs::write(dir.join("ground.obj"), ground).map_err(|e| e.to_string())?;
+    let text = r#"Scene(
+    camera: (eye: (0, 1.8, 4.6), look_at: (0, 0.95, 0), up: (0, 1, 0), fov_y: 40, width: 960, height: 540),
+    ambient: (1, 1, 1),
+    materials: {
+        "ground": (ambient: (0.035, 0.035, 0.035), diffuse: (0.56, 0.56, 0.56), k_spec: 0.0078125),
+        "blob": (ambient: (0.04, 0.0175, 0.0125), diffuse: (0.64, 0.28, 0.2), specular: (0.3, 0.3, 0.3), k_spec: 0.3125),
+    },
+    lights: [
+        Directional(direction: (-0.4, -1, -0.3), color: (0.6, 0.6, 0.55)),
+        Point(position: (2.5, 3, 2), color: (0.9, 0.85, 0.8), attenuation: (1, 0, 0.05)),
+        Spot(position: (-3, 4, 1.5), direction: (3, -3, -1.5), color: (0.7, 0.8, 1), attenuation: (1, 0, 0.02), cutoff: 22, drop_off: 0.03125),
+    ],
+    objects: [
+        Mesh(path: "ground.obj", material: "ground"),
+        Mesh(path: "blob_n289_s12345.obj", material: "blob", transform: (translate: (0, 1.1, 0))),
+    ],
+)
+"#;
+    Ok(Case {
+        name: "blob_1m",
+        image: "960x540",
+        text: text.to_string(),
+        edits: vec![
+            Edit { kind: "material", from: "diffuse: (0.64, 0.28, 0.2)", to: "diffuse: (0.2, 0.28, 0.64)" },
+            Edit { kind: "light", from: "color: (0.9, 0.85, 0.8)", to: "color: (0.3, 0.85, 0.3)" },
+            Edit { kind: "geometry", from: "translate: (0, 1.1, 0)", to: "translate: (0, 1.2, 0)" },
+        ],
+    })
+}
+
+/// A running `lumen serve` with its event stream open.
+struct Server {
+    child: Child,
+    port: u16,
+    events: BufReader<TcpStream>,
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+impl Server {
+    fn start(lumen: &Path, scene: &Path) -> Result<Server, String> {
+        let mut child = Command::new(lumen)
+            .args(["serve", &scene.display().to_string(), "--port", "0"])
+            .stdout(Stdio::piped())
+            .spawn()
+            .map_err(|e| format!("{}: {e}", lumen.display()))?;
+        let mut line = String::new();
+        let stdout = child.stdout.take().ok_or("no stdout")?;
+        BufReader::new(stdout).read_line(&mut line).map_err(|e| e.to_string())?;
+        let port: u16 = line
+            .trim()
+            .trim_end_matches('/')
+            .rsplit(':')
+            .next()
+            .and_then(|p| p.parse().ok())
+            .ok_or(format!("not a URL: {line:?}"))?;
+        let mut s = TcpStream::connect(("127.0.0.1", port)).map_err(|e| e.to_string())?;
+        s.set_read_timeout(Some(Duration::from_secs(120))).map_err(|e| e.to_string())?;
+        write!(s, "GET /events HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n").map_err(|e| e.to_string())?;
+        Ok(Server { child, port, events: BufReader::new(s) })
+    }
+
+    /// The next `state` event's JSON.
+    fn next_state(&mut self) -> Result<Value, String> {
+        let mut event = String::new();
+        loop {
+            let mut line = String::new();
+            if self.events.read_line(&mut line).map_err(|e| e.to_string())? == 0 {
+                return Err("the event stream ended".into());
+            }
+            if let Some(name) = line.strip_prefix("event: ") {
+                event = name.trim().to_string();
+            } else if let Some(data) = line.strip_prefix("data: ") {
+                if event == "state" {
+                    return serde_json::from_str(data).map_err(|e| e.to_string());
+                }
+            }
+        }
+    }
+
+    /// Waits for the first state with an image at or past `generation`.
+    fn state_at(&mut self, generation: u64) -> Result<Value, String> {
+        loop {
+            let s = self.next_state()?;
+            if s["generation"].as_u64().unwrap_or(0) >= generation {
+                return Ok(s);
+            }
+        }
+    }
+
+    fn png(&self) -> Result<usize, String> {
+        let mut s = TcpStream::connect(("127.0.0.1", self.port)).map_err(|e| e.to_string())?;
+        write!(s, "GET /api/image.png HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nConnection: close\r\n\r\n", self.port)
+            .map_err(|e| e.to_string())?;
+        let mut bytes = Vec::new();
+        s.read_to_end(&mut bytes).map_err(|e| e.to_string())?;
+        Ok(bytes.len())
+    }
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(f64::NAN)
+}
+
+/// The server-side steps of a state, `step ms` each.
+fn steps(state: &Value) -> String {
+    state["timings"]
+        .as_array()
+        .map(|t| {
+            t.iter()
+                .map(|s| format!("{} {:.0}", s["step"].as_str().unwrap_or("?"), s["ms"].as_f64().unwrap_or(0.0)))
+                .collect::<Vec<_>>()
+                .join(", ")
+        })
+        .unwrap_or_default()
+}
+
+fn measure(args: &Args, case: &Case) -> Result<(), String> {
+    let dir = args.dir.join(case.name);
+    let scene = dir.join("scene.ron");
+    std::fs::write(&scene, &case.text).map_err(|e| e.to_string())?;
+    let mut server = Server::start(&args.lumen, &scene)?;
+    let mut generation = server.state_at(1)?["generation"].as_u64().unwrap_or(1);
+    let mut text = case.text.clone();
+    for edit in &case.edits {
+        let (mut to_event, mut to_png, mut last) = (Vec::new(), Vec::new(), Value::Null);
+        for run in 0..args.runs {
+            let (a, b) = if run % 2 == 0 { (edit.from, edit.to) } else { (edit.to, edit.from) };
+            text = text.replace(a, b);
+            // Saved as editors do: a new file renamed over the old one.
+            let tmp = dir.join("scene.ron.tmp");
+            std::fs::write(&tmp, &text).map_err(|e| e.to_string())?;
+            let start = Instant::now();
+            std::fs::rename(&tmp, &scene).map_err(|e| e.to_string())?;
+            last = server.state_at(generation + 1)?;
+            to_event.push(start.elapsed().as_secs_f64() * 1e3);
+            server.png()?;
+            to_png.push(start.elapsed().as_secs_f64() * 1e3);
+            generation = last["generation"].as_u64().unwrap_or(generation + 1);
+            // Let the machine settle between saves (and the debouncer forget this one).
+            std::thread::sleep(Duration::from_millis(300));
+        }
+        println!(
+            "| {} | {} | {} | {:.0} | {:.0} | {} | {} |",
+            case.name,
+            case.image,
+            edit.kind,
+            median(to_event),
+            median(to_png),
+            steps(&last),
+            std::fs::read_to_string("/proc/loadavg").unwrap_or_default().split(' ').next().unwrap_or("?"),
+        );
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args = match parse_args() {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("serve-latency: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    println!("| scene | image | edit | save -> SSE state ms | save -> PNG in hand ms | server steps of the last save (ms) | load avg |");
+    println!("|---|---|---|---|---|---|---|");
+    for name in &args.scenes {
+        let dir = args.dir.join(name);
+        let case = match name.as_str() {
+            "showcase" => showcase(&dir),
+            "blob_1m" => blob(&dir),
+            other => Err(format!("unknown scene {other}\n{USAGE}")),
+        };
+        if let Err(e) = case.and_then(|c| measure(&args, &c)) {
+            eprintln!("serve-latency: {name}: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
+    ExitCode::SUCCESS
+}
