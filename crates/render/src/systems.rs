@@ -124,11 +124,19 @@ pub fn schedule() -> Schedule {
 }
 
 /// Inserts the bookkeeping resources the other systems write to, once.
-fn init_resources(mut commands: Commands, counts: Option<Res<RebuildCounts>>) {
+fn init_resources(
+    mut commands: Commands,
+    counts: Option<Res<RebuildCounts>>,
+    times: Option<ResMut<StepTimes>>,
+) {
     if counts.is_none() {
         commands.init_resource::<RebuildCounts>();
     }
-    commands.insert_resource(StepTimes::default());
+    // Reset in place (a command would be applied only at the next sync point).
+    match times {
+        Some(mut t) => *t = StepTimes::default(),
+        None => commands.init_resource::<StepTimes>(),
+    }
 }
 
 type GeometryChanged = Or<(Changed<Shape>, Changed<Placement>, Changed<Affine>)>;

@@ -61,7 +61,8 @@ pub struct Session {
     loaded: Loaded,
     edits: Edits,
     size: (Option<u32>, Option<u32>),
-    /// Timings of the load and sync that led to the next render.
+    /// Timings of the steps since the last finished render (loads, syncs, and the steps of
+    /// abandoned renders), reported with the next one.
     pending: Vec<Timing>,
     /// The world changed since the last finished render.
     stale: bool,
@@ -121,7 +122,7 @@ impl Session {
     pub fn reload(&mut self, loaded: Loaded, load_ms: f64) -> Result<SyncReport, String> {
         let desc = self.desc_with(&loaded, &self.edits)?;
         self.loaded = loaded;
-        self.pending = vec![("load", load_ms)];
+        self.pending.push(("load", load_ms));
         Ok(self.sync(desc))
     }
 
@@ -131,7 +132,6 @@ impl Session {
         edits.add(edit, &self.loaded.scene)?;
         let desc = self.desc_with(&self.loaded, &edits)?;
         self.edits = edits;
-        self.pending.clear();
         Ok(self.sync(desc))
     }
 
@@ -158,44 +158,53 @@ impl Session {
 
     /// Renders what changed since the last render; `progress` may abandon it.
     pub fn render(&mut self, progress: &Progress) -> Result<Rendered, RenderFailure> {
+        let before = self.counts();
         self.world.insert_resource(progress.clone());
         lumen_render::run(&mut self.world);
         self.world.remove_resource::<Progress>();
         if let Some(e) = self.world.get_resource::<RenderError>() {
             return Err(RenderFailure::Scene(format!("{}: {e}", self.origin.display())));
         }
-        // Taken out, not cloned; without a frame the next run renders again, which is what
-        // an abandoned render needs too.
-        let Some(frame) = self.world.remove_resource::<Frame>() else {
-            return Err(RenderFailure::Cancelled);
-        };
         let times = self
             .world
             .get_resource::<StepTimes>()
             .copied()
             .unwrap_or_default();
+        let after = self.counts();
         let mut timings = std::mem::take(&mut self.pending);
-        for (step, d) in [
-            ("geometry", times.geometry),
-            ("materials", times.materials),
-            ("lights", times.lights),
-            ("camera", times.camera),
-            ("render", times.render),
+        // The steps that ran (by their counts: a fast step may take no measurable time).
+        for (step, ran, d) in [
+            ("geometry", after.geometry > before.geometry, times.geometry),
+            ("materials", after.materials > before.materials, times.materials),
+            ("lights", after.lights > before.lights, times.lights),
+            ("camera", after.camera > before.camera, times.camera),
+            ("render", after.frames > before.frames, times.render),
         ] {
-            if !d.is_zero() {
+            if ran {
                 timings.push((step, d.as_secs_f64() * 1e3));
             }
         }
+        // Taken out, not cloned; without a frame the next run renders again, which is what
+        // an abandoned render needs too (its steps are reported with that run).
+        let Some(frame) = self.world.remove_resource::<Frame>() else {
+            self.pending = timings;
+            return Err(RenderFailure::Cancelled);
+        };
         self.stale = false;
         Ok(Rendered {
             frame,
-            rebuilds: self
-                .world
-                .get_resource::<RebuildCounts>()
-                .copied()
-                .unwrap_or_default(),
+            rebuilds: after,
             timings,
         })
+    }
+}
+
+impl Session {
+    fn counts(&self) -> RebuildCounts {
+        self.world
+            .get_resource::<RebuildCounts>()
+            .copied()
+            .unwrap_or_default()
     }
 }
 
