@@ -83,7 +83,8 @@ fn check(steps: &[(&str, SceneDesc, [u32; 4])]) {
 
 #[test]
 fn value_edits_rebuild_only_what_they_touch() {
-    check(&[
+    // Each edit on its own, from the showcase as it is.
+    let edits = [
         (
             "material",
             showcase(|t| t.replace("diffuse: (0.1, 0.25, 0.8)", "diffuse: (0.8, 0.25, 0.1)")),
@@ -125,7 +126,10 @@ fn value_edits_rebuild_only_what_they_touch() {
             showcase(|t| t.replace("rotate: (0.0, 30.0, 0.0)", "rotate: (0.0, 60.0, 0.0)")),
             [1, 1, 0, 0],
         ),
-    ]);
+    ];
+    for edit in edits {
+        check(&[edit]);
+    }
 }
 
 #[test]
