@@ -14,7 +14,7 @@
 use bevy_ecs::component::Component;
 use bevy_ecs::entity::Entity;
 use bevy_ecs::world::World;
-use lumen_shading::Light;
+use lumen_shading::double::Light;
 
 use crate::components::{
     Affine, Ambient, Background, DirectionalLight, Label, Placement, PointLight, SpotLight,

@@ -2,14 +2,13 @@
 
 use std::sync::Arc;
 
-use glam::Vec3;
-use lumen_geometry::PinholeCamera;
+use glam::DVec3;
+use lumen_geometry::double::PinholeCamera;
 use lumen_render::aov::Aov;
 use lumen_render::{Frame, RebuildCounts};
-use lumen_shading::Light;
+use lumen_shading::double::Light;
 use serde_json::{json, Value};
 
-use crate::probe::light_kind;
 use crate::session::{Session, Timing};
 
 /// The published state: the latest full image and everything `/api/state` says.
@@ -31,7 +30,7 @@ pub struct Published {
     pub info: Value,
 }
 
-fn arr(v: Vec3) -> Value {
+fn arr(v: DVec3) -> Value {
     json!([v.x, v.y, v.z])
 }
 
@@ -40,7 +39,7 @@ pub fn scene_info(session: &Session) -> Value {
     let desc = session.desc();
     let c = desc.camera;
     let camera = PinholeCamera::new(c.eye, c.look_at, c.up, c.fov_y, c.width, c.height).ok();
-    let screen = |p: Vec3| {
+    let screen = |p: DVec3| {
         camera
             .as_ref()
             .and_then(|cam| cam.project(p))
@@ -60,7 +59,7 @@ pub fn scene_info(session: &Session) -> Value {
             json!({
                 "index": i,
                 "name": l.name,
-                "kind": light_kind(&l.light),
+                "kind": kind(&l.light),
                 "muted": session.edits().muted(i),
                 "solo": session.edits().solo() == Some(i),
                 "position": position.map(arr),
@@ -92,6 +91,14 @@ pub fn scene_info(session: &Session) -> Value {
         "layers": layer_names(desc.lights.len()),
         "edited": !session.edits().is_empty(),
     })
+}
+
+fn kind(light: &Light) -> &'static str {
+    match light {
+        Light::Directional(_) => "directional",
+        Light::Point(_) => "point",
+        Light::Spot(_) => "spot",
+    }
 }
 
 /// The layers `/api/layer` serves: the beauty image, every AOV, and per light its terms.
