@@ -139,7 +139,14 @@ impl Reply {
             .expect("a header");
         let head = String::from_utf8_lossy(&bytes[..split]).into_owned();
         let mut lines = head.lines();
-        let status = lines.next().unwrap().split(' ').nth(1).unwrap().parse().unwrap();
+        let status = lines
+            .next()
+            .unwrap()
+            .split(' ')
+            .nth(1)
+            .unwrap()
+            .parse()
+            .unwrap();
         let headers = lines
             .filter_map(|l| l.split_once(':'))
             .map(|(k, v)| (k.trim().to_ascii_lowercase(), v.trim().to_string()))
@@ -177,7 +184,11 @@ fn probe_and_image_equal_the_command_line() {
         let pixel = format!("{x},{y}");
         let cli = lumen(&["probe", &scene, "--pixel", &pixel, "--json"]);
         assert!(cli.status.success());
-        assert_eq!(served.text(), String::from_utf8(cli.stdout).unwrap(), "pixel {pixel}");
+        assert_eq!(
+            served.text(),
+            String::from_utf8(cli.stdout).unwrap(),
+            "pixel {pixel}"
+        );
     }
     let dir = tempfile::tempdir().unwrap();
     for ext in ["png", "exr"] {
@@ -197,12 +208,18 @@ fn probe_and_image_equal_the_command_line() {
     // Arrows: `n` starts where the hit point projects, the pixel's centre, and is as long as
     // asked; on the floor (normal +y, camera upright) it points up the screen.
     let floor = (80, 85);
-    let probe: Value =
-        serde_json::from_slice(&s.get(&format!("/api/probe?x={}&y={}", floor.0, floor.1)).body)
-            .unwrap();
+    let probe: Value = serde_json::from_slice(
+        &s.get(&format!("/api/probe?x={}&y={}", floor.0, floor.1))
+            .body,
+    )
+    .unwrap();
     assert_eq!(probe["hit"]["object"], "floor");
     let arrows: Value = serde_json::from_slice(
-        &s.get(&format!("/api/arrows?x={}&y={}&length=30", floor.0, floor.1)).body,
+        &s.get(&format!(
+            "/api/arrows?x={}&y={}&length=30",
+            floor.0, floor.1
+        ))
+        .body,
     )
     .unwrap();
     let n = &arrows["n"];
@@ -244,17 +261,27 @@ fn file_edits_rebuild_only_what_changed_and_bad_edits_keep_the_last_image() {
         .iter()
         .map(|t| t["step"].as_str().unwrap())
         .collect();
-    assert!(steps.contains(&"materials") && !steps.contains(&"geometry"), "{steps:?}");
+    assert!(
+        steps.contains(&"materials") && !steps.contains(&"geometry"),
+        "{steps:?}"
+    );
 
     // A light edit, written in place.
     let lit = blue.replace("color: (1.6, 1.5, 1.3)", "color: (0.2, 1.5, 0.3)");
     std::fs::write(&s.scene, &lit).unwrap();
     let lit_state = s.wait(|st| st["generation"].as_u64() > after["generation"].as_u64());
-    assert_eq!(counts(&lit_state), [geometry, materials + 1, lights + 1, camera]);
+    assert_eq!(
+        counts(&lit_state),
+        [geometry, materials + 1, lights + 1, camera]
+    );
     let image = s.get("/api/image.png").body;
 
     // A broken edit: the error names the file, line and column; the image stays.
-    let line = lit.lines().position(|l| l.contains("\"blue ball\"")).unwrap() + 1;
+    let line = lit
+        .lines()
+        .position(|l| l.contains("\"blue ball\""))
+        .unwrap()
+        + 1;
     let broken = lit.replace("radius: 0.45", "radius: -1");
     std::fs::write(&s.scene, &broken).unwrap();
     let bad = s.wait(|st| !st["error"].is_null());
@@ -262,7 +289,10 @@ fn file_edits_rebuild_only_what_changed_and_bad_edits_keep_the_last_image() {
     let at = format!("scene.ron:{line}:");
     assert!(error.contains(&at) && error.contains("radius"), "{error}");
     assert_eq!(bad["generation"], lit_state["generation"]);
-    assert!(s.get("/api/image.png").body == image, "the last image was lost");
+    assert!(
+        s.get("/api/image.png").body == image,
+        "the last image was lost"
+    );
     assert_eq!(s.get("/api/probe?x=80&y=60").status, 200);
 
     // Fixing it recovers.
@@ -282,7 +312,13 @@ fn requests_from_elsewhere_and_bad_queries_are_refused() {
     }
     assert_eq!(s.raw("GET", "/api/state", &[], b"").status, 403);
     assert_eq!(
-        s.raw("GET", "/", &[("Host", &format!("localhost:{}", s.port))], b"").status,
+        s.raw(
+            "GET",
+            "/",
+            &[("Host", &format!("localhost:{}", s.port))],
+            b""
+        )
+        .status,
         200
     );
     let edit = br#"{"light": 0, "muted": true}"#;
@@ -291,7 +327,11 @@ fn requests_from_elsewhere_and_bad_queries_are_refused() {
     for origin in [None, Some("http://evil.example"), Some("null")] {
         let mut headers = vec![("Host", host.as_str()), json];
         headers.extend(origin.map(|o| ("Origin", o)));
-        assert_eq!(s.raw("POST", "/api/edit", &headers, edit).status, 403, "{origin:?}");
+        assert_eq!(
+            s.raw("POST", "/api/edit", &headers, edit).status,
+            403,
+            "{origin:?}"
+        );
     }
     assert_eq!(s.state()["lights"][0]["muted"], false);
     let ok = s.raw(
@@ -303,7 +343,12 @@ fn requests_from_elsewhere_and_bad_queries_are_refused() {
     assert_eq!(ok.status, 202, "{}", ok.text());
     assert_eq!(s.state()["lights"][0]["muted"], true);
     let big = vec![b' '; 100_000];
-    let r = s.raw("POST", "/api/edit", &[("Host", &host), json, ("Origin", &own)], &big);
+    let r = s.raw(
+        "POST",
+        "/api/edit",
+        &[("Host", &host), json, ("Origin", &own)],
+        &big,
+    );
     assert_eq!(r.status, 413);
     for bad in [
         "/api/probe?x=abc&y=1",
@@ -318,7 +363,12 @@ fn requests_from_elsewhere_and_bad_queries_are_refused() {
         assert_eq!(r.status, 400, "{bad}: {}", r.text());
         assert!(!r.text().trim().is_empty(), "{bad}: no message");
     }
-    let r = s.raw("POST", "/api/edit", &[("Host", &host), json, ("Origin", &own)], b"{\"light\": 7, \"muted\": true}");
+    let r = s.raw(
+        "POST",
+        "/api/edit",
+        &[("Host", &host), json, ("Origin", &own)],
+        b"{\"light\": 7, \"muted\": true}",
+    );
     assert_eq!(r.status, 400);
 }
 
@@ -351,4 +401,57 @@ fn events_deliver_a_state_after_a_file_edit() {
         }
         assert!(start.elapsed() < PATIENCE);
     }
+}
+
+#[test]
+fn render_watch_rewrites_the_image_after_each_save() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("meshes")).unwrap();
+    std::fs::copy(
+        root().join("scenes/meshes/blob.obj"),
+        dir.path().join("meshes/blob.obj"),
+    )
+    .unwrap();
+    let scene = dir.path().join("scene.ron");
+    let out = dir.path().join("out.png");
+    std::fs::write(&scene, showcase_text()).unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_lumen"))
+        .args([
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--watch",
+        ])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+    let first = lines.next().unwrap().unwrap();
+    assert!(
+        first.contains("rebuilt geometry, materials, lights, camera"),
+        "{first}"
+    );
+    let edited = showcase_text().replace("k_spec: 0.4", "k_spec: 0.9");
+    std::fs::write(&scene, &edited).unwrap();
+    let second = lines.next().unwrap().unwrap();
+    let _ = child.kill();
+    let _ = child.wait();
+    assert!(
+        second.contains("rebuilt materials (") && second.contains("render"),
+        "{second}"
+    );
+    // The image written is the one `lumen render` writes for the edited scene.
+    let fresh_scene = dir.path().join("fresh.ron");
+    std::fs::write(&fresh_scene, &edited).unwrap();
+    let fresh = dir.path().join("fresh.png");
+    let cli = lumen(&[
+        "render",
+        fresh_scene.to_str().unwrap(),
+        "-o",
+        fresh.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(cli.status.success());
+    assert!(std::fs::read(&out).unwrap() == std::fs::read(&fresh).unwrap());
 }

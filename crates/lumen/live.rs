@@ -126,7 +126,10 @@ pub fn render_watch(args: &RenderArgs, options: RenderOptions) -> Result<(), Cli
 /// Renders what changed, writes `OUT` atomically and prints one line: what was rebuilt and
 /// what each step took.
 fn write_update(session: &mut Session, args: &RenderArgs, start: Instant) -> Result<(), CliError> {
-    let before = session.world().get_resource::<lumen_render::RebuildCounts>().copied();
+    let before = session
+        .world()
+        .get_resource::<lumen_render::RebuildCounts>()
+        .copied();
     let rendered = session
         .render(&lumen_render::Progress::default())
         .map_err(|e| match e {

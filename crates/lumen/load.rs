@@ -113,8 +113,8 @@ fn read_small(path: &Path) -> Option<String> {
 
 /// The RON file at `path` in the format's types, unchecked.
 fn parse_ron(path: &Path) -> Result<lumen_scene::format::Scene, CliError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| LoadError::Read(path.display().to_string(), e))?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| LoadError::Read(path.display().to_string(), e))?;
     lumen_scene::format::from_str(&text)
         .map_err(|e| CliError::Render(format!("{}: {e}", path.display())))
 }

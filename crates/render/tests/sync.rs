@@ -155,10 +155,18 @@ fn added_and_removed_items_keep_file_order() {
     // Each step frees entity indices that the next one may reuse in any order.
     check(&[
         ("object removed", showcase(no_blue), [1, 1, 0, 0]),
-        ("light removed", showcase(|t| no_sun(no_blue(t))), [0, 0, 1, 0]),
+        (
+            "light removed",
+            showcase(|t| no_sun(no_blue(t))),
+            [0, 0, 1, 0],
+        ),
         ("both back", showcase(|t| t), [1, 1, 1, 0]),
         ("object added first", showcase(extra), [1, 1, 0, 0]),
-        ("removed and added", showcase(|t| no_sun(extra(no_blue(t)))), [1, 1, 1, 0]),
+        (
+            "removed and added",
+            showcase(|t| no_sun(extra(no_blue(t)))),
+            [1, 1, 1, 0],
+        ),
         ("back again", showcase(|t| t), [1, 1, 1, 0]),
     ]);
 }

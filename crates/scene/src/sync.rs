@@ -87,7 +87,12 @@ impl SyncedScene {
             ..SyncReport::default()
         };
         if new.objects.len() == self.objects.len() {
-            for ((e, o), old) in self.objects.iter().zip(&new.objects).zip(&self.desc.objects) {
+            for ((e, o), old) in self
+                .objects
+                .iter()
+                .zip(&new.objects)
+                .zip(&self.desc.objects)
+            {
                 report.objects += usize::from(write_object(world, *e, o, Some(old)));
             }
         } else {

@@ -88,7 +88,9 @@ impl Edit {
                 .get("field")
                 .and_then(Value::as_str)
                 .ok_or("a material edit needs a \"field\"")?;
-            let value = obj.get("value").ok_or("a material edit needs a \"value\"")?;
+            let value = obj
+                .get("value")
+                .ok_or("a material edit needs a \"value\"")?;
             return Ok(Edit::Material {
                 name,
                 field: field_of(field, value)?,
@@ -222,5 +224,98 @@ impl Edits {
             }
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    fn scene() -> Scene {
+        lumen_scene::format::from_str(
+            r#"Scene(
+                camera: (eye: (0, 0, 5), look_at: (0, 0, 0), fov_y: 40, width: 8, height: 8),
+                materials: { "a": (diffuse: (0.5, 0.5, 0.5)), "b": (k_spec: 0.2) },
+                lights: [
+                    Point(position: (0, 2, 0), color: (1, 2, 3)),
+                    Directional(direction: (0, -1, 0), color: (0.5, 0.5, 0.5)),
+                ],
+                objects: [Sphere(center: (0, 0, 0), radius: 1, material: "a")],
+            )"#,
+        )
+        .unwrap()
+    }
+
+    fn color(s: &Scene, i: usize) -> Triple {
+        match &s.lights[i] {
+            Light::Directional { color, .. }
+            | Light::Point { color, .. }
+            | Light::Spot { color, .. } => *color,
+        }
+    }
+
+    #[test]
+    fn edits_set_fields_and_darken_lights_by_index() {
+        let base = scene();
+        let mut edits = Edits::default();
+        let parse = |v: serde_json::Value| Edit::from_json(&v).unwrap();
+        let diffuse = parse(json!({"material": "a", "field": "diffuse", "value": [1, 0, 0.25]}));
+        edits.add(&diffuse, &base).unwrap();
+        edits
+            .add(
+                &parse(json!({"material": "b", "field": "k_spec", "value": 0.75})),
+                &base,
+            )
+            .unwrap();
+        let s = edits.apply(&base);
+        assert_eq!(s.materials.0[0].1.diffuse, (1.0, 0.0, 0.25));
+        assert_eq!(s.materials.0[1].1.k_spec, 0.75);
+        assert_eq!(color(&s, 0), (1.0, 2.0, 3.0));
+
+        edits
+            .add(&parse(json!({"light": 1, "muted": true})), &base)
+            .unwrap();
+        let s = edits.apply(&base);
+        assert_eq!(
+            (color(&s, 0), color(&s, 1)),
+            ((1.0, 2.0, 3.0), (0.0, 0.0, 0.0))
+        );
+        // Solo darkens every other light; unsoloing gives back the unmuted ones.
+        edits
+            .add(&parse(json!({"light": 1, "muted": false})), &base)
+            .unwrap();
+        edits.add(&parse(json!({"solo": 1})), &base).unwrap();
+        let s = edits.apply(&base);
+        assert_eq!(
+            (color(&s, 0), color(&s, 1)),
+            ((0.0, 0.0, 0.0), (0.5, 0.5, 0.5))
+        );
+        edits.add(&parse(json!({"solo": null})), &base).unwrap();
+        assert_eq!(edits.apply(&base).lights, base.lights);
+        edits.add(&parse(json!({"reset": true})), &base).unwrap();
+        assert!(edits.is_empty());
+        assert_eq!(edits.apply(&base), base);
+    }
+
+    #[test]
+    fn bad_edits_are_refused_with_a_reason() {
+        let base = scene();
+        for bad in [
+            json!([1, 2]),
+            json!({"material": "a", "field": "shine", "value": 1}),
+            json!({"material": "a", "field": "diffuse", "value": 1}),
+            json!({"material": "a", "field": "k_spec", "value": 1e300}),
+            json!({"light": -1, "muted": true}),
+            json!({"light": 0}),
+            json!({"nothing": 0}),
+        ] {
+            assert!(Edit::from_json(&bad).is_err(), "{bad}");
+        }
+        let mut edits = Edits::default();
+        let missing = Edit::from_json(&json!({"material": "zz", "field": "k_spec", "value": 0.1}));
+        assert!(edits.add(&missing.unwrap(), &base).is_err());
+        assert!(edits.add(&Edit::Solo(Some(2)), &base).is_err());
+        assert!(edits.is_empty());
     }
 }

@@ -149,7 +149,10 @@ pub fn handle(shared: &Arc<Shared>, hosts: &Hosts, mut request: Request) {
 
 fn read_body(request: &mut Request) -> Result<Vec<u8>, Answer> {
     if request.body_length().is_some_and(|n| n > MAX_BODY) {
-        return Err(Answer::text(413, format!("the body is over {MAX_BODY} bytes")));
+        return Err(Answer::text(
+            413,
+            format!("the body is over {MAX_BODY} bytes"),
+        ));
     }
     let mut body = Vec::new();
     request
@@ -158,7 +161,10 @@ fn read_body(request: &mut Request) -> Result<Vec<u8>, Answer> {
         .read_to_end(&mut body)
         .map_err(|e| Answer::text(400, format!("cannot read the body: {e}")))?;
     if body.len() > MAX_BODY {
-        return Err(Answer::text(413, format!("the body is over {MAX_BODY} bytes")));
+        return Err(Answer::text(
+            413,
+            format!("the body is over {MAX_BODY} bytes"),
+        ));
     }
     Ok(body)
 }
@@ -190,8 +196,10 @@ fn get(shared: &Shared, path: &str, query: &str) -> Result<Answer, Answer> {
             let scene = lock(&shared.session).edited_scene();
             let text = lumen_scene::format::to_string(&scene)
                 .map_err(|e| Answer::text(500, format!("cannot write RON: {e}")))?;
-            Answer::new(200, "text/plain; charset=utf-8", text)
-                .header("Content-Disposition", "inline; filename=\"scene.ron\"".into())
+            Answer::new(200, "text/plain; charset=utf-8", text).header(
+                "Content-Disposition",
+                "inline; filename=\"scene.ron\"".into(),
+            )
         }
         _ => return Err(Answer::text(404, format!("no {path}"))),
     })
@@ -243,14 +251,20 @@ fn arrows(shared: &Shared, query: &str) -> Result<Answer, Answer> {
         None => 40.0,
         Some(v) => match v.parse::<f32>() {
             Ok(l) if l.is_finite() && l > 0.0 && l <= 10_000.0 => l,
-            _ => return Err(Answer::text(400, format!("length={v:?}: use pixels in (0, 10000]"))),
+            _ => {
+                return Err(Answer::text(
+                    400,
+                    format!("length={v:?}: use pixels in (0, 10000]"),
+                ))
+            }
         },
     };
     let session = lock(&shared.session);
     let view = view(session.world()).ok_or_else(|| Answer::text(503, "no image rendered yet"))?;
     let cam = &view.camera.camera;
     let (x, y) = pixel(query, cam.width(), cam.height())?;
-    let segment = |s: Option<[(f32, f32); 2]>| s.map(|[a, b]| serde_json::json!([[a.0, a.1], [b.0, b.1]]));
+    let segment =
+        |s: Option<[(f32, f32); 2]>| s.map(|[a, b]| serde_json::json!([[a.0, a.1], [b.0, b.1]]));
     let body = match lumen_render::overlay::pixel_arrows(&view, x, y, length) {
         None => serde_json::json!({"x": x, "y": y, "n": null, "flipped": false, "lights": []}),
         Some(a) => serde_json::json!({

@@ -20,8 +20,7 @@ use std::time::Duration;
 
 use bevy_ecs::world::World;
 use lumen_render::{
-    Progress, RenderCamera, RenderGeometry, RenderLights, RenderMaterials, RenderOptions,
-    SceneView,
+    Progress, RenderCamera, RenderGeometry, RenderLights, RenderMaterials, RenderOptions, SceneView,
 };
 
 pub mod edit;

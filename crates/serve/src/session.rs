@@ -163,7 +163,10 @@ impl Session {
         lumen_render::run(&mut self.world);
         self.world.remove_resource::<Progress>();
         if let Some(e) = self.world.get_resource::<RenderError>() {
-            return Err(RenderFailure::Scene(format!("{}: {e}", self.origin.display())));
+            return Err(RenderFailure::Scene(format!(
+                "{}: {e}",
+                self.origin.display()
+            )));
         }
         let times = self
             .world
@@ -175,7 +178,11 @@ impl Session {
         // The steps that ran (by their counts: a fast step may take no measurable time).
         for (step, ran, d) in [
             ("geometry", after.geometry > before.geometry, times.geometry),
-            ("materials", after.materials > before.materials, times.materials),
+            (
+                "materials",
+                after.materials > before.materials,
+                times.materials,
+            ),
             ("lights", after.lights > before.lights, times.lights),
             ("camera", after.camera > before.camera, times.camera),
             ("render", after.frames > before.frames, times.render),

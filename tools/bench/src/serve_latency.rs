@@ -15,7 +15,8 @@ use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
-const USAGE: &str = "usage: serve-latency [--lumen PATH] [--runs N] [--dir DIR] [--scenes showcase,blob_1m]";
+const USAGE: &str =
+    "usage: serve-latency [--lumen PATH] [--runs N] [--dir DIR] [--scenes showcase,blob_1m]";
 
 struct Args {
     lumen: PathBuf,
@@ -62,18 +63,34 @@ struct Case {
 
 fn showcase(dir: &Path) -> Result<Case, String> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let text = std::fs::read_to_string(root.join("scenes/showcase.ron")).map_err(|e| e.to_string())?;
+    let text =
+        std::fs::read_to_string(root.join("scenes/showcase.ron")).map_err(|e| e.to_string())?;
     std::fs::create_dir_all(dir.join("meshes")).map_err(|e| e.to_string())?;
-    std::fs::copy(root.join("scenes/meshes/blob.obj"), dir.join("meshes/blob.obj"))
-        .map_err(|e| e.to_string())?;
+    std::fs::copy(
+        root.join("scenes/meshes/blob.obj"),
+        dir.join("meshes/blob.obj"),
+    )
+    .map_err(|e| e.to_string())?;
     Ok(Case {
         name: "showcase",
         image: "640x360",
         text,
         edits: vec![
-            Edit { kind: "material", from: "diffuse: (0.1, 0.25, 0.8)", to: "diffuse: (0.8, 0.25, 0.1)" },
-            Edit { kind: "light", from: "color: (1.6, 1.5, 1.3)", to: "color: (0.4, 1.5, 0.3)" },
-            Edit { kind: "geometry", from: "center: (0.25, 0.45, 1.3)", to: "center: (0.45, 0.45, 1.3)" },
+            Edit {
+                kind: "material",
+                from: "diffuse: (0.1, 0.25, 0.8)",
+                to: "diffuse: (0.8, 0.25, 0.1)",
+            },
+            Edit {
+                kind: "light",
+                from: "color: (1.6, 1.5, 1.3)",
+                to: "color: (0.4, 1.5, 0.3)",
+            },
+            Edit {
+                kind: "geometry",
+                from: "center: (0.25, 0.45, 1.3)",
+                to: "center: (0.45, 0.45, 1.3)",
+            },
         ],
     })
 }
@@ -111,9 +128,21 @@ fn blob(dir: &Path) -> Result<Case, String> {
         image: "960x540",
         text: text.to_string(),
         edits: vec![
-            Edit { kind: "material", from: "diffuse: (0.64, 0.28, 0.2)", to: "diffuse: (0.2, 0.28, 0.64)" },
-            Edit { kind: "light", from: "color: (0.9, 0.85, 0.8)", to: "color: (0.3, 0.85, 0.3)" },
-            Edit { kind: "geometry", from: "translate: (0, 1.1, 0)", to: "translate: (0, 1.2, 0)" },
+            Edit {
+                kind: "material",
+                from: "diffuse: (0.64, 0.28, 0.2)",
+                to: "diffuse: (0.2, 0.28, 0.64)",
+            },
+            Edit {
+                kind: "light",
+                from: "color: (0.9, 0.85, 0.8)",
+                to: "color: (0.3, 0.85, 0.3)",
+            },
+            Edit {
+                kind: "geometry",
+                from: "translate: (0, 1.1, 0)",
+                to: "translate: (0, 1.2, 0)",
+            },
         ],
     })
 }
@@ -141,7 +170,9 @@ impl Server {
             .map_err(|e| format!("{}: {e}", lumen.display()))?;
         let mut line = String::new();
         let stdout = child.stdout.take().ok_or("no stdout")?;
-        BufReader::new(stdout).read_line(&mut line).map_err(|e| e.to_string())?;
+        BufReader::new(stdout)
+            .read_line(&mut line)
+            .map_err(|e| e.to_string())?;
         let port: u16 = line
             .trim()
             .trim_end_matches('/')
@@ -150,9 +181,15 @@ impl Server {
             .and_then(|p| p.parse().ok())
             .ok_or(format!("not a URL: {line:?}"))?;
         let mut s = TcpStream::connect(("127.0.0.1", port)).map_err(|e| e.to_string())?;
-        s.set_read_timeout(Some(Duration::from_secs(120))).map_err(|e| e.to_string())?;
-        write!(s, "GET /events HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n").map_err(|e| e.to_string())?;
-        Ok(Server { child, port, events: BufReader::new(s) })
+        s.set_read_timeout(Some(Duration::from_secs(120)))
+            .map_err(|e| e.to_string())?;
+        write!(s, "GET /events HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n")
+            .map_err(|e| e.to_string())?;
+        Ok(Server {
+            child,
+            port,
+            events: BufReader::new(s),
+        })
     }
 
     /// The next `state` event's JSON.
@@ -160,7 +197,12 @@ impl Server {
         let mut event = String::new();
         loop {
             let mut line = String::new();
-            if self.events.read_line(&mut line).map_err(|e| e.to_string())? == 0 {
+            if self
+                .events
+                .read_line(&mut line)
+                .map_err(|e| e.to_string())?
+                == 0
+            {
                 return Err("the event stream ended".into());
             }
             if let Some(name) = line.strip_prefix("event: ") {
@@ -185,8 +227,12 @@ impl Server {
 
     fn png(&self) -> Result<usize, String> {
         let mut s = TcpStream::connect(("127.0.0.1", self.port)).map_err(|e| e.to_string())?;
-        write!(s, "GET /api/image.png HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nConnection: close\r\n\r\n", self.port)
-            .map_err(|e| e.to_string())?;
+        write!(
+            s,
+            "GET /api/image.png HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nConnection: close\r\n\r\n",
+            self.port
+        )
+        .map_err(|e| e.to_string())?;
         let mut bytes = Vec::new();
         s.read_to_end(&mut bytes).map_err(|e| e.to_string())?;
         Ok(bytes.len())
@@ -204,7 +250,13 @@ fn steps(state: &Value) -> String {
         .as_array()
         .map(|t| {
             t.iter()
-                .map(|s| format!("{} {:.0}", s["step"].as_str().unwrap_or("?"), s["ms"].as_f64().unwrap_or(0.0)))
+                .map(|s| {
+                    format!(
+                        "{} {:.0}",
+                        s["step"].as_str().unwrap_or("?"),
+                        s["ms"].as_f64().unwrap_or(0.0)
+                    )
+                })
                 .collect::<Vec<_>>()
                 .join(", ")
         })
@@ -221,7 +273,11 @@ fn measure(args: &Args, case: &Case) -> Result<(), String> {
     for edit in &case.edits {
         let (mut to_event, mut to_png, mut last) = (Vec::new(), Vec::new(), Value::Null);
         for run in 0..args.runs {
-            let (a, b) = if run % 2 == 0 { (edit.from, edit.to) } else { (edit.to, edit.from) };
+            let (a, b) = if run % 2 == 0 {
+                (edit.from, edit.to)
+            } else {
+                (edit.to, edit.from)
+            };
             text = text.replace(a, b);
             // Saved as editors do: a new file renamed over the old one.
             let tmp = dir.join("scene.ron.tmp");
@@ -244,7 +300,11 @@ fn measure(args: &Args, case: &Case) -> Result<(), String> {
             median(to_event),
             median(to_png),
             steps(&last),
-            std::fs::read_to_string("/proc/loadavg").unwrap_or_default().split(' ').next().unwrap_or("?"),
+            std::fs::read_to_string("/proc/loadavg")
+                .unwrap_or_default()
+                .split(' ')
+                .next()
+                .unwrap_or("?"),
         );
     }
     Ok(())
