@@ -194,6 +194,7 @@ pub fn build_geometry(
 }
 
 /// Rebuilds [`RenderMaterials`] when a material or the object list changed.
+#[allow(clippy::too_many_arguments)]
 pub fn build_materials(
     mut commands: Commands,
     single: Option<Res<RenderGeometry>>,

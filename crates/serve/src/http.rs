@@ -65,7 +65,7 @@ impl Answer {
             ("Cache-Control", "no-store".to_string()),
             ("X-Content-Type-Options", "nosniff".to_string()),
         ];
-        headers.extend(self.headers.into_iter().map(|(n, v)| (n, v)));
+        headers.extend(self.headers);
         for (name, value) in headers {
             if let Ok(h) = Header::from_bytes(name.as_bytes(), value.as_bytes()) {
                 response.add_header(h);
