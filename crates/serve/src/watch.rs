@@ -2,7 +2,7 @@
 //! new file and renaming it over the old one replace the file, which a watch on the file
 //! itself would lose), and only events on the scene's own files count.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Duration;
@@ -23,11 +23,22 @@ pub struct WatchError {
     pub source: notify::Error,
 }
 
+/// What identifies a version of a file: its size and modification time (`None`: missing).
+type Stamp = Option<(u64, Option<std::time::SystemTime>)>;
+
+fn stamp(path: &Path) -> Stamp {
+    let m = std::fs::metadata(path).ok()?;
+    Some((m.len(), m.modified().ok()))
+}
+
 /// Calls a function (on the watcher's thread) whenever one of a set of files changes.
+///
+/// The folders' events include files being opened (by our own loader, too), so an event
+/// counts only when the file's size or modification time differs from what was last seen.
 pub struct FileWatcher {
     debouncer: Debouncer<RecommendedWatcher>,
     dirs: BTreeSet<PathBuf>,
-    files: Arc<Mutex<BTreeSet<PathBuf>>>,
+    files: Arc<Mutex<BTreeMap<PathBuf, Stamp>>>,
 }
 
 /// The absolute form of `path` with its folder resolved (the file itself may be missing
@@ -47,13 +58,23 @@ fn key(path: &Path) -> PathBuf {
 impl FileWatcher {
     /// A watcher that calls `on_change` after changes to the files given to [`Self::watch`].
     pub fn new(on_change: impl Fn() + Send + 'static) -> Result<FileWatcher, WatchError> {
-        let files: Arc<Mutex<BTreeSet<PathBuf>>> = Arc::default();
+        let files: Arc<Mutex<BTreeMap<PathBuf, Stamp>>> = Arc::default();
         let watched = Arc::clone(&files);
         let handler = move |result: DebounceEventResult| {
             let Ok(events) = result else { return };
-            let files = watched.lock().unwrap_or_else(PoisonError::into_inner);
-            if events.iter().any(|e| files.contains(&key(&e.path))) {
-                drop(files);
+            let mut files = watched.lock().unwrap_or_else(PoisonError::into_inner);
+            let mut changed = false;
+            for e in events {
+                if let Some(seen) = files.get_mut(&key(&e.path)) {
+                    let now = stamp(&e.path);
+                    if *seen != now {
+                        *seen = now;
+                        changed = true;
+                    }
+                }
+            }
+            drop(files);
+            if changed {
                 on_change();
             }
         };
@@ -85,7 +106,12 @@ impl FileWatcher {
                 })?;
             self.dirs.insert(dir.to_path_buf());
         }
-        *self.files.lock().unwrap_or_else(PoisonError::into_inner) = keys;
+        let mut files = self.files.lock().unwrap_or_else(PoisonError::into_inner);
+        // Files already watched keep their stamp: a save since it was taken still counts.
+        files.retain(|k, _| keys.contains(k));
+        for k in keys {
+            files.entry(k.clone()).or_insert_with(|| stamp(&k));
+        }
         Ok(())
     }
 }
