@@ -103,7 +103,7 @@ where
         height as usize,
         |r| r as u32,
         options,
-        rows_done,
+        progress,
         per_pixel,
     )
 }
@@ -115,7 +115,7 @@ pub fn run_pass_rows<T, F>(
     width: u32,
     rows: &[u32],
     options: &RenderOptions,
-    rows_done: Option<&AtomicU64>,
+    progress: Option<&Progress>,
     per_pixel: F,
 ) -> (Vec<T>, RenderStats)
 where
@@ -127,7 +127,7 @@ where
         rows.len(),
         |r| rows[r],
         options,
-        rows_done,
+        progress,
         per_pixel,
     )
 }
@@ -138,7 +138,7 @@ fn run_over<T, F, R>(
     count: usize,
     row_of: R,
     options: &RenderOptions,
-    rows_done: Option<&AtomicU64>,
+    progress: Option<&Progress>,
     per_pixel: F,
 ) -> (Vec<T>, RenderStats)
 where

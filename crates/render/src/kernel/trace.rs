@@ -234,7 +234,7 @@ pub fn render_rows(
     view: &SceneView<'_>,
     options: &RenderOptions,
     rows: &[u32],
-    rows_done: Option<&AtomicU64>,
+    rows_done: Option<&Progress>,
 ) -> (Vec<glam::Vec3>, RenderStats) {
     let cam = &view.camera.camera;
     let (width, height) = (cam.width(), cam.height());
