@@ -1,4 +1,4 @@
-//! Binary BVH build: the binned-SAH builder (`src/binned.rs`) against obvhs' `fast_build` PLOC.
+//! Binary BVH build: the binned-SAH builder (`src/binned/`) against obvhs' `fast_build` PLOC.
 //!
 //! `cargo run --release -p lumen-geometry --example build_bench -- [1m|4m|TRIANGLES] [RUNS] [binned]`
 //!
@@ -11,7 +11,7 @@
 //! (for profiling) and prints a hash of its tree.
 
 /// The builder under test, compiled into the example (it is crate-private in the library).
-#[path = "../src/binned.rs"]
+#[path = "../src/binned/mod.rs"]
 mod binned;
 
 use std::time::{Duration, Instant};

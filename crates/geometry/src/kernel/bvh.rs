@@ -1,6 +1,6 @@
 //! The acceleration structure over bounded primitives: an 8-wide BVH with plain f32 boxes in
 //! structure-of-arrays nodes, built by collapsing the binary BVH (obvhs' `Bvh2` layout) that our parallel
-//! binned-SAH builder (`binned.rs`) makes, and traversed by our own conservative slab test, four
+//! binned-SAH builder (`binned/`) makes, and traversed by our own conservative slab test, four
 //! boxes at a time.
 //!
 //! Why not obvhs' own CWBVH8 and its traversal: its node test (a) culls every box closer than a

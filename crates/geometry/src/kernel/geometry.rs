@@ -180,7 +180,7 @@ impl GeometryBuilder {
     }
 
     /// Builds the geometry: the BVH over its spheres, triangles and ellipsoids (binned SAH,
-    /// see `binned.rs`), planes beside it.
+    /// see `binned/`), planes beside it.
     pub fn build(self) -> Geometry {
         let start = Instant::now();
         let GeometryBuilder {
