@@ -14,7 +14,7 @@
 //!   epsilon, so shadows are free of acne at every scale.
 //! * [`PinholeCamera`] makes the primary rays.
 //!
-//! Build and traversal figures for 1M triangles are in ARCHITECTURE.md;
+//! Build and traversal figures for 1M triangles are in docs/performance-notes.md;
 //! `examples/bvh.rs` (random rays) and `examples/scene_rays.rs` (the peers' benchmark scene)
 //! measure them.
 //!

@@ -11,7 +11,7 @@
 //! primary rays/s per thread on the 1M-triangle benchmark scene: decoding the 8-bit child boxes
 //! and the octant-ordered hit masks cost more than the slab tests themselves. Plain f32 boxes need
 //! no decoding, four of them fill one SSE register per plane, and no quantisation rounding has to
-//! be covered (see ARCHITECTURE.md for the measurements). Eight children rather than four
+//! be covered (see docs/performance-notes.md for the measurements). Eight children rather than four
 //! halve the depth, so a ray waits on half as many dependent node fetches: measured on the
 //! 1M-triangle scene, the render took 8 % less time for the same instruction count.
 //!
