@@ -1,6 +1,6 @@
 //! The geometry in f64: the reference path (`--precision f64`).
 //!
-//! The same source as [`crate::single`], compiled with `Real = f64`: shapes, the BVH and its
+//! The same source as the f32 items at the crate root, compiled with `Real = f64`: shapes, the BVH and its
 //! traversal, the camera. Scenes are described in f32 (the [`TriangleMesh`](crate::TriangleMesh)
 //! positions, the scene file's numbers); this path widens those values exactly and computes
 //! everything after that in f64. The BVH topology is built from f32 boxes rounded outwards, so

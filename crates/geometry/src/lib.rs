@@ -1,3 +1,7 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # Design
+//!
 //! Rays, primitives and the acceleration structure of lumen.
 //!
 //! This crate knows rays and hits, never materials or lights: a [`Geometry`]
@@ -72,6 +76,9 @@
 mod binned;
 pub mod double;
 mod mesh;
+// Hidden: its items are re-exported at the crate root, which is the stable path; the module
+// only exists to compile the shared source once in f32 (beside `double`).
+#[doc(hidden)]
 pub mod single;
 
 #[cfg(test)]

@@ -1,3 +1,7 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # Design
+//!
 //! Large buffers the kernel is asked to back with transparent huge pages, and large files
 //! mapped rather than copied.
 //!

@@ -1,3 +1,7 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # Design
+//!
 //! The course's `.ray` scene format, read into lumen's scene format.
 //!
 //! [`load`] and [`parse`] turn a `.ray` file (both the `HMCCS155FALL2002` and
@@ -30,33 +34,6 @@
 //! Objects are placed by the product of the enclosing groups' matrices: triangles (and
 //! spheres under a rotation, translation and uniform scale) are transformed here; a sphere
 //! under any other affine map keeps a `matrix` and renders as an ellipsoid.
-//!
-//! ```
-//! use std::path::Path;
-//! use lumen_rayfile::{parse, Options};
-//!
-//! let text = "#version HMCCS155FALL2005
-//! #camera 0 0 0  0 0 -1  0 1 0  30
-//! #material -n white -t stripes.bmp --
-//!     0 0 0  1 1 1  0 0 0  0 0 0  0 0  1
-//! #group_begin -n g --
-//! #translate 0 0 -5
-//! #scale 2 1 1
-//! #sphere -m white -- 0 0 0 1
-//! #group_end
-//! #box -n b -m white -- 0 0 0 1 1 1
-//! #rayfile_end";
-//! let ray = parse(text, Path::new("x.ray"), Options::default())?;
-//! assert_eq!(ray.scene.camera.fov_y, 60.0);
-//! assert_eq!(ray.scene.objects.len(), 1);
-//! assert_eq!(ray.unsupported.len(), 2); // the texture, the box
-//! assert_eq!(ray.unsupported[1].to_string(), "x.ray:10:1: #box \"b\": boxes are outside lumen's model (skipped)");
-//! lumen_scene::check(&ray.scene, Path::new("x.ray")).expect("a valid scene");
-//!
-//! let strict = parse(text, Path::new("x.ray"), Options { strict: true });
-//! assert!(strict.unwrap_err().to_string().starts_with("x.ray:3:20: "));
-//! # Ok::<(), lumen_rayfile::RayError>(())
-//! ```
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 

@@ -1,6 +1,8 @@
 //! The pass in f64: the reference path behind `--precision f64`.
 //!
-//! The same source as [`crate::single`], over `lumen_geometry::double` and
+//! Not part of the stable API: it follows what lumen's reference path needs.
+//!
+//! The same source as the f32 items at the crate root, over `lumen_geometry::double` and
 //! `lumen_shading::double`. The scene's values are f64 as the file gives them (mesh vertices,
 //! object-space f32 data, are widened exactly); everything computed from them — camera rays,
 //! intersections, shadows, the five terms, sample averages — is f64, relative to the camera's

@@ -1,3 +1,7 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # Design
+//!
 //! lumen scenes: the RON scene format, its validation, OBJ meshes and the ECS world.
 //!
 //! A scene file (`docs/scene-format.md`) is read in three steps: [`format`](mod@format) mirrors the
@@ -10,45 +14,6 @@
 //! `scenes/x.ron:12:19: objects[2] (Sphere "ball"): radius must be > 0, got -1`.
 //! No input makes loading panic, and every size is limited before it is allocated
 //! ([`MAX_SCENE_BYTES`], [`obj::MAX_MESH_BYTES`], [`MAX_TRIANGLES`], [`MAX_IMAGE_SIZE`]).
-//!
-//! ```
-//! use std::path::Path;
-//! use lumen_scene::{parse, Label, Camera, Shape, SurfaceMaterial};
-//!
-//! let text = r#"Scene(
-//!     camera: (eye: (0, 1, 5), look_at: (0, 0, 0), fov_y: 40, width: 64, height: 48),
-//!     materials: { "red": (diffuse: (0.8, 0.1, 0.1)) },
-//!     lights: [Point(position: (2, 4, 2), color: (1, 1, 1))],
-//!     objects: [
-//!         Sphere(name: "ball", center: (0, 0.5, 0), radius: 0.5, material: "red"),
-//!         Plane(point: (0, 0, 0), normal: (0, 2, 0), material: "red"),
-//!     ],
-//! )"#;
-//! let scene = parse(text, Path::new("example.ron"))?;
-//! let mut world = scene.to_world();
-//! assert_eq!(world.resource::<Camera>().width, 64);
-//!
-//! let mut objects = world.query::<(&Shape, &SurfaceMaterial, Option<&Label>)>();
-//! let mut found: Vec<_> = objects
-//!     .iter(&world)
-//!     .map(|(shape, material, label)| (shape.clone(), material.name.clone(), label.cloned()))
-//!     .collect();
-//! found.sort_by_key(|(_, _, label)| label.is_none());
-//! assert_eq!(found.len(), 2);
-//! assert!(matches!(&found[0].0, Shape::Sphere(s) if s.radius == 0.5));
-//! assert_eq!(found[0].2, Some(Label("ball".to_string())));
-//! // Plane normals are normalized.
-//! assert!(matches!(&found[1].0, Shape::Plane(p) if p.normal == glam::DVec3::Y));
-//! assert_eq!(found[1].1, "red");
-//!
-//! let bad = text.replace("radius: 0.5", "radius: -1");
-//! let error = parse(&bad, Path::new("example.ron")).unwrap_err();
-//! assert_eq!(
-//!     error.to_string(),
-//!     r#"example.ron:6:59: objects[0] (Sphere "ball"): radius must be > 0, got -1"#
-//! );
-//! # Ok::<(), lumen_scene::SceneError>(())
-//! ```
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 

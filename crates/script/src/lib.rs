@@ -1,3 +1,7 @@
+#![doc = include_str!("../README.md")]
+//!
+//! # Design
+//!
 //! Scenes written as [Rhai](https://rhai.rs) scripts: loops, functions and arithmetic, no
 //! compile step.
 //!
@@ -12,26 +16,6 @@
 //! `frame` is always defined (0 unless animating). Every script runs under [`Limits`]:
 //! a script that loops forever or allocates without bound stops with a [`ScriptError`]
 //! naming the line and column, never a hang.
-//!
-//! ```
-//! use std::path::Path;
-//! use lumen_script::{run, Params};
-//!
-//! let source = r#"
-//!     camera(#{ eye: [0, 1, 5], look_at: [0, 0, 0], fov_y: 40, width: 32, height: 24 });
-//!     material("red", #{ diffuse: [0.8, 0.1, 0.1] });
-//!     for i in 0..count {
-//!         sphere(#{ center: [i * 1.5, 0, 0], radius: 0.5, material: "red" });
-//!     }
-//! "#;
-//! let params = Params::parse(&["count=3"])?;
-//! let scene = run(source, Path::new("spheres.rhai"), &params, 0)?;
-//! assert_eq!(scene.objects.len(), 3);
-//!
-//! let error = run("let x = ;", Path::new("bad.rhai"), &Params::default(), 0).unwrap_err();
-//! assert_eq!((error.line, error.column), (Some(1), Some(9)));
-//! # Ok::<(), Box<dyn std::error::Error>>(())
-//! ```
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 

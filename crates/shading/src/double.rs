@@ -1,6 +1,6 @@
 //! The model in f64: the reference path (`--precision f64`).
 //!
-//! The same source as [`crate::single`], compiled with `Real = f64`. Scenes are described in
+//! The same source as the f32 items at the crate root, compiled with `Real = f64`. Scenes are described in
 //! f64 (the values their files give); the `From` conversions round them to the f32 of the fast
 //! path, and widen f32 values exactly the other way (renormalising light directions, since unit
 //! in f32 is not unit in f64).

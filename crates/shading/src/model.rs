@@ -1,4 +1,4 @@
-//! The model, written once over `Real` and `Vec3` (see [`crate::single`] and [`crate::double`]).
+//! The model, written once over `Real` and `Vec3` (compiled in f32 at the crate root and in f64 as [`crate::double`]).
 
 use super::{Real, Vec3};
 

@@ -468,6 +468,9 @@ impl Geometry {
     }
 
     /// Same as intersect, by testing every primitive (reference for tests).
+    // Hidden from the docs: a test and benchmark reference (linear in the primitive count), not
+    // part of the stable API; the workspace's tests and tools call it from outside the crate.
+    #[doc(hidden)]
     pub fn intersect_brute_force(&self, ray: &Ray) -> Option<Hit> {
         let r = PreparedRay::new(ray.origin, ray.dir)?;
         let mut best = Best::NONE;
@@ -584,6 +587,9 @@ impl Geometry {
     }
 
     /// Same as occluded, by testing every primitive (reference for tests).
+    // Hidden from the docs: a test and benchmark reference (linear in the primitive count), not
+    // part of the stable API; the workspace's tests and tools call it from outside the crate.
+    #[doc(hidden)]
     pub fn occluded_brute_force(&self, from: &Hit, dir: Vec3, t_max: Real) -> bool {
         let Some(s) = self.shadow_ray(from, dir, t_max, true) else {
             return false;
