@@ -330,3 +330,61 @@ fn every_bad_input_rule_is_refused_with_its_message_and_no_output() {
     }
     assert!(failures.is_empty(), "\n{}", failures.join("\n"));
 }
+
+/// Every subcommand's SCENE argument says which formats it reads.
+#[test]
+fn every_scene_argument_names_the_three_formats() {
+    for command in ["render", "debug", "probe", "convert", "check"] {
+        let out = lumen(&[command, "--help"]);
+        ok(&out);
+        let help = String::from_utf8_lossy(&out.stdout);
+        let (_, after) = help
+            .split_once("<SCENE>")
+            .unwrap_or_else(|| panic!("`lumen {command} --help` has no <SCENE>:\n{help}"));
+        // The argument's description is the rest of the line after `<SCENE>` in the
+        // Arguments section (the second mention; the first is the usage line).
+        let (_, args) = after.split_once("<SCENE>").unwrap_or(("", after));
+        let line = args.lines().next().unwrap_or("");
+        for ext in [".ron", ".rhai", ".ray"] {
+            assert!(
+                line.contains(ext),
+                "`lumen {command} --help`: {line:?} lacks {ext}"
+            );
+        }
+    }
+}
+
+/// Built from a git checkout, `--version` names the commit: a prefix of at least 7 hex digits
+/// of the full hash `git rev-parse HEAD` gives, read independently here.
+#[test]
+fn version_names_the_head_commit() {
+    let root = crate::util::root();
+    let head = std::process::Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .current_dir(&root)
+        .output();
+    let head = match head {
+        Ok(out) if root.join(".git").exists() && out.status.success() => {
+            String::from_utf8_lossy(&out.stdout).trim().to_string()
+        }
+        // Not a git checkout (or no git): the version is the plain package version.
+        _ => {
+            let out = lumen(&["--version"]);
+            ok(&out);
+            let version = String::from_utf8_lossy(&out.stdout);
+            assert!(version.starts_with(concat!("lumen ", env!("CARGO_PKG_VERSION"))));
+            return;
+        }
+    };
+    let out = lumen(&["--version"]);
+    ok(&out);
+    let version = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        version.starts_with(concat!("lumen ", env!("CARGO_PKG_VERSION"), " (")),
+        "{version:?}"
+    );
+    let named = version
+        .split(|c: char| !c.is_ascii_hexdigit())
+        .any(|word| word.len() >= 7 && head.starts_with(word));
+    assert!(named, "{version:?} does not name HEAD {head}");
+}

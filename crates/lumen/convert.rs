@@ -8,7 +8,7 @@ use crate::CliError;
 /// Arguments of `lumen convert`.
 #[derive(clap::Args)]
 pub struct ConvertArgs {
-    /// The scene to convert (.ray, .rhai or .ron).
+    /// The scene to convert (.ron, .rhai or .ray).
     scene: PathBuf,
     /// The RON file to write.
     #[arg(short, long)]

@@ -33,7 +33,8 @@ const MAX_SIDE: u32 = 16384;
 #[derive(Parser)]
 #[command(
     name = "lumen",
-    version,
+    // The package version and, when built from a git checkout, the commit (see build.rs).
+    version = env!("LUMEN_VERSION"),
     about = "A CPU ray caster for the five-term luminance model"
 )]
 struct Cli {
@@ -51,7 +52,7 @@ enum Command {
     Probe(ProbeArgs),
     /// Join the shards of `render --shard` into the whole image (.png or .exr).
     Merge(shard::MergeArgs),
-    /// Write any scene (.ray, .rhai, .ron) as a RON scene file.
+    /// Write any scene (.ron, .rhai or .ray) as a RON scene file.
     Convert(convert::ConvertArgs),
     /// Serve the live lighting debugger: a local page that re-renders on every save.
     Serve(live::ServeArgs),
@@ -66,7 +67,7 @@ enum Command {
 
 #[derive(clap::Args)]
 struct RenderArgs {
-    /// The scene file (.ron).
+    /// The scene file (.ron, .rhai or .ray).
     scene: PathBuf,
     /// Output image; the extension (.png or .exr) chooses the format.
     #[arg(short, long)]
@@ -117,7 +118,7 @@ struct RenderArgs {
 
 #[derive(clap::Args)]
 struct DebugArgs {
-    /// The scene file.
+    /// The scene file (.ron, .rhai or .ray).
     scene: PathBuf,
     /// Output image (.png).
     #[arg(short, long)]
@@ -150,7 +151,7 @@ struct DebugArgs {
 
 #[derive(clap::Args)]
 struct ProbeArgs {
-    /// The scene file.
+    /// The scene file (.ron, .rhai or .ray).
     scene: PathBuf,
     /// The pixel: `X,Y` (column from the left, row from the top).
     #[arg(long, value_parser = inspect::parse_pixel)]
