@@ -4,7 +4,8 @@
 //! several thresholds) it renders `--runs` times, keeps the median time, and compares the
 //! image with a converged f64 reference (stratified 256 rays per pixel, `--precision f64`):
 //! RMSE, largest absolute error and the share of pixels whose 8-bit PNG value differs. It writes a markdown table
-//! (`docs/accuracy.md`) and a plot of time against RMSE (`docs/images/accuracy.png`).
+//! (`docs/accuracy.md`) and a plot of time against RMSE (`docs/images/accuracy.svg`, drawn by
+//! lumen-plots from that table; `cargo run -p lumen-plots` redraws it without measuring).
 //!
 //! ```text
 //! cargo run --release -p lumen-accuracy -- --runs 5
@@ -16,7 +17,6 @@ use std::time::Instant;
 
 use bevy_ecs::world::World;
 use glam::Vec3;
-use lumen_debug::{ArrowStyle, Color, Overlay};
 use lumen_render::sampling::Sampling;
 use lumen_render::systems::LastRenderStats;
 use lumen_render::{Frame, Precision, RenderOptions, RenderSettings};
@@ -200,106 +200,8 @@ fn table(rows: &[Row], runs: usize) -> String {
             r.vs_other_precision
         );
     }
-    let _ = writeln!(s, "\n![time against RMSE](images/accuracy.png)");
+    let _ = writeln!(s, "\n![time against RMSE](images/accuracy.svg)");
     s
-}
-
-/// A log-log plot of time (x) against RMSE (y), one colour per scene, drawn with lumen-debug.
-fn plot(rows: &[Row], path: &Path) -> Result<(), String> {
-    let (w, h) = (720u32, 440u32);
-    let mut o =
-        Overlay::from_rgb8(w, h, &vec![255u8; (w * h * 3) as usize]).map_err(|e| e.to_string())?;
-    let (x0, x1, y0, y1) = (70.0f32, w as f32 - 20.0, h as f32 - 50.0, 30.0f32);
-    let pts: Vec<(f64, f64)> = rows
-        .iter()
-        .map(|r| (r.seconds.max(1e-6).log10(), r.rmse.max(1e-9).log10()))
-        .collect();
-    let (lx0, lx1) = pts
-        .iter()
-        .fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.0), a.1.max(p.0)));
-    let (ly0, ly1) = pts
-        .iter()
-        .fold((f64::MAX, f64::MIN), |a, p| (a.0.min(p.1), a.1.max(p.1)));
-    let (lx0, lx1) = (lx0.floor(), lx1.ceil().max(lx0.floor() + 1.0));
-    let (ly0, ly1) = (ly0.floor(), ly1.ceil().max(ly0.floor() + 1.0));
-    let sx = |v: f64| x0 + (x1 - x0) * ((v - lx0) / (lx1 - lx0)) as f32;
-    let sy = |v: f64| y0 + (y1 - y0) * ((v - ly0) / (ly1 - ly0)) as f32;
-    let axis = ArrowStyle::new(Color::BLACK).with_width(1.0).with_head(0.0);
-    o.arrow((x0, y0), (x1, y0), &axis);
-    o.arrow((x0, y0), (x0, y1), &axis);
-    for d in lx0 as i32..=lx1 as i32 {
-        o.text(
-            (sx(d as f64) - 10.0, y0 + 8.0),
-            &format!("1e{d}"),
-            Color::BLACK,
-            1,
-        );
-    }
-    for d in ly0 as i32..=ly1 as i32 {
-        o.text(
-            (8.0, sy(d as f64) - 4.0),
-            &format!("1e{d}"),
-            Color::BLACK,
-            1,
-        );
-    }
-    o.text(
-        (x1 - 160.0, y0 + 26.0),
-        "render time (s), log",
-        Color::BLACK,
-        1,
-    );
-    o.text(
-        (x0 + 6.0, y1 - 18.0),
-        "RMSE vs reference, log",
-        Color::BLACK,
-        1,
-    );
-    let colours = [
-        Color::RED,
-        Color::BLUE,
-        Color::rgb(0, 150, 0),
-        Color::ORANGE,
-        Color::MAGENTA,
-    ];
-    let mut scenes: Vec<&str> = rows.iter().map(|r| r.scene.as_str()).collect();
-    scenes.dedup();
-    let mut legend = Vec::new();
-    for (k, scene) in scenes.iter().enumerate() {
-        let c = colours[k % colours.len()];
-        let line = ArrowStyle::new(c).with_width(1.5).with_head(0.0);
-        for precision in [Precision::F32, Precision::F64] {
-            let mine: Vec<(f32, f32)> = rows
-                .iter()
-                .zip(&pts)
-                .filter(|(r, _)| r.scene == *scene && r.precision == precision)
-                .map(|(_, p)| (sx(p.0), sy(p.1)))
-                .collect();
-            // Uniform spp (the first three) joined by a line; adaptive points as markers only.
-            // f32: circles and diamonds; f64: dots and crosses.
-            for pair in mine[..mine.len().min(3)].windows(2) {
-                o.arrow(pair[0], pair[1], &line);
-            }
-            for (i, p) in mine.iter().enumerate() {
-                let shape = match (precision, i < 3) {
-                    (Precision::F32, true) => lumen_debug::MarkerShape::Circle,
-                    (Precision::F32, false) => lumen_debug::MarkerShape::Diamond,
-                    (Precision::F64, true) => lumen_debug::MarkerShape::Dot,
-                    (Precision::F64, false) => lumen_debug::MarkerShape::Cross,
-                };
-                o.marker(
-                    *p,
-                    shape,
-                    &ArrowStyle::new(c).with_width(1.5).with_head(8.0),
-                );
-            }
-        }
-        legend.push((*scene, c));
-    }
-    legend.push(("f32: circles spp 1/4/16, diamonds adaptive", Color::GRAY));
-    legend.push(("f64: dots spp 1/4/16, crosses adaptive", Color::GRAY));
-    o.legend_at(lumen_debug::Corner::TopRight, &legend);
-    image::save_buffer(path, &o.to_rgb8(), w, h, image::ColorType::Rgb8).map_err(|e| e.to_string())
 }
 
 fn main() -> std::process::ExitCode {
@@ -335,7 +237,7 @@ fn main() -> std::process::ExitCode {
     let written = std::fs::create_dir_all(&images)
         .map_err(|e| e.to_string())
         .and_then(|_| std::fs::write(out.join("accuracy.md"), &md).map_err(|e| e.to_string()))
-        .and_then(|_| plot(&rows, &images.join("accuracy.png")));
+        .and_then(|_| lumen_plots::accuracy(&md, &images.join("accuracy.svg")));
     match written {
         Ok(()) => {
             print!("{md}");

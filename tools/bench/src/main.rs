@@ -51,8 +51,14 @@ const ALL: [&str; 7] = [
     "lights_64",
 ];
 
+/// Scenes run only when named: with `lights_64`, the light-count sweep whose slope is the cost
+/// of one light (`--scenes lights_8,lights_16,lights_32,lights_64`, plotted by lumen-plots): rows of 8 lights,
+/// 1, 2, 4 or 8 rows, so the camera, floor and spheres (framed by the grid's width) stay the same.
+const SWEEP: [&str; 3] = ["lights_8", "lights_16", "lights_32"];
+
 const USAGE: &str = "usage: lumen-bench [--runs N] [--dir DIR] [--md FILE] [--json FILE] \
-[--threads N] [--scenes a,b,...] [--peers PEERS.md]   (scenes: blob_10k blob_100k blob_1m blob_4m spheres_10k ellipsoids_10k lights_64)";
+[--threads N] [--scenes a,b,...] [--peers PEERS.md]   (scenes: blob_10k blob_100k blob_1m blob_4m spheres_10k ellipsoids_10k lights_64; \
+also lights_8 lights_16 lights_32)";
 
 fn parse_args() -> Result<Args, String> {
     let mut a = Args {
@@ -86,7 +92,8 @@ fn parse_args() -> Result<Args, String> {
     if a.runs == 0 {
         return Err("--runs must be at least 1".into());
     }
-    if let Some(bad) = a.scenes.iter().find(|s| !ALL.contains(&s.as_str())) {
+    let known = |s: &str| ALL.contains(&s) || SWEEP.contains(&s);
+    if let Some(bad) = a.scenes.iter().find(|s| !known(s)) {
         return Err(format!("unknown scene {bad}\n{USAGE}"));
     }
     Ok(a)
@@ -185,9 +192,16 @@ fn generate(name: &str, dir: &Path) -> Result<PathBuf, String> {
         }
         write(&format!("{name}.ron"), &to_ron(&scene))?;
     } else {
+        // lights_N: N / 8 rows of 8 lights (the sweep), 8 x 8 for lights_64.
+        let rows = match name {
+            "lights_8" => 1,
+            "lights_16" => 2,
+            "lights_32" => 4,
+            _ => 8,
+        };
         let scene = light_grid(&LightGrid {
             nx: 8,
-            nz: 8,
+            nz: rows,
             seed: 64,
             width: 1920,
             image_height: 1080,
