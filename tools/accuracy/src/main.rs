@@ -25,7 +25,6 @@ const REFERENCE_SPP: u32 = 256;
 
 struct Row {
     scene: String,
-    precision: Precision,
     setting: String,
     seconds: f64,
     mrays: f64,
@@ -151,11 +150,10 @@ fn measure(path: &Path, runs: usize) -> Result<Vec<Row>, String> {
         .into_iter()
         .zip(other)
         .map(
-            |((setting, precision, seconds, rays, frame), vs_other_precision)| {
+            |((setting, _precision, seconds, rays, frame), vs_other_precision)| {
                 let (rmse, max_abs, differ_8bit) = compare(&frame, &reference);
                 Row {
                     scene: name.clone(),
-                    precision,
                     setting,
                     seconds,
                     mrays: rays as f64 / seconds / 1e6,
