@@ -341,10 +341,14 @@ fn every_scene_argument_names_the_three_formats() {
         let (_, after) = help
             .split_once("<SCENE>")
             .unwrap_or_else(|| panic!("`lumen {command} --help` has no <SCENE>:\n{help}"));
-        // The argument's description is the rest of the line after `<SCENE>` in the
-        // Arguments section (the second mention; the first is the usage line).
+        // The argument's description follows `<SCENE>` in the Arguments section (the second
+        // mention; the first is the usage line), on its line or, in the long help, the next.
         let (_, args) = after.split_once("<SCENE>").unwrap_or(("", after));
-        let line = args.lines().next().unwrap_or("");
+        let line = args
+            .lines()
+            .map(str::trim)
+            .find(|l| !l.is_empty())
+            .unwrap_or("");
         for ext in [".ron", ".rhai", ".ray"] {
             assert!(
                 line.contains(ext),
