@@ -1,1 +1,257 @@
-// The page script (placeholder until the page lands).
+// lumen serve's page: state from /api/state and /events (SSE), the layer view, the pins and
+// their probe panels, lights (mute/solo) and materials (edits through POST /api/edit).
+"use strict";
+
+const $ = (id) => document.getElementById(id);
+const MAX_PINS = 8;
+
+const app = {
+  state: null, // the last state JSON
+  base: null, // the last state of the generation before the current one (what "rebuilt" is since)
+  shown: 0, // generation of the image on the canvas
+  layer: "beauty",
+  exposure: 0,
+  pins: [], // { x, y, probe, arrows, generation, error }
+  loadSeq: 0,
+};
+
+// ---- URL hash: #pins=X,Y;X,Y&layer=diffuse&exposure=0 -------------------------------------
+
+function readHash() {
+  const h = new URLSearchParams(location.hash.slice(1));
+  app.layer = h.get("layer") || "beauty";
+  const e = Number(h.get("exposure"));
+  app.exposure = Number.isFinite(e) ? e : 0;
+  app.pins = (h.get("pins") || "").split(";").filter(Boolean).slice(0, MAX_PINS)
+    .map((s) => s.split(",").map(Number))
+    .filter(([x, y]) => Number.isInteger(x) && Number.isInteger(y) && x >= 0 && y >= 0)
+    .map(([x, y]) => ({ x, y }));
+}
+
+function writeHash() {
+  const pins = app.pins.map((p) => `${p.x},${p.y}`).join(";");
+  history.replaceState(null, "", `#pins=${pins}&layer=${encodeURIComponent(app.layer)}&exposure=${app.exposure}`);
+}
+
+// ---- the server ---------------------------------------------------------------------------
+
+async function getJson(url) {
+  const r = await fetch(url, { cache: "no-store" });
+  if (!r.ok) throw new Error(`${r.status}: ${await r.text()}`);
+  return r.json();
+}
+
+async function edit(body) {
+  const r = await fetch("api/edit", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
+  if (!r.ok) { setStatus(`edit refused: ${await r.text()}`, true); return; }
+  onState(await r.json());
+}
+
+function setStatus(text, bad = false) {
+  const s = $("status");
+  s.textContent = text;
+  s.style.color = bad ? "var(--err)" : "";
+}
+
+// ---- state --------------------------------------------------------------------------------
+
+function onState(s) {
+  // Several states may share a generation (an edit, then its image): diff against the last
+  // state of the previous generation, so "rebuilt" tells what this update rebuilt.
+  if (app.state && app.state.generation !== s.generation) app.base = app.state;
+  const prev = app.base;
+  app.state = s;
+  $("scene").textContent = `${s.scene}  ${s.width}x${s.height}${s.edited ? "  (edited in page)" : ""}`;
+  const err = $("error");
+  err.hidden = !s.error;
+  err.textContent = s.error ? `${s.error}\n(the last good image and probes stay until the file is fixed)` : "";
+  fillLayers(s.layers ?? []);
+  showTimings(s, prev);
+  showLights(s.lights ?? []);
+  showMaterials(s.materials ?? []);
+  if (s.generation > app.shown) { loadLayer(); refreshPins(); } else View.drawOverlay(app.state, app.pins, $("arrows").checked);
+}
+
+function fillLayers(layers) {
+  const sel = $("layer");
+  const have = [...sel.options].map((o) => o.value).join();
+  if (have !== layers.join()) {
+    sel.replaceChildren(...layers.map((n) => new Option(n, n)));
+  }
+  if (!layers.includes(app.layer)) app.layer = layers[0] ?? "beauty";
+  sel.value = app.layer;
+}
+
+function showTimings(s, prev) {
+  const box = $("timings");
+  box.replaceChildren();
+  const rebuilt = Object.entries(s.rebuilds ?? {})
+    .filter(([k, n]) => n > (prev?.rebuilds?.[k] ?? 0))
+    .map(([k, n]) => `${k} (${n} so far)`);
+  const head = Panel.el("span", { class: "step rebuilt", "data-rebuilt": rebuilt.map((r) => r.split(" ")[0]).join(",") },
+    prev ? `gen ${s.generation} rebuilt: ${rebuilt.length ? rebuilt.join(", ") : "nothing"}` : `gen ${s.generation}: first image`);
+  box.append(head);
+  let total = 0;
+  for (const t of s.timings ?? []) {
+    total += t.ms;
+    box.append(Panel.el("span", { class: "step", "data-step": t.step, "data-ms": String(t.ms) }, `${t.step} ${t.ms.toFixed(1)} ms`));
+  }
+  if ((s.timings ?? []).length) box.append(Panel.el("span", { class: "step dim" }, `total ${total.toFixed(1)} ms`));
+}
+
+// ---- the image ----------------------------------------------------------------------------
+
+async function loadLayer() {
+  const seq = ++app.loadSeq;
+  try {
+    const l = await View.fetchLayer(`api/layer?name=${encodeURIComponent(app.layer)}`);
+    if (seq !== app.loadSeq) return; // a newer request was made meanwhile
+    app.shown = Math.max(app.shown, l.generation);
+    redraw(l);
+    const g = $("generation");
+    g.textContent = String(l.generation);
+    g.dataset.generation = String(l.generation);
+  } catch (e) {
+    setStatus(String(e.message ?? e), true);
+  }
+}
+
+async function loadPreview() {
+  try {
+    const l = await View.fetchLayer("api/preview");
+    if (l.generation <= app.shown) return; // the full image is already here
+    l.preview = true;
+    redraw(l);
+  } catch (_) { /* no preview (any more): the full image follows */ }
+}
+
+function redraw(l = View.current()) {
+  if (!l) return;
+  View.draw(l, app.exposure, $("clip").checked);
+  View.drawOverlay(app.state, app.pins, $("arrows").checked);
+}
+
+// ---- pins ---------------------------------------------------------------------------------
+
+async function probePin(pin) {
+  const q = `x=${pin.x}&y=${pin.y}`;
+  const generation = app.state?.generation;
+  try {
+    const [probe, arrows] = await Promise.all([getJson(`api/probe?${q}`), getJson(`api/arrows?${q}`)]);
+    Object.assign(pin, { probe, arrows, generation, error: null });
+  } catch (e) {
+    pin.error = `probe failed: ${e.message ?? e}`;
+  }
+}
+
+async function refreshPins() {
+  await Promise.all(app.pins.map(probePin));
+  showPins();
+}
+
+function showPins() {
+  $("pins").replaceChildren(...app.pins.map((pin, k) => Panel.card(pin, k, pin.probe, () => {
+    app.pins.splice(app.pins.indexOf(pin), 1);
+    writeHash();
+    showPins();
+  })));
+  if (!app.pins.length) $("pins").append(Panel.el("div", { class: "dim" }, "no pinned pixel"));
+  View.drawOverlay(app.state, app.pins, $("arrows").checked);
+}
+
+async function addPin(x, y) {
+  if (app.pins.some((p) => p.x === x && p.y === y)) return;
+  if (app.pins.length >= MAX_PINS) app.pins.shift();
+  const pin = { x, y };
+  app.pins.push(pin);
+  writeHash();
+  showPins();
+  await probePin(pin);
+  showPins();
+}
+
+// ---- lights and materials -----------------------------------------------------------------
+
+function showLights(lights) {
+  const t = $("lights");
+  t.replaceChildren(Panel.el("tr", {}, ...["#", "name", "kind", "mute", "solo"].map((h) => Panel.el("th", {}, h))));
+  for (const l of lights) {
+    const mute = Panel.el("input", { type: "checkbox", "data-light-mute": String(l.index) });
+    mute.checked = l.muted;
+    mute.addEventListener("change", () => edit({ light: l.index, muted: mute.checked }));
+    const solo = Panel.el("input", { type: "checkbox", "data-light-solo": String(l.index) });
+    solo.checked = l.solo;
+    solo.addEventListener("change", () => edit({ solo: solo.checked ? l.index : null }));
+    t.append(Panel.el("tr", {}, Panel.el("td", {}, String(l.index)), Panel.el("td", {}, l.name ?? "–"),
+      Panel.el("td", {}, l.kind), Panel.el("td", {}, mute), Panel.el("td", {}, solo)));
+  }
+}
+
+function showMaterials(materials) {
+  const box = $("materials");
+  // Rebuilding while the user types would eat the keystrokes: wait until the field is left.
+  if (box.contains(document.activeElement) && box.dataset.names === materials.map((m) => m.name).join()) return;
+  box.dataset.names = materials.map((m) => m.name).join();
+  box.replaceChildren(...materials.map(materialCard));
+}
+
+function materialCard(m) {
+  const card = Panel.el("div", { class: "mat", "data-material": m.name }, Panel.el("b", {}, m.name));
+  for (const field of ["emission", "ambient", "diffuse", "specular", "k_spec", "k_trans"]) {
+    const v = m[field];
+    const values = Array.isArray(v) ? v : [v];
+    const inputs = values.map((x, c) => Panel.el("input", { type: "number", step: "0.01", value: String(x), "data-field": field, "data-channel": String(c) }));
+    const row = Panel.el("div", { class: "row" }, Panel.el("span", { class: "label" }, field), ...inputs);
+    for (const input of inputs) {
+      input.addEventListener("change", () => {
+        const nums = inputs.map((i) => Number(i.value));
+        if (nums.some((n) => !Number.isFinite(n))) { setStatus(`${m.name}.${field}: not a number`, true); return; }
+        edit({ material: m.name, field, value: Array.isArray(v) ? nums : nums[0] });
+      });
+    }
+    card.append(row);
+  }
+  return card;
+}
+
+// ---- wiring -------------------------------------------------------------------------------
+
+function hover(ev) {
+  const p = View.pixelAt(ev);
+  const v = p && View.valueAt(p[0], p[1]);
+  $("hover").textContent = v
+    ? `${p[0]}, ${p[1]}   ${app.layer}   R ${v[0].toPrecision(6)}  G ${v[1].toPrecision(6)}  B ${v[2].toPrecision(6)}`
+    : "hover the image for linear RGB; click to pin a pixel";
+  if (p) $("hover").dataset.pixel = `${p[0]},${p[1]}`;
+}
+
+function connect() {
+  const es = new EventSource("events");
+  es.addEventListener("open", () => setStatus("live"));
+  es.addEventListener("error", () => setStatus("disconnected: retrying…", true));
+  es.addEventListener("state", (ev) => onState(JSON.parse(ev.data)));
+  es.addEventListener("preview", loadPreview);
+}
+
+function init() {
+  readHash();
+  $("exposure").value = String(app.exposure);
+  $("exposure-value").textContent = (app.exposure >= 0 ? "+" : "") + app.exposure.toFixed(2);
+  $("exposure").addEventListener("input", () => {
+    app.exposure = Number($("exposure").value);
+    $("exposure-value").textContent = (app.exposure >= 0 ? "+" : "") + app.exposure.toFixed(2);
+    writeHash();
+    redraw();
+  });
+  $("layer").addEventListener("change", () => { app.layer = $("layer").value; writeHash(); loadLayer(); });
+  $("clip").addEventListener("change", () => redraw());
+  $("arrows").addEventListener("change", () => redraw());
+  $("reset").addEventListener("click", () => edit({ reset: true }));
+  View.canvas.addEventListener("mousemove", hover);
+  View.canvas.addEventListener("click", (ev) => { const p = View.pixelAt(ev); if (p) addPin(p[0], p[1]); });
+  showPins();
+  getJson("api/state").then(onState, (e) => setStatus(String(e.message ?? e), true));
+  connect();
+}
+
+init();

@@ -1,0 +1,85 @@
+// Shared by the browser test and the README screenshot: `lumen serve` on a copy of the shipped
+// scenes, and Debian's chromium driven headless by playwright-core (no browser download).
+import { spawn } from "node:child_process";
+import fs from "node:fs";
+import os from "node:os";
+import path from "node:path";
+import { fileURLToPath } from "node:url";
+import { chromium } from "playwright-core";
+
+export const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), "../..");
+export const CHROMIUM = process.env.LUMEN_CHROMIUM || "/usr/bin/chromium";
+// Flags for a closed network: without the background-networking ones chromium keeps trying
+// Google's hosts. playwright adds --headless itself.
+const FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
+  "--disable-sync", "--no-first-run", "--disable-quic"];
+
+/** Is chromium here? Under CI=true its absence is an error, never a silent skip. */
+export function haveChromium() {
+  if (fs.existsSync(CHROMIUM)) return true;
+  if (process.env.CI === "true") throw new Error(`${CHROMIUM} is missing (apt-get install chromium)`);
+  return false;
+}
+
+/** A temp dir with a copy of scenes/ (the meshes included), removed by `cleanup`. */
+export function copyScenes() {
+  const dir = fs.mkdtempSync(path.join(os.tmpdir(), "lumen-browser-"));
+  fs.cpSync(path.join(ROOT, "scenes"), path.join(dir, "scenes"), { recursive: true });
+  return dir;
+}
+
+/** Starts `lumen serve SCENE --port 0 ...args`; resolves with { url, proc } once it prints its URL. */
+export function startServe(scene, args = []) {
+  const bin = process.env.LUMEN_BIN || path.join(ROOT, "target/debug/lumen");
+  const proc = spawn(bin, ["serve", scene, "--port", "0", ...args], { stdio: ["ignore", "pipe", "pipe"] });
+  let out = "";
+  return new Promise((resolve, reject) => {
+    const timer = setTimeout(() => { proc.kill(); reject(new Error(`no URL from lumen serve in 60 s:\n${out}`)); }, 60000);
+    const read = (chunk) => {
+      out += chunk;
+      const m = out.match(/http:\/\/127\.0\.0\.1:\d+\//);
+      if (m) { clearTimeout(timer); resolve({ url: m[0], proc, log: () => out }); }
+    };
+    proc.stdout.on("data", read);
+    proc.stderr.on("data", read);
+    proc.on("exit", (code) => { clearTimeout(timer); reject(new Error(`lumen serve exited (${code}):\n${out}`)); });
+  });
+}
+
+/** Headless chromium with a fresh profile; resolves with { context, page, close }. */
+export async function startBrowser(viewport = { width: 1400, height: 900 }) {
+  const profile = fs.mkdtempSync(path.join(os.tmpdir(), "lumen-chromium-"));
+  const context = await chromium.launchPersistentContext(profile, {
+    executablePath: CHROMIUM, headless: true, args: FLAGS, viewport,
+  });
+  const page = context.pages()[0] ?? await context.newPage();
+  const close = async () => { await context.close(); fs.rmSync(profile, { recursive: true, force: true }); };
+  return { context, page, close };
+}
+
+/** Waits until the page shows a full image of at least generation `g`. */
+export async function waitGeneration(page, g, timeout = 30000) {
+  await page.waitForFunction((g) => Number(document.getElementById("generation").dataset.generation) >= g, g, { timeout });
+  return Number(await page.getAttribute("#generation", "data-generation"));
+}
+
+/** Clicks image pixel (x, y) wherever the canvas is on screen and however it is scaled. */
+export async function clickPixel(page, x, y) {
+  const box = await page.locator("#image").boundingBox();
+  const size = await page.evaluate(() => [View.canvas.width, View.canvas.height]);
+  await page.mouse.click(box.x + (x + 0.5) * box.width / size[0], box.y + (y + 0.5) * box.height / size[1]);
+}
+
+/** Moves the mouse over image pixel (x, y). */
+export async function hoverPixel(page, x, y) {
+  const box = await page.locator("#image").boundingBox();
+  const size = await page.evaluate(() => [View.canvas.width, View.canvas.height]);
+  await page.mouse.move(box.x + (x + 0.5) * box.width / size[0], box.y + (y + 0.5) * box.height / size[1]);
+}
+
+/** `GET url` as JSON (or raw with `raw`). */
+export async function get(url, raw = false) {
+  const r = await fetch(url);
+  if (!r.ok) throw new Error(`${url}: ${r.status} ${await r.text()}`);
+  return raw ? r : r.json();
+}
