@@ -16,3 +16,4 @@ mod scenes;
 mod script;
 mod serve;
 mod shard;
+mod tev;

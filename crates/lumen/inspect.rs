@@ -104,19 +104,19 @@ pub fn aov_path(out: &Path, name: &str, ext: &str) -> PathBuf {
     out.with_file_name(format!("{stem}.{name}.{ext}"))
 }
 
-/// Renders and writes the requested AOVs next to `out`: EXR values and PNG previews.
-pub fn write_aovs(
+/// Renders the requested AOVs: per image its name (`diffuse`, `diffuse.L1`), its values
+/// (for EXR) and its picture (for PNG).
+pub fn aov_images(
     world: &World,
     aovs: &[Aov],
     per_light: bool,
     options: &RenderOptions,
-    out: &Path,
-) -> Result<Vec<PathBuf>, CliError> {
+) -> Result<Vec<(String, Frame, Frame)>, CliError> {
     let view = view(world)?;
     let set = render_aovs(&view, options, per_light);
-    let mut written = Vec::new();
+    let mut images = Vec::new();
     for &aov in aovs {
-        let mut images = vec![(aov.name().to_string(), set.values(aov), set.preview(aov))];
+        images.push((aov.name().to_string(), set.values(aov), set.preview(aov)));
         if per_light && aov.is_light_term() {
             for light in 0..set.light_count {
                 if let Some(f) = set.light_values(aov, light) {
@@ -124,13 +124,19 @@ pub fn write_aovs(
                 }
             }
         }
-        for (name, values, preview) in images {
-            let exr = aov_path(out, &name, "exr");
-            let png = aov_path(out, &name, "png");
-            output::write(&values, &exr)?;
-            output::write(&preview, &png)?;
-            written.extend([exr, png]);
-        }
+    }
+    Ok(images)
+}
+
+/// Writes AOV images next to `out`: `OUT.NAME.exr` (values) and `OUT.NAME.png` (picture).
+pub fn write_aovs(images: &[(String, Frame, Frame)], out: &Path) -> Result<Vec<PathBuf>, CliError> {
+    let mut written = Vec::new();
+    for (name, values, preview) in images {
+        let exr = aov_path(out, name, "exr");
+        let png = aov_path(out, name, "png");
+        output::write(values, &exr)?;
+        output::write(preview, &png)?;
+        written.extend([exr, png]);
     }
     Ok(written)
 }

@@ -9,6 +9,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 mod convert;
+mod display;
 mod frames;
 mod inspect;
 mod live;
@@ -110,6 +111,10 @@ struct RenderArgs {
     /// Keep running: re-render OUT after every save of the scene or a file it reads.
     #[arg(long)]
     watch: bool,
+    /// Also show the image (and the --aov layers, as channels) in a running tev image viewer
+    /// at HOST:PORT (tev listens on 127.0.0.1:14158 by default).
+    #[arg(long, value_name = "HOST:PORT")]
+    display_server: Option<String>,
     #[command(flatten)]
     input: load::InputArgs,
     #[command(flatten)]
@@ -178,6 +183,7 @@ pub enum CliError {
     Load(#[from] load::LoadError),
     #[error(transparent)]
     Shard(#[from] shard::ShardError),
+    Display(#[from] lumen_tev::TevError),
     #[error("{0}")]
     Render(String),
 }
@@ -246,20 +252,27 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
     }
     let start = Instant::now();
     let desc = load::load_scene_with(&args.scene, &args.input.quiet(args.quiet), 0)?;
+    // Connected before the render, so that a wrong address fails at once.
+    let mut display = args
+        .display_server
+        .as_deref()
+        .map(display::Display::connect)
+        .transpose()?;
     let mut world = world_for(&desc, args.width, args.height, args.threads);
     apply_options(&mut world, args);
     let frame = render_world(&mut world, &args.scene, !args.quiet)?;
     output::write(&frame, &args.output)?;
     let mut written = vec![args.output.clone()];
+    let mut aovs = Vec::new();
     if !args.aov.is_empty() {
         let options = world.resource::<RenderSettings>().options;
-        written.extend(inspect::write_aovs(
-            &world,
-            &args.aov,
-            args.aov_per_light,
-            &options,
-            &args.output,
-        )?);
+        aovs = inspect::aov_images(&world, &args.aov, args.aov_per_light, &options)?;
+        written.extend(inspect::write_aovs(&aovs, &args.output)?);
+    }
+    if let Some(display) = &mut display {
+        let mut layers = vec![("beauty", &frame)];
+        layers.extend(aovs.iter().map(|(name, values, _)| (name.as_str(), values)));
+        display.show(&display::image_name(&args.scene), &layers)?;
     }
     if !args.quiet {
         eprintln!(

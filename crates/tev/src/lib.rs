@@ -94,7 +94,9 @@ impl<W: Write> Client<W> {
         channels: &[&str],
         grab_focus: bool,
     ) -> Result<(), TevError> {
-        self.send(&packet::create_image(name, width, height, channels, grab_focus)?)
+        self.send(&packet::create_image(
+            name, width, height, channels, grab_focus,
+        )?)
     }
 
     /// Sets the pixels of `rect` in image `name`: `data` holds `rect.width * rect.height`
@@ -133,7 +135,9 @@ impl<W: Write> Client<W> {
                     width: w,
                     height: h,
                 };
-                self.send(&packet::update_image(name, channels, part, &tile, grab_focus)?)?;
+                self.send(&packet::update_image(
+                    name, channels, part, &tile, grab_focus,
+                )?)?;
             }
         }
         Ok(())

@@ -230,7 +230,10 @@ mod tests {
         assert_eq!(close_image("a\0b"), Err(PacketError::Nul("a\0b".into())));
         assert_eq!(
             update_image("i", &["R"], Rect::whole(2, 2), &[0.0; 3], false),
-            Err(PacketError::DataSize { expected: 4, got: 3 })
+            Err(PacketError::DataSize {
+                expected: 4,
+                got: 3
+            })
         );
         assert_eq!(
             update_image("i", &[], Rect::whole(1, 1), &[], false),

@@ -56,7 +56,11 @@ fn bytes_equal_tevclient() {
             .arg(port.to_string())
             .output()
             .unwrap();
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     });
 
     let (w, h) = (300, 200);
@@ -92,5 +96,8 @@ fn bytes_equal_tevclient() {
     assert!(theirs.len() > (w * h * 3 * 4) as usize);
     assert_eq!(ours.len(), theirs.len());
     let first = ours.iter().zip(&theirs).position(|(a, b)| a != b);
-    assert_eq!(first, None, "bytes differ from tevclient's at offset {first:?}");
+    assert_eq!(
+        first, None,
+        "bytes differ from tevclient's at offset {first:?}"
+    );
 }
