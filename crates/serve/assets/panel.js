@@ -128,7 +128,7 @@ const Panel = (() => {
     box.append(kv(rows.slice(0, 2)), kv(rows.slice(2, probe.hit ? 8 : 3)));
     if (probe.material) box.append(el("div", { class: "sub" }, "material"), kv(rows.slice(probe.hit ? 8 : 3)));
     if (probe.lights?.length) box.append(lightsTable(probe.lights, done));
-    if (probe.terms) box.append(termsTable(probe, done));
+    if (probe.terms) box.append(el("div", { class: "sub" }, "terms (lights summed, diffuse after 1 - k_trans)"), termsTable(probe, done));
     // Anything the probe gives that the layout above does not know yet is still shown.
     const rest = leaves(probe).filter(([p]) => !done.has(p) && ![...done].some((d) => p.startsWith(`${d}.`)));
     if (rest.length) box.append(kv(rest.map(([p, v]) => [p, value(p, v, done)])));
