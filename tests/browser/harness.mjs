@@ -63,18 +63,23 @@ export async function waitGeneration(page, g, timeout = 30000) {
   return Number(await page.getAttribute("#generation", "data-generation"));
 }
 
-/** Clicks image pixel (x, y) wherever the canvas is on screen and however it is scaled. */
-export async function clickPixel(page, x, y) {
+/** Where to put the mouse for image pixel (x, y): chromium hands pages whole CSS pixels, so
+ * take the first whole coordinate inside the pixel's square (one exists when the image is
+ * shown at 1:1 or larger). */
+async function clientPoint(page, x, y) {
   const box = await page.locator("#image").boundingBox();
-  const size = await page.evaluate(() => [View.canvas.width, View.canvas.height]);
-  await page.mouse.click(box.x + (x + 0.5) * box.width / size[0], box.y + (y + 0.5) * box.height / size[1]);
+  const [w, h] = await page.evaluate(() => [View.canvas.width, View.canvas.height]);
+  return [Math.ceil(box.x + x * box.width / w), Math.ceil(box.y + y * box.height / h)];
+}
+
+/** Clicks image pixel (x, y). */
+export async function clickPixel(page, x, y) {
+  await page.mouse.click(...await clientPoint(page, x, y));
 }
 
 /** Moves the mouse over image pixel (x, y). */
 export async function hoverPixel(page, x, y) {
-  const box = await page.locator("#image").boundingBox();
-  const size = await page.evaluate(() => [View.canvas.width, View.canvas.height]);
-  await page.mouse.move(box.x + (x + 0.5) * box.width / size[0], box.y + (y + 0.5) * box.height / size[1]);
+  await page.mouse.move(...await clientPoint(page, x, y));
 }
 
 /** `GET url` as JSON (or raw with `raw`). */

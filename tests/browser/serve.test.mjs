@@ -111,11 +111,15 @@ async function main() {
     await test("a broken file shows its error with file:line:column and keeps the image", async () => {
       const good = fs.readFileSync(scene, "utf8");
       const shown = await page.getAttribute("#generation", "data-generation");
-      fs.writeFileSync(scene, good.replace("radius: 0.", "radius: -0."));
-      await page.waitForSelector("#error:not([hidden])", { timeout: 30000 });
-      assert.match(await page.textContent("#error"), /showcase\.ron:\d+:\d+:/);
-      assert.equal(await page.getAttribute("#generation", "data-generation"), shown);
-      fs.writeFileSync(scene, good);
+      try {
+        fs.writeFileSync(scene, good.replace("radius: 0.", "radius: -0."));
+        await page.waitForSelector("#error:not([hidden])", { timeout: 30000 });
+        assert.match(await page.textContent("#error"), /showcase\.ron:\d+:\d+:/);
+        assert.equal(await page.getAttribute("#generation", "data-generation"), shown);
+        assert.ok(await page.$(`.pin[data-pin="${PIXEL}"] [data-field="value"]`), "the pin's panel was dropped");
+      } finally {
+        fs.writeFileSync(scene, good);
+      }
       await page.waitForSelector("#error[hidden]", { timeout: 30000 });
     });
 
