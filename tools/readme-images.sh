@@ -11,4 +11,7 @@ $lumen render scenes/showcase.ron -o $out/showcase.png -q
 $lumen debug scenes/showcase.ron -o $out/showcase-debug.png --spacing 80 --length 28
 $lumen render scenes/showcase.ron -o "$tmp/t.png" -q --aov diffuse,transmission,normal
 for aov in diffuse transmission normal; do cp "$tmp/t.$aov.png" "$out/showcase-$aov.png"; done
+# The page of `lumen serve` with a pinned pixel, taken by Debian's headless chromium.
+(cd tests/browser && npm ci --no-audit --no-fund --silent)
+LUMEN_BIN=$lumen node tests/browser/screenshot.mjs $out/serve.png
 echo "regenerated $(ls $out | wc -l) images in $out"
