@@ -61,7 +61,8 @@ function onState(s) {
   if (app.state && app.state.generation !== s.generation) app.base = app.state;
   const prev = app.base;
   app.state = s;
-  $("scene").textContent = `${s.scene}  ${s.width}x${s.height}${s.edited ? "  (edited in page)" : ""}`;
+  $("scene").textContent = `${s.scene.split(/[\\/]/).pop()}  ${s.width}x${s.height}${s.edited ? "  (edited in page)" : ""}`;
+  $("scene").title = s.scene;
   const err = $("error");
   err.hidden = !s.error;
   err.textContent = s.error ? `${s.error}\n(the last good image and probes stay until the file is fixed)` : "";
