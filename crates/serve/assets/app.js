@@ -13,6 +13,7 @@ const app = {
   exposure: 0,
   pins: [], // { x, y, probe, arrows, generation, error }
   loadSeq: 0,
+  requested: 0, // newest generation whose image and probes were asked for
 };
 
 // ---- URL hash: #pins=X,Y;X,Y&layer=diffuse&exposure=0 -------------------------------------
@@ -70,7 +71,12 @@ function onState(s) {
   showTimings(s, prev);
   showLights(s.lights ?? []);
   showMaterials(s.materials ?? []);
-  if (s.generation > app.shown) { loadLayer(); refreshPins(); } else View.drawOverlay(app.state, app.pins, $("arrows").checked);
+  // Ask once per generation: repeated states must not restart (and so starve) the downloads.
+  if (s.generation > app.requested) {
+    app.requested = s.generation;
+    loadLayer();
+    refreshPins();
+  }
 }
 
 function fillLayers(layers) {
@@ -230,7 +236,12 @@ function connect() {
   const es = new EventSource("events");
   es.addEventListener("open", () => setStatus("live"));
   es.addEventListener("error", () => setStatus("disconnected: retrying…", true));
-  es.addEventListener("state", (ev) => onState(JSON.parse(ev.data)));
+  let last = "";
+  es.addEventListener("state", (ev) => {
+    if (ev.data === last) return; // nothing new: keep the DOM (and any focused input) as it is
+    last = ev.data;
+    onState(JSON.parse(ev.data));
+  });
   es.addEventListener("preview", loadPreview);
 }
 
