@@ -120,7 +120,7 @@ async function main() {
       } finally {
         fs.writeFileSync(scene, good);
       }
-      await page.waitForSelector("#error[hidden]", { timeout: 30000 });
+      await page.waitForSelector("#error[hidden]", { state: "attached", timeout: 30000 });
     });
 
     await test("pins, layer and exposure survive a reload through the URL hash", async () => {
