@@ -207,7 +207,7 @@ function materialCard(m) {
   for (const field of ["emission", "ambient", "diffuse", "specular", "k_spec", "k_trans"]) {
     const v = m[field];
     const values = Array.isArray(v) ? v : [v];
-    const inputs = values.map((x, c) => Panel.el("input", { type: "number", step: "0.01", value: String(x), "data-field": field, "data-channel": String(c) }));
+    const inputs = values.map((x, c) => Panel.el("input", { type: "number", step: "0.01", value: String(Number(x.toPrecision(6))), "data-field": field, "data-channel": String(c) }));
     const row = Panel.el("div", { class: "row" }, Panel.el("span", { class: "label" }, field), ...inputs);
     for (const input of inputs) {
       input.addEventListener("change", () => {
