@@ -18,6 +18,8 @@ pub const MAX_BODY: usize = 64 << 10;
 
 const INDEX_HTML: &str = include_str!("../assets/index.html");
 const APP_JS: &str = include_str!("../assets/app.js");
+const VIEW_JS: &str = include_str!("../assets/view.js");
+const PANEL_JS: &str = include_str!("../assets/panel.js");
 const APP_CSS: &str = include_str!("../assets/app.css");
 
 /// A finished answer.
@@ -184,6 +186,8 @@ fn get(shared: &Shared, path: &str, query: &str) -> Result<Answer, Answer> {
     Ok(match path {
         "/" | "/index.html" => Answer::new(200, "text/html; charset=utf-8", INDEX_HTML),
         "/app.js" => Answer::new(200, "text/javascript; charset=utf-8", APP_JS),
+        "/view.js" => Answer::new(200, "text/javascript; charset=utf-8", VIEW_JS),
+        "/panel.js" => Answer::new(200, "text/javascript; charset=utf-8", PANEL_JS),
         "/app.css" => Answer::new(200, "text/css; charset=utf-8", APP_CSS),
         "/api/state" => Answer::json(200, shared.state_line()),
         "/api/probe" => probe(shared, query)?,
