@@ -183,6 +183,7 @@ pub enum CliError {
     Load(#[from] load::LoadError),
     #[error(transparent)]
     Shard(#[from] shard::ShardError),
+    #[error(transparent)]
     Display(#[from] lumen_tev::TevError),
     #[error("{0}")]
     Render(String),

@@ -38,6 +38,6 @@ pub use single::{
     PixelTrace, RenderCamera, RenderGeometry, SceneView,
 };
 pub use systems::{
-    run, schedule, Progress, RebuildCounts, RenderError, RenderRows, RenderSchedule, RenderSettings,
-    StepTimes,
+    run, schedule, Progress, RebuildCounts, RenderError, RenderRows, RenderSchedule,
+    RenderSettings, StepTimes,
 };

@@ -122,14 +122,7 @@ where
     T: Send + Default,
     F: Fn(u32, u32, &mut RenderStats) -> T + Sync,
 {
-    run_over(
-        width,
-        rows.len(),
-        |r| rows[r],
-        options,
-        progress,
-        per_pixel,
-    )
+    run_over(width, rows.len(), |r| rows[r], options, progress, per_pixel)
 }
 
 /// The parallel loop: `count` rows of `width` pixels, the `r`-th being image row `row_of(r)`.
