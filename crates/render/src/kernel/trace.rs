@@ -234,7 +234,7 @@ pub fn render_rows(
     view: &SceneView<'_>,
     options: &RenderOptions,
     rows: &[u32],
-    rows_done: Option<&Progress>,
+    progress: Option<&Progress>,
 ) -> (Vec<glam::Vec3>, RenderStats) {
     let cam = &view.camera.camera;
     let (width, height) = (cam.width(), cam.height());
@@ -255,9 +255,9 @@ pub fn render_rows(
     };
     match options.sampling {
         Sampling::Center | Sampling::Stratified(0 | 1) => {
-            run_pass_rows(width, rows, options, rows_done, centre)
+            run_pass_rows(width, rows, options, progress, centre)
         }
-        Sampling::Stratified(n) => run_pass_rows(width, rows, options, rows_done, samples(n)),
+        Sampling::Stratified(n) => run_pass_rows(width, rows, options, progress, samples(n)),
         Sampling::Adaptive { max_spp, threshold } => {
             // The centre image of the rows and their neighbours, and where each row sits in it.
             let mut halo: Vec<u32> = rows
@@ -279,7 +279,7 @@ pub fn render_rows(
                 first.get(r * w + i as usize).copied()
             };
             let refine = samples(max_spp);
-            let (refined, more) = run_pass_rows(width, rows, options, rows_done, |i, j, s| {
+            let (refined, more) = run_pass_rows(width, rows, options, progress, |i, j, s| {
                 let Some(p) = at(i, j) else {
                     return glam::Vec3::ZERO;
                 };
