@@ -120,12 +120,15 @@ impl From<Attenuation> for crate::single::Attenuation {
     }
 }
 
-/// Rounds an f64 light to f32, kind by kind; directions are renormalised in f32 (unit in f64
-/// is not quite unit once rounded), a spot light's cutoff cosine is the f64 one rounded.
+/// Rounds an f64 light to f32, kind by kind; a spot light's cutoff cosine is the f64 one
+/// rounded. Directions are made unit in f32 as the f32 scene reader always made them: scaled
+/// to a largest component of 1 (here in f64, which recovers the written ratios), rounded,
+/// then normalised (a spot axis once more, as `SpotLight::new` did), so an f32 render near
+/// the origin keeps its earlier bits.
 impl From<Light> for crate::single::Light {
     fn from(l: Light) -> Self {
         use crate::single as s;
-        let unit = |v: Vec3| v.as_vec3().normalize();
+        let unit = |v: Vec3| (v / v.abs().max_element()).as_vec3().normalize();
         match l {
             Light::Directional(d) => s::Light::Directional(s::DirectionalLight {
                 direction: unit(d.direction),
@@ -138,7 +141,7 @@ impl From<Light> for crate::single::Light {
             }),
             Light::Spot(p) => s::Light::Spot(s::SpotLight {
                 position: p.position.as_vec3(),
-                direction: unit(p.direction),
+                direction: unit(p.direction).normalize(),
                 color: p.color.as_vec3(),
                 attenuation: p.attenuation.into(),
                 cos_cutoff: p.cos_cutoff as f32,
