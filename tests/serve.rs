@@ -32,6 +32,11 @@ const PATIENCE: Duration = Duration::from_secs(60);
 
 impl Served {
     fn start() -> Served {
+        Served::start_with(&[])
+    }
+
+    /// A server with these further arguments.
+    fn start_with(extra: &[&str]) -> Served {
         let dir = tempfile::tempdir().unwrap();
         std::fs::create_dir(dir.path().join("meshes")).unwrap();
         std::fs::copy(
@@ -43,6 +48,7 @@ impl Served {
         std::fs::write(&scene, showcase_text()).unwrap();
         let mut child = Command::new(env!("CARGO_BIN_EXE_lumen"))
             .args(["serve", scene.to_str().unwrap(), "--port", "0"])
+            .args(extra)
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
             .spawn()
@@ -454,4 +460,54 @@ fn render_watch_rewrites_the_image_after_each_save() {
     ]);
     assert!(cli.status.success());
     assert!(std::fs::read(&out).unwrap() == std::fs::read(&fresh).unwrap());
+}
+
+/// Floats of `/api/layer` (little-endian RGB triples) as pixels.
+fn pixels_of(body: &[u8]) -> Vec<[f32; 3]> {
+    let floats: Vec<f32> = body
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect();
+    floats.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect()
+}
+
+/// What tev holds equals what the page's endpoints give, for the beauty image and a layer.
+fn tev_shows_the_latest_image(s: &Served, tev: &crate::tev::TevImage) {
+    let exr = s.get("/api/image.exr");
+    assert_eq!(exr.status, 200);
+    let img = image::load_from_memory(&exr.body).unwrap().to_rgb32f();
+    let want: Vec<[f32; 3]> = img.pixels().map(|p| p.0).collect();
+    assert!(tev.rgb("") == want, "tev's image is not /api/image.exr");
+    let layer = s.get("/api/layer?name=specular.L1");
+    assert_eq!(layer.status, 200);
+    assert!(tev.rgb("specular.L1.") == pixels_of(&layer.body));
+}
+
+#[test]
+fn serve_sends_every_new_image_and_its_layers_to_the_display_server() {
+    let mut tev = crate::tev::Listener::start();
+    let s = Served::start_with(&["--display-server", &tev.addr]);
+    let state = s.state();
+    let layers = state["layers"].as_array().unwrap().len();
+    assert_eq!(
+        layers,
+        1 + 10 + 3 * 3,
+        "beauty, every AOV, 3 terms of each light"
+    );
+    tev.next_image(layers);
+    assert_eq!(tev.image.name, "lumen: scene.ron");
+    assert_eq!((tev.image.width, tev.image.height), (160, 90));
+    assert_eq!(tev.image.order.len(), 3 * layers);
+    tev_shows_the_latest_image(&s, &tev.image);
+    let before = tev.image.rgb("");
+    // A material edit: one new image, sent again (same size and layers: no new CreateImage).
+    s.save_by_rename(&showcase_text().replace("k_spec: 0.4", "k_spec: 0.9"));
+    s.wait(|st| st["generation"].as_u64() >= Some(2));
+    tev.next_image(layers);
+    tev_shows_the_latest_image(&s, &tev.image);
+    assert!(tev.image.rgb("") != before, "the edit did not reach tev");
+    assert!(
+        !tev.more(Duration::from_millis(500)),
+        "more than one update per image"
+    );
 }

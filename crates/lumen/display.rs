@@ -5,6 +5,7 @@
 //! channels and each AOV `NAME.R`, `NAME.G`, `NAME.B` (tev lists channel groups by the part
 //! before the last dot). A re-render of the same size and layers only updates the pixels.
 
+use lumen_render::aov::{Aov, AovSet};
 use lumen_render::Frame;
 use lumen_tev::{Client, Rect, TevError};
 
@@ -85,4 +86,21 @@ pub fn image_name(scene: &std::path::Path) -> String {
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_else(|| scene.display().to_string());
     format!("lumen: {file}")
+}
+
+/// Every layer of `set` by the page's names: each AOV's values, then each light's terms as
+/// `TERM.LN`; what `serve --display-server` sends beside the beauty image.
+pub fn all_layers(set: &AovSet) -> Vec<(String, Frame)> {
+    let mut layers: Vec<(String, Frame)> = Aov::ALL
+        .iter()
+        .map(|&aov| (aov.name().to_string(), set.values(aov)))
+        .collect();
+    for light in 0..set.light_count {
+        for aov in Aov::ALL.into_iter().filter(|a| a.is_light_term()) {
+            if let Some(f) = set.light_values(aov, light) {
+                layers.push((format!("{}.L{light}", aov.name()), f));
+            }
+        }
+    }
+    layers
 }

@@ -7,13 +7,14 @@ use std::sync::mpsc;
 use std::time::Instant;
 
 use lumen_render::output;
-use lumen_render::RenderOptions;
+use lumen_render::{RenderOptions, RenderSettings};
 use lumen_serve::session::{ms, RenderFailure};
 use lumen_serve::watch::FileWatcher;
 use lumen_serve::{Loader, ServeOptions, Server, Session};
 
+use crate::display::{all_layers, image_name, Display};
 use crate::load::{load_live, InputArgs};
-use crate::{CliError, RenderArgs};
+use crate::{inspect, CliError, RenderArgs};
 
 /// `lumen serve`'s arguments.
 #[derive(clap::Args)]
@@ -32,6 +33,10 @@ pub struct ServeArgs {
     /// Worker threads of the render (default: all cores).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     threads: Option<u32>,
+    /// Also show every new image, with all the page's layers as channels, in a running tev
+    /// at HOST:PORT (tev listens on 127.0.0.1:14158 by default).
+    #[arg(long, value_name = "HOST:PORT")]
+    display_server: Option<String>,
     #[command(flatten)]
     input: InputArgs,
 }
@@ -58,8 +63,26 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
             ..RenderOptions::default()
         },
     };
-    let server = Server::start(options, loader(args.scene.clone(), args.input.clone()))
+    // Connected before the first render, so that a wrong address fails at once.
+    let display = args
+        .display_server
+        .as_deref()
+        .map(Display::connect)
+        .transpose()?;
+    let mut server = Server::start(options, loader(args.scene.clone(), args.input.clone()))
         .map_err(|e| CliError::Render(e.to_string()))?;
+    if let Some(mut display) = display {
+        let name = image_name(&args.scene);
+        server.display(Box::new(move |frame, set| {
+            let layers = all_layers(set);
+            let mut shown = vec![("beauty", frame)];
+            shown.extend(layers.iter().map(|(n, f)| (n.as_str(), f)));
+            // tev closed or gone: the page goes on; the next image tries again.
+            if let Err(e) = display.show(&name, &shown) {
+                eprintln!("lumen: warning: {e}");
+            }
+        }));
+    }
     let url = server.url();
     println!("{url}");
     if args.open {
@@ -86,11 +109,16 @@ fn open(url: &str) {
 /// `lumen render --watch`: renders, then re-renders `OUT` after every save of the scene's
 /// files, through one world (only what changed is rebuilt), until Ctrl-C.
 pub fn render_watch(args: &RenderArgs, options: RenderOptions) -> Result<(), CliError> {
-    if !args.aov.is_empty() || args.frames.is_some() {
+    if args.frames.is_some() {
         return Err(CliError::Render(
-            "--watch writes the image only: drop --aov and --frames".into(),
+            "--watch writes one image (and its AOVs): drop --frames".into(),
         ));
     }
+    let mut display = args
+        .display_server
+        .as_deref()
+        .map(Display::connect)
+        .transpose()?;
     let load = loader(args.scene.clone(), args.input.quiet(args.quiet));
     let start = Instant::now();
     let loaded = load().map_err(CliError::Render)?;
@@ -103,7 +131,7 @@ pub fn render_watch(args: &RenderArgs, options: RenderOptions) -> Result<(), Cli
     watcher
         .watch(session.files())
         .map_err(|e| CliError::Render(e.to_string()))?;
-    write_update(&mut session, args, start)?;
+    write_update(&mut session, args, start, display.as_mut())?;
     while rx.recv().is_ok() {
         // A burst of saves is one update.
         while rx.try_recv().is_ok() {}
@@ -113,7 +141,7 @@ pub fn render_watch(args: &RenderArgs, options: RenderOptions) -> Result<(), Cli
             Ok(report) if report.is_empty() => {}
             Ok(_) => {
                 let _ = watcher.watch(session.files());
-                if let Err(e) = write_update(&mut session, args, start) {
+                if let Err(e) = write_update(&mut session, args, start, display.as_mut()) {
                     eprintln!("lumen: error: {e}");
                 }
             }
@@ -123,9 +151,14 @@ pub fn render_watch(args: &RenderArgs, options: RenderOptions) -> Result<(), Cli
     Ok(())
 }
 
-/// Renders what changed, writes `OUT` atomically and prints one line: what was rebuilt and
-/// what each step took.
-fn write_update(session: &mut Session, args: &RenderArgs, start: Instant) -> Result<(), CliError> {
+/// Renders what changed, writes `OUT` (and the `--aov` images) atomically, shows them in tev
+/// if asked, and prints one line: what was rebuilt and what each step took.
+fn write_update(
+    session: &mut Session,
+    args: &RenderArgs,
+    start: Instant,
+    display: Option<&mut Display>,
+) -> Result<(), CliError> {
     let before = session
         .world()
         .get_resource::<lumen_render::RebuildCounts>()
@@ -137,6 +170,20 @@ fn write_update(session: &mut Session, args: &RenderArgs, start: Instant) -> Res
             RenderFailure::Scene(m) => CliError::Render(m),
         })?;
     output::write(&rendered.frame, &args.output)?;
+    let mut aovs = Vec::new();
+    if !args.aov.is_empty() {
+        let options = session.world().resource::<RenderSettings>().options;
+        aovs = inspect::aov_images(session.world(), &args.aov, args.aov_per_light, &options)?;
+        inspect::write_aovs(&aovs, &args.output)?;
+    }
+    if let Some(display) = display {
+        let mut layers = vec![("beauty", &rendered.frame)];
+        layers.extend(aovs.iter().map(|(name, values, _)| (name.as_str(), values)));
+        // tev closed or gone: the watch goes on; the next save tries again.
+        if let Err(e) = display.show(&image_name(&args.scene), &layers) {
+            eprintln!("lumen: warning: {e}");
+        }
+    }
     let b = before.unwrap_or_default();
     let r = rendered.rebuilds;
     let rebuilt: Vec<&str> = [

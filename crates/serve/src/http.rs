@@ -3,9 +3,9 @@
 use std::io::Read;
 use std::sync::Arc;
 
-use lumen_render::aov::{render_aovs, Aov, AovSet};
+use lumen_render::aov::{Aov, AovSet};
 use lumen_render::output::{encode, OutputFormat};
-use lumen_render::{Frame, RenderOptions};
+use lumen_render::Frame;
 use tiny_http::{Header, Method, Request, Response, StatusCode};
 
 use crate::edit::Edit;
@@ -339,19 +339,11 @@ fn layer(shared: &Shared, query: &str) -> Result<Answer, Answer> {
         .header("X-Generation", generation.to_string()))
 }
 
-/// The AOVs of the world's current render data, cached for `generation`.
+/// The AOVs of the latest image, or 503 before the first.
 fn aovs(shared: &Shared, generation: u64) -> Result<Arc<AovSet>, Answer> {
-    let mut cache = lock(&shared.layers);
-    if let Some((g, set)) = &*cache {
-        if *g == generation {
-            return Ok(Arc::clone(set));
-        }
-    }
-    let session = lock(&shared.session);
-    let view = view(session.world()).ok_or_else(|| Answer::text(503, "no image rendered yet"))?;
-    let set = Arc::new(render_aovs(&view, &RenderOptions::default(), true));
-    *cache = Some((generation, Arc::clone(&set)));
-    Ok(set)
+    shared
+        .aovs(generation)
+        .ok_or_else(|| Answer::text(503, "no image rendered yet"))
 }
 
 fn layer_of(set: &AovSet, name: &str) -> Option<Frame> {

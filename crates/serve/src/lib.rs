@@ -32,6 +32,7 @@ pub mod sse;
 pub mod state;
 pub mod watch;
 
+pub use live::DisplayHook;
 pub use session::{Loaded, Loader, Session};
 
 /// Requests handled at once (SSE streams included); more are answered 503 at once.
@@ -113,6 +114,7 @@ impl Server {
             quit: AtomicBool::new(false),
             layers: Mutex::new(None),
             png: Mutex::new(None),
+            shown: live::Signal::default(),
         });
         let notify = Arc::clone(&shared);
         let mut watcher = watch::FileWatcher::new(move || notify.files_changed.raise())?;
@@ -144,6 +146,14 @@ impl Server {
             threads,
             _watcher: watcher,
         })
+    }
+
+    /// Hands every new image and its AOVs to `hook` from now on, on a thread of its own
+    /// (the image already rendered, if any, first).
+    pub fn display(&mut self, hook: DisplayHook) {
+        let s = Arc::clone(&self.shared);
+        self.threads
+            .push(std::thread::spawn(move || s.display_thread(hook)));
     }
 
     /// The page's URL, `http://127.0.0.1:PORT/` (or the bound address).

@@ -6,8 +6,8 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::time::{Duration, Instant};
 
-use lumen_render::aov::AovSet;
-use lumen_render::Progress;
+use lumen_render::aov::{render_aovs, AovSet};
+use lumen_render::{Frame, Progress, RenderOptions};
 
 use crate::edit::Edit;
 use crate::session::{ms, Loader, RenderFailure, Session};
@@ -62,7 +62,13 @@ pub struct Shared {
     pub layers: Mutex<Option<(u64, Arc<AovSet>)>>,
     /// The PNG of the latest image, encoded on the first request for it.
     pub png: Mutex<Option<(u64, Arc<Vec<u8>>)>>,
+    /// "A new image was published": taken by the display thread, if there is one.
+    pub shown: Signal,
 }
+
+/// Called with each new image and its AOVs, on a thread of its own (so that a slow viewer
+/// never holds up the page): `lumen serve --display-server` sends them to tev with it.
+pub type DisplayHook = Box<dyn FnMut(&Frame, &AovSet) + Send>;
 
 /// Locks `m`, also after a panic elsewhere (the data are replaced wholesale, never torn).
 pub fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -150,6 +156,45 @@ impl Shared {
         Ok(self.state_line())
     }
 
+    /// The AOVs of the world's current render data, cached for `generation`; `None` before
+    /// the first image.
+    pub fn aovs(&self, generation: u64) -> Option<Arc<AovSet>> {
+        let mut cache = lock(&self.layers);
+        if let Some((g, set)) = &*cache {
+            if *g == generation {
+                return Some(Arc::clone(set));
+            }
+        }
+        let session = lock(&self.session);
+        let view = crate::view(session.world())?;
+        let set = Arc::new(render_aovs(&view, &RenderOptions::default(), true));
+        *cache = Some((generation, Arc::clone(&set)));
+        Some(set)
+    }
+
+    /// The display thread: hands every new image (the newest, when several came meanwhile)
+    /// and its AOVs to `hook`, until quit.
+    pub fn display_thread(&self, mut hook: DisplayHook) {
+        let mut shown = 0;
+        while !self.quit.load(Ordering::Relaxed) {
+            let latest = {
+                let p = lock(&self.published);
+                p.frame.clone().map(|f| (p.generation, f))
+            };
+            match latest {
+                Some((generation, frame)) if generation != shown => {
+                    if let Some(set) = self.aovs(generation) {
+                        hook(&frame, &set);
+                    }
+                    shown = generation;
+                }
+                _ => {
+                    self.shown.take(TICK);
+                }
+            }
+        }
+    }
+
     /// The loader thread: one reload per burst of changes, until quit.
     pub fn loader_thread(&self, watcher: &Mutex<FileWatcher>) {
         while !self.quit.load(Ordering::Relaxed) {
@@ -185,6 +230,7 @@ impl Shared {
                 p.timings = r.timings;
                 drop(p);
                 self.announce();
+                self.shown.raise();
             }
             // A newer state is on its way, and raised `dirty` again.
             Err(RenderFailure::Cancelled) => {}
