@@ -41,9 +41,11 @@ pub struct ServeArgs {
     input: InputArgs,
 }
 
-/// The loader the server calls after each save: the scene's files read anew.
+/// The loader the server calls after each save: the scene's files read anew, but for the
+/// meshes whose files did not change.
 fn loader(path: PathBuf, input: InputArgs) -> Loader {
-    Box::new(move || load_live(&path, &input).map_err(|e| e.to_string()))
+    let meshes = lumen_scene::MeshCache::new();
+    Box::new(move || load_live(&path, &input, &meshes).map_err(|e| e.to_string()))
 }
 
 /// Runs the server until Ctrl-C.

@@ -76,12 +76,17 @@ pub fn load_scene_with(path: &Path, input: &InputArgs, frame: i64) -> Result<Sce
 
 /// Loads the scene at `path` for a live view (`lumen serve`, `render --watch`): the format's
 /// types (what in-memory edits change), the checked scene, and every file read (the scene,
-/// its `.ray` includes, the meshes), for the watcher.
-pub fn load_live(path: &Path, input: &InputArgs) -> Result<lumen_serve::Loaded, CliError> {
+/// its `.ray` includes, the meshes), for the watcher. Meshes whose files are unchanged since
+/// the last load are taken from `meshes`.
+pub fn load_live(
+    path: &Path,
+    input: &InputArgs,
+    meshes: &lumen_scene::MeshCache,
+) -> Result<lumen_serve::Loaded, CliError> {
     let (scene, desc, mut files) = match extension(path).as_deref() {
         Some("rhai") | Some("ray") => {
             let (scene, files) = load_format_files(path, input, 0)?;
-            let desc = lumen_scene::check(&scene, path)?;
+            let desc = lumen_scene::check_with(&scene, path, meshes)?;
             (scene, desc, files)
         }
         other => {
@@ -91,7 +96,7 @@ pub fn load_live(path: &Path, input: &InputArgs) -> Result<lumen_serve::Loaded, 
                 Err(e) => CliError::from(e),
                 Ok(_) => CliError::Render(format!("{}: cannot read the file", path.display())),
             })?;
-            let desc = lumen_scene::parse(&text, path)?;
+            let desc = lumen_scene::parse_with(&text, path, meshes)?;
             let scene = lumen_scene::format::from_str(&text)
                 .map_err(|e| CliError::Render(format!("{}: {e}", path.display())))?;
             (scene, desc, vec![path.to_path_buf()])

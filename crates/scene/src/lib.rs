@@ -27,6 +27,7 @@ mod files;
 pub mod format;
 mod hash;
 mod locate;
+mod meshes;
 pub mod obj;
 mod recentre;
 pub mod sync;
@@ -36,6 +37,7 @@ pub use components::*;
 pub use desc::{LightDesc, ObjectDesc, SceneDesc};
 pub use error::{ErrorKind, Location, SceneError};
 pub use hash::{content_hash, HashError};
+pub use meshes::MeshCache;
 pub use sync::{SyncReport, SyncedScene};
 
 /// Largest scene file [`load`] reads and [`parse`] accepts, in bytes (64 MiB).
@@ -64,6 +66,12 @@ pub fn load(path: &Path) -> Result<SceneDesc, SceneError> {
 /// Checks and completes the scene in `text`; `origin` names the file in messages, and
 /// meshes are found relative to its folder.
 pub fn parse(text: &str, origin: &Path) -> Result<SceneDesc, SceneError> {
+    parse_with(text, origin, &MeshCache::new())
+}
+
+/// [`parse`], reading meshes through `meshes`: those unchanged since its last load are not
+/// read again (for views that reload a scene after every save).
+pub fn parse_with(text: &str, origin: &Path, meshes: &MeshCache) -> Result<SceneDesc, SceneError> {
     if text.len() as u64 > MAX_SCENE_BYTES {
         let message = format!(
             "the scene has {} bytes, more than the limit of {MAX_SCENE_BYTES}",
@@ -72,13 +80,22 @@ pub fn parse(text: &str, origin: &Path) -> Result<SceneDesc, SceneError> {
         return Err(SceneError::new(ErrorKind::TooLarge, origin, None, message));
     }
     let scene = format::from_str(text).map_err(|e| syntax_error(text, origin, &e))?;
-    validate::check(&scene, text, origin)
+    validate::check(&scene, text, origin, meshes)
 }
 
 /// Checks and completes a scene built in memory (errors then carry no line numbers);
 /// meshes are found relative to the folder of `origin`.
 pub fn check(scene: &format::Scene, origin: &Path) -> Result<SceneDesc, SceneError> {
-    validate::check(scene, "", origin)
+    check_with(scene, origin, &MeshCache::new())
+}
+
+/// [`check`], reading meshes through `meshes` (see [`parse_with`]).
+pub fn check_with(
+    scene: &format::Scene,
+    origin: &Path,
+    meshes: &MeshCache,
+) -> Result<SceneDesc, SceneError> {
+    validate::check(scene, "", origin, meshes)
 }
 
 /// The mesh files `scene` reads (paths relative to the folder of `origin`, as

@@ -17,15 +17,21 @@ use crate::desc::{LightDesc, ObjectDesc, SceneDesc};
 use crate::error::{ErrorKind, SceneError};
 use crate::format::{self, Triple};
 use crate::locate::{locate, Step};
+use crate::meshes::MeshCache;
 use crate::{obj, MAX_IMAGE_SIZE, MAX_TRIANGLES};
 
-/// Checks `scene` (read from `text`, the file `origin`) and loads its meshes.
+/// Checks `scene` (read from `text`, the file `origin`) and loads its meshes through `meshes`.
 pub(crate) fn check(
     scene: &format::Scene,
     text: &str,
     origin: &Path,
+    meshes: &MeshCache,
 ) -> Result<SceneDesc, SceneError> {
-    let checker = Checker { text, origin };
+    let checker = Checker {
+        text,
+        origin,
+        meshes,
+    };
     let camera = camera(&scene.camera).map_err(|p| checker.error(&Item::field("camera"), p))?;
     let background = top_colour(&checker, scene.background, "background")?;
     let ambient = top_colour(&checker, scene.ambient, "ambient")?;
@@ -91,6 +97,7 @@ impl Item {
 struct Checker<'a> {
     text: &'a str,
     origin: &'a Path,
+    meshes: &'a MeshCache,
 }
 
 impl Checker<'_> {
@@ -185,9 +192,8 @@ impl Checker<'_> {
             let (mesh, origin) = match cache.get(&full) {
                 Some((mesh, origin)) => (Arc::clone(mesh), *origin),
                 None => {
-                    let (mesh, origin) = crate::recentre::load(&full, budget)
+                    let (mesh, origin) = (self.meshes.load(&full, budget))
                         .map_err(|e| self.error(&item, mesh_problem(path, e)))?;
-                    let mesh = Arc::new(mesh);
                     cache.insert(full, (Arc::clone(&mesh), origin));
                     (mesh, origin)
                 }
@@ -198,6 +204,8 @@ impl Checker<'_> {
                 placement.origin = origin;
             }
         }
+        self.meshes
+            .keep_only(&cache.into_keys().collect::<Vec<_>>());
         Ok(())
     }
 }
