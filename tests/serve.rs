@@ -511,3 +511,116 @@ fn serve_sends_every_new_image_and_its_layers_to_the_display_server() {
         "more than one update per image"
     );
 }
+
+#[test]
+fn a_flood_of_saves_renders_only_the_latest_state() {
+    let s = Served::start();
+    let start = s.state()["generation"].as_u64().unwrap();
+    let texts: Vec<String> = (0..30)
+        .map(|i| showcase_text().replace("k_spec: 0.4", &format!("k_spec: 0.{}", 50 + i)))
+        .collect();
+    for t in &texts {
+        std::fs::write(&s.scene, t).unwrap();
+    }
+    // The last text's image, as `lumen render` makes it.
+    let dir = tempfile::tempdir().unwrap();
+    let (last, png) = (dir.path().join("last.ron"), dir.path().join("last.png"));
+    std::fs::create_dir(dir.path().join("meshes")).unwrap();
+    std::fs::copy(
+        s.scene.with_file_name("meshes/blob.obj"),
+        dir.path().join("meshes/blob.obj"),
+    )
+    .unwrap();
+    std::fs::write(&last, &texts[29]).unwrap();
+    let cli = lumen(&[
+        "render",
+        last.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(cli.status.success());
+    let want = std::fs::read(&png).unwrap();
+    let deadline = Instant::now() + PATIENCE;
+    while s.get("/api/image.png").body != want {
+        assert!(
+            Instant::now() < deadline,
+            "the last save's image never came"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let renders = s.state()["generation"].as_u64().unwrap() - start;
+    println!("serve flood: 30 saves, {renders} images rendered");
+    assert!(renders < 15, "{renders} images for 30 saves");
+}
+
+#[test]
+fn clients_that_never_read_hold_up_neither_renders_nor_other_clients() {
+    let s = Served::start();
+    let host = s.host();
+    // Streams and downloads asked for and never read, and a request never finished.
+    let mut idle = Vec::new();
+    for path in [
+        "/events",
+        "/events",
+        "/api/image.exr",
+        "/api/layer?name=depth",
+    ] {
+        let mut c = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
+        write!(c, "GET {path} HTTP/1.1\r\nHost: {host}\r\n\r\n").unwrap();
+        idle.push(c);
+    }
+    let mut half = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
+    write!(half, "GET /api/state HTTP/1.1\r\nHost: {host}\r\n").unwrap();
+    idle.push(half);
+    // Twenty saves, each waited for: every one renders while those clients sit there.
+    let mut generation = s.state()["generation"].as_u64().unwrap();
+    for i in 0..20 {
+        let text = showcase_text().replace("k_spec: 0.4", &format!("k_spec: 0.{}", 50 + i));
+        s.save_by_rename(&text);
+        let st = s.wait(|st| st["generation"].as_u64() > Some(generation));
+        generation = st["generation"].as_u64().unwrap();
+    }
+    assert_eq!(s.get("/api/probe?x=10&y=10").status, 200);
+    // The unfinished request is dropped after the server's 10 s timeout, freeing its slot.
+    let half = idle.pop().unwrap();
+    half.set_read_timeout(Some(Duration::from_secs(30)))
+        .unwrap();
+    let started = Instant::now();
+    let closed = (&half).read(&mut [0u8; 64]);
+    assert!(matches!(closed, Ok(0)), "{closed:?}");
+    assert!(started.elapsed() < Duration::from_secs(25));
+    drop(idle);
+}
+
+#[test]
+fn malformed_and_oversized_requests_get_clear_statuses() {
+    let s = Served::start();
+    let send = |bytes: &[u8]| {
+        let mut c = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
+        c.set_read_timeout(Some(PATIENCE)).unwrap();
+        c.write_all(bytes).unwrap();
+        let mut back = Vec::new();
+        c.read_to_end(&mut back).unwrap();
+        Reply::parse(&back)
+    };
+    assert_eq!(send(b"NOT HTTP AT ALL\r\n\r\n").status, 400);
+    let host = s.host();
+    let long = format!(
+        "GET /api/state HTTP/1.1\r\nHost: {host}\r\nX-Pad: {}\r\n\r\n",
+        "a".repeat(20_000)
+    );
+    assert_eq!(send(long.as_bytes()).status, 431);
+    let many: String = (0..100).map(|i| format!("X-{i}: 1\r\n")).collect();
+    let many = format!("GET /api/state HTTP/1.1\r\nHost: {host}\r\n{many}\r\n");
+    assert_eq!(send(many.as_bytes()).status, 431);
+    let chunked = format!(
+        "POST /api/edit HTTP/1.1\r\nHost: {host}\r\nTransfer-Encoding: chunked\r\n\r\n0\r\n\r\n"
+    );
+    assert_eq!(send(chunked.as_bytes()).status, 411);
+    let head = send(format!("HEAD /api/state HTTP/1.1\r\nHost: {host}\r\n\r\n").as_bytes());
+    assert_eq!(head.status, 200);
+    assert!(head.body.is_empty() && head.header("content-length").is_some());
+    // Still serving.
+    assert_eq!(s.get("/api/state").status, 200);
+}

@@ -1,17 +1,16 @@
 //! The HTTP API: request checks (Host, Origin, sizes, queries) and the routes.
 
-use std::io::Read;
 use std::sync::Arc;
 
 use lumen_render::aov::{Aov, AovSet};
 use lumen_render::output::{encode, OutputFormat};
 use lumen_render::Frame;
-use tiny_http::{Header, Method, Request, Response, StatusCode};
 
 use crate::edit::Edit;
 use crate::live::{lock, Shared};
 use crate::probe::probe_json;
 use crate::view;
+use crate::wire::Request;
 
 /// Largest request body accepted (an edit is a few dozen bytes).
 pub const MAX_BODY: usize = 64 << 10;
@@ -58,22 +57,18 @@ impl Answer {
 
     /// Sends the answer; a client that went away is no one's problem.
     pub fn send(self, request: Request) {
-        // Always with a Content-Length (never chunked): the simplest answer for any client.
-        let mut response = Response::from_data(self.body)
-            .with_status_code(StatusCode(self.status))
-            .with_chunked_threshold(usize::MAX);
         let mut headers = vec![
-            ("Content-Type", self.content_type.to_string()),
-            ("Cache-Control", "no-store".to_string()),
-            ("X-Content-Type-Options", "nosniff".to_string()),
+            ("Content-Type", self.content_type),
+            ("Cache-Control", "no-store"),
+            ("X-Content-Type-Options", "nosniff"),
         ];
-        headers.extend(self.headers);
-        for (name, value) in headers {
-            if let Ok(h) = Header::from_bytes(name.as_bytes(), value.as_bytes()) {
-                response.add_header(h);
-            }
-        }
-        let _ = request.respond(response);
+        headers.extend(self.headers.iter().map(|(k, v)| (*k, v.as_str())));
+        request.respond(self.status, &headers, &self.body);
+    }
+
+    /// The status code.
+    pub fn status(&self) -> u16 {
+        self.status
     }
 }
 
@@ -102,28 +97,20 @@ impl Hosts {
     }
 }
 
-fn header<'r>(request: &'r Request, name: &'static str) -> Option<&'r str> {
-    request
-        .headers()
-        .iter()
-        .find(|h| h.field.equiv(name))
-        .map(|h| h.value.as_str())
-}
-
 /// Handles one request (an SSE request keeps the thread until its client leaves).
-pub fn handle(shared: &Arc<Shared>, hosts: &Hosts, mut request: Request) {
+pub fn handle(shared: &Arc<Shared>, hosts: &Hosts, request: Request) {
     // DNS rebinding: a page on another name that resolves here must not reach the API.
-    let Some(host) = header(&request, "Host").map(str::to_string) else {
+    let Some(host) = request.header("Host").map(str::to_string) else {
         return Answer::text(403, "a Host header is required").send(request);
     };
     if !hosts.allows(&host) {
         return Answer::text(403, format!("Host {host:?} is not this server")).send(request);
     }
-    let url = request.url().to_string();
+    let url = request.target().to_string();
     let (path, query) = url.split_once('?').unwrap_or((url.as_str(), ""));
-    let method = request.method().clone();
-    if method == Method::Post {
-        let origin = header(&request, "Origin");
+    let method = request.method().to_string();
+    if method == "POST" {
+        let origin = request.header("Origin");
         if origin != Some(format!("http://{host}").as_str()) {
             return Answer::text(403, "a change must come from the page's own origin")
                 .send(request);
@@ -131,44 +118,19 @@ pub fn handle(shared: &Arc<Shared>, hosts: &Hosts, mut request: Request) {
         if path != "/api/edit" {
             return Answer::text(404, format!("no POST {path}")).send(request);
         }
-        let answer = match read_body(&mut request) {
-            Ok(body) => post_edit(shared, &body),
-            Err(a) => a,
-        };
-        return answer.send(request);
+        // (The body was read whole, within MAX_BODY, with the head.)
+        return post_edit(shared, request.body()).send(request);
     }
-    if method != Method::Get && method != Method::Head {
+    if method != "GET" && method != "HEAD" {
         return Answer::text(405, "only GET and POST").send(request);
     }
     if path == "/events" {
         let rx = shared.hub.subscribe();
         let first = format!("event: state\ndata: {}\n\n", shared.state_line());
-        return crate::sse::stream(request.into_writer(), rx, &first);
+        return crate::sse::stream(Box::new(request.into_stream()), rx, &first);
     }
     let answer = get(shared, path, query).unwrap_or_else(|e| e);
     answer.send(request);
-}
-
-fn read_body(request: &mut Request) -> Result<Vec<u8>, Answer> {
-    if request.body_length().is_some_and(|n| n > MAX_BODY) {
-        return Err(Answer::text(
-            413,
-            format!("the body is over {MAX_BODY} bytes"),
-        ));
-    }
-    let mut body = Vec::new();
-    request
-        .as_reader()
-        .take(MAX_BODY as u64 + 1)
-        .read_to_end(&mut body)
-        .map_err(|e| Answer::text(400, format!("cannot read the body: {e}")))?;
-    if body.len() > MAX_BODY {
-        return Err(Answer::text(
-            413,
-            format!("the body is over {MAX_BODY} bytes"),
-        ));
-    }
-    Ok(body)
 }
 
 fn post_edit(shared: &Shared, body: &[u8]) -> Answer {

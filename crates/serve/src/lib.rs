@@ -12,7 +12,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-use std::net::{IpAddr, SocketAddr};
+use std::net::{IpAddr, SocketAddr, TcpListener, TcpStream};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
@@ -31,6 +31,7 @@ pub mod session;
 pub mod sse;
 pub mod state;
 pub mod watch;
+pub mod wire;
 
 pub use live::DisplayHook;
 pub use session::{Loaded, Loader, Session};
@@ -82,7 +83,7 @@ pub enum ServeError {
 
 /// A running server: threads for loading, rendering and watching, and the listener.
 pub struct Server {
-    http: tiny_http::Server,
+    listener: TcpListener,
     shared: Arc<Shared>,
     hosts: Arc<http::Hosts>,
     addr: SocketAddr,
@@ -121,17 +122,12 @@ impl Server {
         watcher.watch(&files)?;
         let watcher = Arc::new(Mutex::new(watcher));
         let addr = SocketAddr::new(options.bind, options.port);
-        let server = tiny_http::Server::http(addr).map_err(|e| ServeError::Bind {
+        let bind_error = |e: std::io::Error| ServeError::Bind {
             addr,
             message: e.to_string(),
-        })?;
-        let addr = server
-            .server_addr()
-            .to_ip()
-            .ok_or_else(|| ServeError::Bind {
-                addr,
-                message: "not an IP listener".into(),
-            })?;
+        };
+        let listener = TcpListener::bind(addr).map_err(bind_error)?;
+        let addr = listener.local_addr().map_err(bind_error)?;
         let mut threads = Vec::new();
         let s = Arc::clone(&shared);
         threads.push(std::thread::spawn(move || s.render_thread()));
@@ -139,7 +135,7 @@ impl Server {
         threads.push(std::thread::spawn(move || s.loader_thread(&w)));
         shared.dirty.raise();
         Ok(Server {
-            http: server,
+            listener,
             hosts: Arc::new(http::Hosts::new(options.bind, addr.port())),
             shared,
             addr,
@@ -169,35 +165,75 @@ impl Server {
     /// Answers requests until `stop` is set, then stops every thread.
     pub fn run(self, stop: &AtomicBool) {
         let active = Arc::new(AtomicUsize::new(0));
-        while !stop.load(Ordering::Relaxed) {
-            let request = match self.http.recv_timeout(Duration::from_millis(200)) {
-                Ok(Some(r)) => r,
-                Ok(None) => continue,
-                Err(_) => break,
-            };
-            if active.fetch_add(1, Ordering::AcqRel) >= MAX_CONNECTIONS {
-                active.fetch_sub(1, Ordering::AcqRel);
-                http::Answer::text(503, "too many connections").send(request);
-                continue;
-            }
-            let (shared, hosts, done) = (
-                Arc::clone(&self.shared),
-                Arc::clone(&self.hosts),
-                Arc::clone(&active),
-            );
-            let spawned = std::thread::Builder::new().spawn(move || {
-                http::handle(&shared, &hosts, request);
-                done.fetch_sub(1, Ordering::AcqRel);
+        std::thread::scope(|scope| {
+            // `accept` blocks; once `stop` is set this wakes it with a connection of its own.
+            let addr = self.addr;
+            scope.spawn(move || {
+                while !stop.load(Ordering::Relaxed) {
+                    std::thread::sleep(Duration::from_millis(100));
+                }
+                let _ = TcpStream::connect_timeout(&wake_address(addr), Duration::from_secs(1));
             });
-            if spawned.is_err() {
-                active.fetch_sub(1, Ordering::AcqRel);
+            for stream in self.listener.incoming() {
+                if stop.load(Ordering::Relaxed) {
+                    break;
+                }
+                match stream {
+                    Ok(stream) => self.answer(stream, &active),
+                    // A connection reset before it was accepted, or out of descriptors for now.
+                    Err(_) => std::thread::sleep(Duration::from_millis(10)),
+                }
             }
-        }
+        });
         self.shared.quit.store(true, Ordering::Relaxed);
         self.shared.progress.cancel.store(true, Ordering::Relaxed);
         for t in self.threads {
             let _ = t.join();
         }
         drop(lock(&self.shared.published));
+    }
+
+    /// Hands one connection to a thread of its own, or answers 503 when too many are open.
+    fn answer(&self, stream: TcpStream, active: &Arc<AtomicUsize>) {
+        if active.fetch_add(1, Ordering::AcqRel) >= MAX_CONNECTIONS {
+            active.fetch_sub(1, Ordering::AcqRel);
+            // Written at once and within the timeout, or not at all.
+            let _ = stream.set_write_timeout(Some(wire::IO_TIMEOUT));
+            let busy = b"too many connections\n";
+            wire::respond(stream, 503, &[("Content-Type", "text/plain")], busy, false);
+            return;
+        }
+        let (shared, hosts, done) = (
+            Arc::clone(&self.shared),
+            Arc::clone(&self.hosts),
+            Arc::clone(active),
+        );
+        let spawned = std::thread::Builder::new().spawn(move || {
+            match wire::Request::read(stream, http::MAX_BODY) {
+                Ok(request) => http::handle(&shared, &hosts, request),
+                Err((stream, refusal)) if refusal.status != 0 => {
+                    wire::refuse(stream, refusal.status, &refusal.message);
+                }
+                // Gone or stalled: nothing to answer.
+                Err(_) => {}
+            }
+            done.fetch_sub(1, Ordering::AcqRel);
+        });
+        if spawned.is_err() {
+            active.fetch_sub(1, Ordering::AcqRel);
+        }
+    }
+}
+
+/// Where to connect to reach a listener on `addr` (an unspecified address through loopback).
+fn wake_address(addr: SocketAddr) -> SocketAddr {
+    match addr.ip() {
+        IpAddr::V4(ip) if ip.is_unspecified() => {
+            SocketAddr::new(IpAddr::from([127, 0, 0, 1]), addr.port())
+        }
+        IpAddr::V6(ip) if ip.is_unspecified() => {
+            SocketAddr::new(IpAddr::from(std::net::Ipv6Addr::LOCALHOST), addr.port())
+        }
+        _ => addr,
     }
 }
