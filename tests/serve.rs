@@ -624,3 +624,56 @@ fn malformed_and_oversized_requests_get_clear_statuses() {
     // Still serving.
     assert_eq!(s.get("/api/state").status, 200);
 }
+
+#[test]
+fn a_coarse_image_comes_before_each_full_one_and_agrees_with_it_at_block_centres() {
+    let s = Served::start_with(&["--preview-after", "0"]);
+    let mut stream = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
+    stream.set_read_timeout(Some(PATIENCE)).unwrap();
+    write!(stream, "GET /events HTTP/1.1\r\nHost: {}\r\n\r\n", s.host()).unwrap();
+    let mut reader = BufReader::new(stream);
+    // The events as (name, data), one per call.
+    let mut next = || {
+        let mut name = String::new();
+        loop {
+            let mut line = String::new();
+            assert!(reader.read_line(&mut line).unwrap() > 0, "the stream ended");
+            if let Some(n) = line.strip_prefix("event: ") {
+                name = n.trim().to_string();
+            } else if let Some(data) = line.strip_prefix("data: ") {
+                let v: Value = serde_json::from_str(data).unwrap();
+                return (name, v);
+            }
+        }
+    };
+    let now = next().1["generation"].as_u64().unwrap();
+    s.save_by_rename(&showcase_text().replace("k_spec: 0.4", "k_spec: 0.9"));
+    // The preview of generation now + 1 is announced before that generation's state.
+    let (name, data) = loop {
+        let e = next();
+        if e.0 == "preview" || e.1["generation"].as_u64() > Some(now) {
+            break e;
+        }
+    };
+    assert_eq!(name, "preview", "the full image came first: {data}");
+    assert_eq!(data["generation"].as_u64(), Some(now + 1));
+    s.wait(|st| st["generation"].as_u64() == Some(now + 1));
+    let coarse = s.get("/api/preview");
+    assert_eq!(coarse.status, 200);
+    assert_eq!(coarse.header("x-generation"), Some(&*(now + 1).to_string()));
+    let full = s.get("/api/layer?name=beauty");
+    let (coarse, full) = (pixels_of(&coarse.body), pixels_of(&full.body));
+    assert_eq!(coarse.len(), full.len());
+    // 160x90 in blocks of 4: the block of (x, y) is traced through (4 bx + 2, 4 by + 2).
+    let (w, h) = (160, 90);
+    let centre = |b: usize, size: usize| (4 * b + 2).min(size - 1);
+    let mut differ = 0;
+    for y in 0..h {
+        for x in 0..w {
+            let (cx, cy) = (centre(x / 4, w), centre(y / 4, h));
+            assert!(coarse[y * w + x] == full[cy * w + cx], "pixel ({x}, {y})");
+            differ += (coarse[y * w + x] != full[y * w + x]) as usize;
+        }
+    }
+    assert!(differ > 0, "the coarse image is the full image");
+}

@@ -33,6 +33,13 @@ pub struct ServeArgs {
     /// Worker threads of the render (default: all cores).
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
     threads: Option<u32>,
+    /// Show a coarse image (one ray per 4x4 pixels) before each full one when the previous
+    /// full render took at least this many milliseconds; 0: always.
+    #[arg(long, value_name = "MS", default_value_t = 100)]
+    preview_after: u64,
+    /// Never show coarse images.
+    #[arg(long, conflicts_with = "preview_after")]
+    no_preview: bool,
     /// Also show every new image, with all the page's layers as channels, in a running tev
     /// at HOST:PORT (tev listens on 127.0.0.1:14158 by default).
     #[arg(long, value_name = "HOST:PORT")]
@@ -64,6 +71,8 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
             threads: args.threads.map(|n| n as usize),
             ..RenderOptions::default()
         },
+        preview_after: (!args.no_preview)
+            .then(|| std::time::Duration::from_millis(args.preview_after)),
     };
     // Connected before the first render, so that a wrong address fails at once.
     let display = args

@@ -20,6 +20,7 @@ mod materials;
 pub mod output;
 pub mod overlay;
 mod pass;
+pub mod preview;
 mod probe;
 pub mod sampling;
 pub mod shard;

@@ -17,6 +17,7 @@ use crate::double;
 use crate::frame::{Frame, RowFrame};
 pub use crate::pass::Progress;
 use crate::pass::{Precision, RenderOptions, RenderStats};
+use crate::preview::PreviewSink;
 use crate::single::{render_frame, render_rows, RenderCamera, RenderGeometry, SceneView};
 use crate::{RenderLights, RenderMaterials};
 
@@ -313,6 +314,13 @@ pub fn build_camera(
     }
 }
 
+/// The render system's optional inputs: the rows to render, their frame, the preview sink.
+type RowsAndPreview<'w> = (
+    Option<Res<'w, RenderRows>>,
+    Option<Res<'w, RowFrame>>,
+    Option<Res<'w, PreviewSink>>,
+);
+
 /// Renders a [`Frame`] from the render data when any of it changed since the last frame, in
 /// the precision the settings ask for.
 #[allow(clippy::too_many_arguments)]
@@ -328,7 +336,7 @@ pub fn render(
     settings: Option<Res<RenderSettings>>,
     progress: Option<Res<Progress>>,
     frame: Option<Res<Frame>>,
-    (only, row_frame): (Option<Res<RenderRows>>, Option<Res<RowFrame>>),
+    (only, row_frame, preview): RowsAndPreview,
     mut counts: ResMut<RebuildCounts>,
     mut times: ResMut<StepTimes>,
 ) {
@@ -373,7 +381,12 @@ pub fn render(
                     only,
                     |r| render_rows(&view, &options, r, rows),
                 ),
-                None => Rendered::full(render_frame(&view, &options, rows)),
+                None => {
+                    if let Some(sink) = &preview {
+                        (sink.0)(&crate::preview::coarse_frame(&view, &options));
+                    }
+                    Rendered::full(render_frame(&view, &options, rows))
+                }
             }
         }
         (Precision::F64, _, Some(geometry)) => {

@@ -155,7 +155,7 @@ fn get(shared: &Shared, path: &str, query: &str) -> Result<Answer, Answer> {
         "/api/probe" => probe(shared, query)?,
         "/api/arrows" => arrows(shared, query)?,
         "/api/layer" => layer(shared, query)?,
-        "/api/preview" => Answer::text(404, "no preview: the latest state is fully rendered"),
+        "/api/preview" => preview(shared)?,
         "/api/image.png" => image(shared, OutputFormat::Png)?,
         "/api/image.exr" => image(shared, OutputFormat::Exr)?,
         "/api/export.ron" => {
@@ -279,6 +279,14 @@ fn image(shared: &Shared, format: OutputFormat) -> Result<Answer, Answer> {
     Ok(Answer::new(200, kind, bytes).header("X-Generation", generation.to_string()))
 }
 
+/// The latest coarse image, as a layer; its generation is that of the full image to come.
+fn preview(shared: &Shared) -> Result<Answer, Answer> {
+    let (generation, frame) = lock(&shared.preview)
+        .clone()
+        .ok_or_else(|| Answer::text(404, "no coarse image made yet"))?;
+    Ok(layer_answer(&frame, generation))
+}
+
 fn layer(shared: &Shared, query: &str) -> Result<Answer, Answer> {
     let name = query_value(query, "name")
         .ok_or_else(|| Answer::text(400, "the query needs name=LAYER"))?;
@@ -289,16 +297,21 @@ fn layer(shared: &Shared, query: &str) -> Result<Answer, Answer> {
         let set = aovs(shared, generation)?;
         layer_of(&set, name).ok_or_else(|| Answer::text(400, format!("no layer {name:?}")))?
     };
+    Ok(layer_answer(&values, generation))
+}
+
+/// A frame as little-endian f32 RGB with its size and generation in headers.
+fn layer_answer(values: &Frame, generation: u64) -> Answer {
     let body: Vec<u8> = values
         .pixels
         .iter()
         .flat_map(|p| p.to_array())
         .flat_map(f32::to_le_bytes)
         .collect();
-    Ok(Answer::new(200, "application/octet-stream", body)
+    Answer::new(200, "application/octet-stream", body)
         .header("X-Width", values.width.to_string())
         .header("X-Height", values.height.to_string())
-        .header("X-Generation", generation.to_string()))
+        .header("X-Generation", generation.to_string())
 }
 
 /// The AOVs of the latest image, or 503 before the first.

@@ -19,6 +19,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use bevy_ecs::world::World;
+use lumen_render::preview::PreviewSink;
 use lumen_render::{
     Progress, RenderCamera, RenderGeometry, RenderLights, RenderMaterials, RenderOptions, SceneView,
 };
@@ -60,6 +61,9 @@ pub struct ServeOptions {
     pub scene: PathBuf,
     /// How to render.
     pub render: RenderOptions,
+    /// Show a coarse image first when the previous full render took at least this long
+    /// (`None`: never).
+    pub preview_after: Option<Duration>,
 }
 
 /// Why the server could not start.
@@ -116,7 +120,18 @@ impl Server {
             layers: Mutex::new(None),
             png: Mutex::new(None),
             shown: live::Signal::default(),
+            preview: Mutex::new(None),
         });
+        if let Some(after) = options.preview_after {
+            // Weak: the sink lives in the session, which lives in `shared`.
+            let weak = Arc::downgrade(&shared);
+            let sink = PreviewSink(Arc::new(move |frame: &lumen_render::Frame| {
+                if let Some(shared) = weak.upgrade() {
+                    shared.publish_preview(frame);
+                }
+            }));
+            lock(&shared.session).set_preview(after, sink);
+        }
         let notify = Arc::clone(&shared);
         let mut watcher = watch::FileWatcher::new(move || notify.files_changed.raise())?;
         watcher.watch(&files)?;

@@ -64,6 +64,8 @@ pub struct Shared {
     pub png: Mutex<Option<(u64, Arc<Vec<u8>>)>>,
     /// "A new image was published": taken by the display thread, if there is one.
     pub shown: Signal,
+    /// The latest coarse image, with the generation its full image will have.
+    pub preview: Mutex<Option<(u64, Arc<Frame>)>>,
 }
 
 /// Called with each new image and its AOVs, on a thread of its own (so that a slow viewer
@@ -154,6 +156,14 @@ impl Shared {
         self.dirty.raise();
         self.announce();
         Ok(self.state_line())
+    }
+
+    /// Keeps a coarse image of the state being rendered and tells the SSE clients.
+    pub fn publish_preview(&self, frame: &Frame) {
+        let generation = lock(&self.published).generation + 1;
+        *lock(&self.preview) = Some((generation, Arc::new(frame.clone())));
+        let data = format!("{{\"generation\":{generation}}}");
+        self.hub.publish("preview", &data);
     }
 
     /// The AOVs of the world's current render data, cached for `generation`; `None` before

@@ -2,14 +2,15 @@
 //! incremental renders. Both `lumen serve` and `lumen render --watch` run on it.
 
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use bevy_ecs::world::World;
+use lumen_render::preview::PreviewSink;
 use lumen_render::{
     Frame, Progress, RebuildCounts, RenderError, RenderOptions, RenderSettings, StepTimes,
 };
 use lumen_scene::format::Scene;
-use lumen_scene::{SceneDesc, SyncReport, SyncedScene};
+use lumen_scene::{MeshCache, SceneDesc, SyncReport, SyncedScene};
 
 use crate::edit::{Edit, Edits};
 
@@ -66,6 +67,10 @@ pub struct Session {
     pending: Vec<Timing>,
     /// The world changed since the last finished render.
     stale: bool,
+    /// Meshes for checking edited scenes (the files are not read again for an edit).
+    meshes: MeshCache,
+    /// Where coarse images go, and after how slow a full render they are made.
+    preview: Option<(Duration, PreviewSink)>,
 }
 
 impl Session {
@@ -89,7 +94,15 @@ impl Session {
             size,
             pending: Vec::new(),
             stale: true,
+            meshes: MeshCache::new(),
+            preview: None,
         }
+    }
+
+    /// From now on, a full render is preceded by a coarse image handed to `sink` when the
+    /// previous full render took at least `after` (and before the first).
+    pub fn set_preview(&mut self, after: Duration, sink: PreviewSink) {
+        self.preview = Some((after, sink));
     }
 
     /// The world (render data of the last render and the scene's entities).
@@ -140,7 +153,7 @@ impl Session {
             return Ok(loaded.desc.clone());
         }
         let scene = edits.apply(&loaded.scene);
-        lumen_scene::check(&scene, &self.origin).map_err(|e| e.to_string())
+        lumen_scene::check_with(&scene, &self.origin, &self.meshes).map_err(|e| e.to_string())
     }
 
     fn sync(&mut self, desc: SceneDesc) -> SyncReport {
@@ -159,6 +172,7 @@ impl Session {
     /// Renders what changed since the last render; `progress` may abandon it.
     pub fn render(&mut self, progress: &Progress) -> Result<Rendered, RenderFailure> {
         let before = self.counts();
+        self.arm_preview();
         self.world.insert_resource(progress.clone());
         lumen_render::run(&mut self.world);
         self.world.remove_resource::<Progress>();
@@ -207,6 +221,19 @@ impl Session {
 }
 
 impl Session {
+    /// Puts the preview sink in the world if this render should have a coarse image first.
+    fn arm_preview(&mut self) {
+        let last = self.world.get_resource::<StepTimes>().map(|t| t.render);
+        match &self.preview {
+            Some((after, sink)) if last.is_none_or(|t| t >= *after) => {
+                self.world.insert_resource(sink.clone());
+            }
+            _ => {
+                self.world.remove_resource::<PreviewSink>();
+            }
+        }
+    }
+
     fn counts(&self) -> RebuildCounts {
         self.world
             .get_resource::<RebuildCounts>()

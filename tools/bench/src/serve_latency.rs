@@ -1,7 +1,8 @@
 //! `serve-latency`: how long `lumen serve` takes from a save of the scene file to the new
 //! state's Server-Sent Event (the full image is published at that moment) and to the new PNG
-//! in hand, for a material, a light and a geometry edit, on the showcase (640x360) and on the
-//! 1M-triangle blob (960x540). Medians of several saves; prints a Markdown table.
+//! in hand, and to the coarse image's event where one comes first (after slow renders), for a
+//! material, a light and a geometry edit, on the showcase (640x360) and on the 1M-triangle
+//! blob (960x540). Medians of several saves; prints a Markdown table.
 //!
 //! ```sh
 //! cargo build --release && cargo run --release -p lumen-bench --bin serve-latency -- --runs 7
@@ -192,8 +193,8 @@ impl Server {
         })
     }
 
-    /// The next `state` event's JSON.
-    fn next_state(&mut self) -> Result<Value, String> {
+    /// The next event: its name and its JSON.
+    fn next_event(&mut self) -> Result<(String, Value), String> {
         let mut event = String::new();
         loop {
             let mut line = String::new();
@@ -208,19 +209,29 @@ impl Server {
             if let Some(name) = line.strip_prefix("event: ") {
                 event = name.trim().to_string();
             } else if let Some(data) = line.strip_prefix("data: ") {
-                if event == "state" {
-                    return serde_json::from_str(data).map_err(|e| e.to_string());
-                }
+                let value = serde_json::from_str(data).map_err(|e| e.to_string())?;
+                return Ok((std::mem::take(&mut event), value));
             }
         }
     }
 
-    /// Waits for the first state with an image at or past `generation`.
-    fn state_at(&mut self, generation: u64) -> Result<Value, String> {
+    /// Waits for the first state with an image at or past `generation`; also gives when
+    /// (ms after `start`) a coarse image of that generation was announced, if one was.
+    fn state_at(
+        &mut self,
+        generation: u64,
+        start: Instant,
+    ) -> Result<(Value, Option<f64>), String> {
+        let mut coarse = None;
         loop {
-            let s = self.next_state()?;
-            if s["generation"].as_u64().unwrap_or(0) >= generation {
-                return Ok(s);
+            let (name, v) = self.next_event()?;
+            let at = v["generation"].as_u64().unwrap_or(0) >= generation;
+            match name.as_str() {
+                "preview" if at && coarse.is_none() => {
+                    coarse = Some(start.elapsed().as_secs_f64() * 1e3);
+                }
+                "state" if at => return Ok((v, coarse)),
+                _ => {}
             }
         }
     }
@@ -268,10 +279,12 @@ fn measure(args: &Args, case: &Case) -> Result<(), String> {
     let scene = dir.join("scene.ron");
     std::fs::write(&scene, &case.text).map_err(|e| e.to_string())?;
     let mut server = Server::start(&args.lumen, &scene)?;
-    let mut generation = server.state_at(1)?["generation"].as_u64().unwrap_or(1);
+    let first = server.state_at(1, Instant::now())?.0;
+    let mut generation = first["generation"].as_u64().unwrap_or(1);
     let mut text = case.text.clone();
     for edit in &case.edits {
         let (mut to_event, mut to_png, mut last) = (Vec::new(), Vec::new(), Value::Null);
+        let mut to_coarse = Vec::new();
         for run in 0..args.runs {
             let (a, b) = if run % 2 == 0 {
                 (edit.from, edit.to)
@@ -284,19 +297,27 @@ fn measure(args: &Args, case: &Case) -> Result<(), String> {
             std::fs::write(&tmp, &text).map_err(|e| e.to_string())?;
             let start = Instant::now();
             std::fs::rename(&tmp, &scene).map_err(|e| e.to_string())?;
-            last = server.state_at(generation + 1)?;
+            let (state, coarse) = server.state_at(generation + 1, start)?;
+            last = state;
             to_event.push(start.elapsed().as_secs_f64() * 1e3);
+            to_coarse.extend(coarse);
             server.png()?;
             to_png.push(start.elapsed().as_secs_f64() * 1e3);
             generation = last["generation"].as_u64().unwrap_or(generation + 1);
             // Let the machine settle between saves (and the debouncer forget this one).
             std::thread::sleep(Duration::from_millis(300));
         }
+        // A coarse image is shown only after slow renders: a median of those that came.
+        let coarse = match to_coarse.len() {
+            0 => "–".to_string(),
+            n => format!("{:.0} ({n} of {})", median(to_coarse), args.runs),
+        };
         println!(
-            "| {} | {} | {} | {:.0} | {:.0} | {} | {} |",
+            "| {} | {} | {} | {} | {:.0} | {:.0} | {} | {} |",
             case.name,
             case.image,
             edit.kind,
+            coarse,
             median(to_event),
             median(to_png),
             steps(&last),
@@ -318,8 +339,8 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    println!("| scene | image | edit | save -> SSE state ms | save -> PNG in hand ms | server steps of the last save (ms) | load avg |");
-    println!("|---|---|---|---|---|---|---|");
+    println!("| scene | image | edit | save -> coarse image ms | save -> SSE state ms | save -> PNG in hand ms | server steps of the last save (ms) | load avg |");
+    println!("|---|---|---|---|---|---|---|---|");
     for name in &args.scenes {
         let dir = args.dir.join(name);
         let case = match name.as_str() {
