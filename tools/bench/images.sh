@@ -13,7 +13,7 @@ if [ ! -d "$WORK/base" ]; then
   git -C "$ROOT" worktree add --detach "$WORK/base" "$BASE" >/dev/null
 fi
 (cd "$WORK/base" && cargo build --release --quiet --bin lumen)
-(cd "$ROOT" && cargo build --release --quiet --bin lumen --bin exr-diff)
+(cd "$ROOT" && cargo build --release --quiet -p lumen -p lumen-bench --bin lumen --bin exr-diff)
 old="$WORK/base/target/release/lumen"
 new="$ROOT/target/release/lumen"
 diff="$ROOT/target/release/exr-diff"
