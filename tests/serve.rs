@@ -27,6 +27,29 @@ fn showcase_text() -> String {
         .replace("height: 360", "height: 90")
 }
 
+/// The PNG `lumen render` writes for the scene `text` (with the showcase's mesh beside it).
+fn cli_png(text: &str) -> Vec<u8> {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("meshes")).unwrap();
+    let mesh = root().join("scenes/meshes/blob.obj");
+    std::fs::copy(mesh, dir.path().join("meshes/blob.obj")).unwrap();
+    let (scene, png) = (dir.path().join("scene.ron"), dir.path().join("out.png"));
+    std::fs::write(&scene, text).unwrap();
+    let cli = lumen(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(
+        cli.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cli.stderr)
+    );
+    std::fs::read(&png).unwrap()
+}
+
 /// How long a test waits for the server to show an update (the machine may be busy).
 const PATIENCE: Duration = Duration::from_secs(60);
 
@@ -421,17 +444,7 @@ fn render_watch_rewrites_the_image_after_each_save() {
     let scene = dir.path().join("scene.ron");
     let out = dir.path().join("out.png");
     std::fs::write(&scene, showcase_text()).unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_lumen"))
-        .args([
-            "render",
-            scene.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--watch",
-        ])
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let mut child = crate::util::spawn_watch(&scene, &out, &[]);
     let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
     let first = lines.next().unwrap().unwrap();
     assert!(
@@ -448,18 +461,7 @@ fn render_watch_rewrites_the_image_after_each_save() {
         "{second}"
     );
     // The image written is the one `lumen render` writes for the edited scene.
-    let fresh_scene = dir.path().join("fresh.ron");
-    std::fs::write(&fresh_scene, &edited).unwrap();
-    let fresh = dir.path().join("fresh.png");
-    let cli = lumen(&[
-        "render",
-        fresh_scene.to_str().unwrap(),
-        "-o",
-        fresh.to_str().unwrap(),
-        "--quiet",
-    ]);
-    assert!(cli.status.success());
-    assert!(std::fs::read(&out).unwrap() == std::fs::read(&fresh).unwrap());
+    assert!(std::fs::read(&out).unwrap() == cli_png(&edited));
 }
 
 /// Floats of `/api/layer` (little-endian RGB triples) as pixels.
@@ -523,24 +525,7 @@ fn a_flood_of_saves_renders_only_the_latest_state() {
         std::fs::write(&s.scene, t).unwrap();
     }
     // The last text's image, as `lumen render` makes it.
-    let dir = tempfile::tempdir().unwrap();
-    let (last, png) = (dir.path().join("last.ron"), dir.path().join("last.png"));
-    std::fs::create_dir(dir.path().join("meshes")).unwrap();
-    std::fs::copy(
-        s.scene.with_file_name("meshes/blob.obj"),
-        dir.path().join("meshes/blob.obj"),
-    )
-    .unwrap();
-    std::fs::write(&last, &texts[29]).unwrap();
-    let cli = lumen(&[
-        "render",
-        last.to_str().unwrap(),
-        "-o",
-        png.to_str().unwrap(),
-        "-q",
-    ]);
-    assert!(cli.status.success());
-    let want = std::fs::read(&png).unwrap();
+    let want = cli_png(&texts[29]);
     let deadline = Instant::now() + PATIENCE;
     while s.get("/api/image.png").body != want {
         assert!(

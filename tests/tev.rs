@@ -5,7 +5,6 @@ use std::collections::HashMap;
 use std::io::{BufRead, BufReader, Read};
 use std::net::TcpListener;
 use std::path::Path;
-use std::process::{Command, Stdio};
 use std::sync::mpsc;
 use std::thread;
 use std::time::Duration;
@@ -275,17 +274,8 @@ fn render_watch_sends_every_render_to_the_display_server() {
     let out = dir.path().join("out.exr");
     let text = std::fs::read_to_string(crate::util::scene("spot.ron")).unwrap();
     std::fs::write(&scene, &text).unwrap();
-    let mut child = Command::new(env!("CARGO_BIN_EXE_lumen"))
-        .args([
-            "render",
-            scene.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-        ])
-        .args(["--watch", "--aov", "diffuse", "--display-server", &tev.addr])
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
+    let extra = ["--aov", "diffuse", "--display-server", &tev.addr];
+    let mut child = crate::util::spawn_watch(&scene, &out, &extra);
     let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
     let mut check = |tev: &mut Listener| {
         // The line comes once the files are written; tev had them just before.

@@ -36,6 +36,17 @@ pub fn lumen(args: &[&str]) -> Output {
         .expect("the lumen binary runs")
 }
 
+/// Starts `lumen render SCENE -o OUT --watch` with `extra` arguments, stdout piped.
+pub fn spawn_watch(scene: &Path, out: &Path, extra: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_lumen"))
+        .args(["render", scene.to_str().unwrap(), "-o"])
+        .args([out.to_str().unwrap(), "--watch"])
+        .args(extra)
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .expect("the lumen binary starts")
+}
+
 /// Runs `lumen render SCENE -o OUT` with `extra` arguments.
 pub fn render_cli(scene: &Path, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
