@@ -10,7 +10,7 @@
 use std::path::Path;
 
 use bevy_ecs::world::World;
-use lumen_render::{double, Frame, Precision, RenderOptions, RenderSettings, RenderStats};
+use lumen_render::{double, Frame, Precision, RenderOptions, RenderSettings};
 use lumen_scene::format::{Light, Object, Scene, Triple};
 use lumen_tools::far::{add, moved, random_scene};
 
@@ -37,36 +37,10 @@ fn world(scene: &Scene, precision: Precision) -> World {
     world
 }
 
-/// For each pixel: true when the object hit and every light's occlusion are the same at the
-/// pixel centre and at the four 0.01-pixel jitters of it (f64, in a world rendered in f64).
+/// The pixels whose outcome a 0.01-pixel jitter does not change (a world rendered in f64).
 fn stable_pixels(world: &World) -> Vec<bool> {
-    double::with_view(world, |view| {
-        let cam = &view.camera.camera;
-        let outcome = |x: f64, y: f64| {
-            let mut occluded = Vec::new();
-            let ray = cam.ray_at(x, y);
-            let trace = double::trace_observed(view, &ray, &mut RenderStats::default(), |e| {
-                occluded.push(e.occluded)
-            });
-            (trace.object, occluded)
-        };
-        let (w, h) = (cam.width(), cam.height());
-        let mut stable = Vec::with_capacity((w * h) as usize);
-        for j in 0..h {
-            for i in 0..w {
-                let (x, y) = (f64::from(i) + 0.5, f64::from(j) + 0.5);
-                let centre = outcome(x, y);
-                let jitters = [(0.01, 0.0), (-0.01, 0.0), (0.0, 0.01), (0.0, -0.01)];
-                stable.push(
-                    jitters
-                        .iter()
-                        .all(|(dx, dy)| outcome(x + dx, y + dy) == centre),
-                );
-            }
-        }
-        stable
-    })
-    .expect("the world was rendered in f64")
+    double::with_view(world, |view| double::stable_pixels(view, 0.01))
+        .expect("the world was rendered in f64")
 }
 
 /// Wrong stable pixels (any channel off by more than `tol` abs + `tol` rel), their share of

@@ -115,6 +115,36 @@ pub fn with_view<R>(
     Some(f(&widened.view(world.get_resource()?)))
 }
 
+/// For each pixel, row-major: whether the object hit and every light's occlusion are the same
+/// at the pixel centre and at its four `jitter`-pixel offsets (in f64). Image comparisons
+/// leave out the other pixels, whose outcome rounding may flip (edges, shadow boundaries).
+pub fn stable_pixels(view: &SceneView<'_>, jitter: f64) -> Vec<bool> {
+    let cam = &view.camera.camera;
+    let outcome = |x: f64, y: f64| {
+        let mut occluded = Vec::new();
+        let ray = cam.ray_at(x, y);
+        let trace = trace_observed(view, &ray, &mut crate::RenderStats::default(), |e| {
+            occluded.push(e.occluded)
+        });
+        (trace.object, occluded)
+    };
+    let (w, h) = (cam.width(), cam.height());
+    let offsets = [(jitter, 0.0), (-jitter, 0.0), (0.0, jitter), (0.0, -jitter)];
+    let mut stable = Vec::with_capacity(w as usize * h as usize);
+    for j in 0..h {
+        for i in 0..w {
+            let (x, y) = (f64::from(i) + 0.5, f64::from(j) + 0.5);
+            let centre = outcome(x, y);
+            stable.push(
+                offsets
+                    .iter()
+                    .all(|(dx, dy)| outcome(x + dx, y + dy) == centre),
+            );
+        }
+    }
+    stable
+}
+
 impl RenderCamera {
     /// The f64 camera of the scene's camera, ambient light and background, relative to
     /// [`anchor`](crate::systems::anchor).

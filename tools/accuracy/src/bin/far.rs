@@ -13,7 +13,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-use lumen_render::{double, Precision, RenderOptions, RenderSettings, RenderStats};
+use lumen_render::{double, Precision, RenderOptions, RenderSettings};
 use lumen_scene::format::Scene;
 use lumen_tools::far::{moved, random_scene};
 
@@ -162,32 +162,8 @@ fn stable_pixels(scene: &Scene, dir: &Path) -> Result<Vec<bool>, String> {
         },
     });
     lumen_render::run(&mut world);
-    double::with_view(&world, |view| {
-        let cam = &view.camera.camera;
-        let outcome = |x: f64, y: f64| {
-            let mut occluded = Vec::new();
-            let t =
-                double::trace_observed(view, &cam.ray_at(x, y), &mut RenderStats::default(), |e| {
-                    occluded.push(e.occluded)
-                });
-            (t.object, occluded)
-        };
-        let mut stable = Vec::new();
-        for j in 0..cam.height() {
-            for i in 0..cam.width() {
-                let (x, y) = (f64::from(i) + 0.5, f64::from(j) + 0.5);
-                let centre = outcome(x, y);
-                let jitters = [(0.01, 0.0), (-0.01, 0.0), (0.0, 0.01), (0.0, -0.01)];
-                stable.push(
-                    jitters
-                        .iter()
-                        .all(|(dx, dy)| outcome(x + dx, y + dy) == centre),
-                );
-            }
-        }
-        stable
-    })
-    .ok_or_else(|| "no f64 render data".to_string())
+    double::with_view(&world, |view| double::stable_pixels(view, 0.01))
+        .ok_or_else(|| "no f64 render data".to_string())
 }
 
 /// Wrong stable pixels, stable pixels, and the largest channel error on them.
