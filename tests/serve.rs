@@ -69,6 +69,11 @@ impl Served {
         .unwrap();
         let scene = dir.path().join("scene.ron");
         std::fs::write(&scene, showcase_text()).unwrap();
+        Served::start_on(dir, scene, extra)
+    }
+
+    /// A server on `scene`, a file in `dir` (which the server then owns).
+    fn start_on(dir: tempfile::TempDir, scene: PathBuf, extra: &[&str]) -> Served {
         let mut child = Command::new(env!("CARGO_BIN_EXE_lumen"))
             .args(["serve", scene.to_str().unwrap(), "--port", "0"])
             .args(extra)
@@ -661,4 +666,56 @@ fn a_coarse_image_comes_before_each_full_one_and_agrees_with_it_at_block_centres
         }
     }
     assert!(differ > 0, "the coarse image is the full image");
+}
+
+#[test]
+fn ray_includes_and_scripts_are_watched_too() {
+    // A .ray scene whose sphere comes from an included file.
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("parts")).unwrap();
+    let head = "#version HMCCS155FALL2005\n#camera 0 0 5  0 0 -1  0 1 0  40\n\
+        #material -n m -- 0.1 0.1 0.1  0.8 0.5 0.3  0 0 0  0 0 0  0 0  1\n\
+        #light_dir -n sun -- 1 1 1  -1 -1 -1\n";
+    let main = dir.path().join("main.ray");
+    std::fs::write(&main, format!("{head}#rayfile_include -f parts/ball.ray\n")).unwrap();
+    let part = dir.path().join("parts/ball.ray");
+    std::fs::write(
+        &part,
+        "#version HMCCS155FALL2005\n#sphere -m m -- 0 0 0 1\n",
+    )
+    .unwrap();
+    let s = Served::start_on(dir, main, &[]);
+    let first = s.state();
+    let image = s.get("/api/image.png").body;
+    std::fs::write(
+        &part,
+        "#version HMCCS155FALL2005\n#sphere -m m -- 0.5 0 0 1\n",
+    )
+    .unwrap();
+    let moved = s.wait(|st| st["generation"].as_u64() > first["generation"].as_u64());
+    assert_eq!(
+        counts(&moved)[0],
+        counts(&first)[0] + 1,
+        "the include's edit is geometry"
+    );
+    assert!(s.get("/api/image.png").body != image);
+
+    // A script with a parameter.
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("ring.rhai");
+    let text = std::fs::read_to_string(root().join("scenes/spheres.rhai")).unwrap();
+    std::fs::write(&script, &text).unwrap();
+    let s = Served::start_on(dir, script.clone(), &["-D", "count=3"]);
+    let first = s.state();
+    assert_eq!(first["error"], Value::Null);
+    let edited = text.replace("diffuse: [0.7, 0.7, 0.7]", "diffuse: [0.2, 0.7, 0.2]");
+    assert_ne!(edited, text);
+    std::fs::write(&script, edited).unwrap();
+    let after = s.wait(|st| st["generation"].as_u64() > first["generation"].as_u64());
+    assert_eq!(
+        counts(&after)[0],
+        counts(&first)[0],
+        "a material edit rebuilt geometry"
+    );
+    assert_eq!(counts(&after)[1], counts(&first)[1] + 1);
 }

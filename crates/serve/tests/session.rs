@@ -56,7 +56,10 @@ fn an_abandoned_render_keeps_no_frame_and_the_next_one_renders_the_state() {
     assert!(second.frame != first);
     // The timings of the abandoned attempt are reported with the render that finished.
     let steps: Vec<&str> = second.timings.iter().map(|(step, _)| *step).collect();
-    assert!(steps.contains(&"load") && steps.contains(&"render"), "{steps:?}");
+    assert!(
+        steps.contains(&"load") && steps.contains(&"render"),
+        "{steps:?}"
+    );
     let fresh = session(&edited).render(&Progress::default()).unwrap().frame;
     assert!(second.frame == fresh, "not the image of the edited scene");
 }
