@@ -129,6 +129,8 @@ mod ellipsoid;
 pub(crate) mod float;
 #[path = "kernel/geometry.rs"]
 mod geometry;
+#[path = "kernel/packet.rs"]
+mod packet;
 #[path = "kernel/ray.rs"]
 mod ray;
 #[path = "kernel/shapes.rs"]
@@ -137,5 +139,6 @@ mod shapes;
 pub use camera::{CameraError, PinholeCamera};
 pub use ellipsoid::Ellipsoid;
 pub use geometry::{BuildTimes, Geometry, GeometryBuilder, OccluderHint};
+pub use packet::{ShadowOrigins, ShadowPacket, ShadowTarget, LANES};
 pub use ray::{Hit, Ray};
 pub use shapes::{Plane, Sphere, Triangle};

@@ -65,6 +65,8 @@ mod ellipsoid;
 pub(crate) mod float;
 #[path = "kernel/geometry.rs"]
 mod geometry;
+#[path = "kernel/packet.rs"]
+mod packet;
 #[path = "kernel/ray.rs"]
 mod ray;
 #[path = "kernel/shapes.rs"]
@@ -73,5 +75,6 @@ mod shapes;
 pub use camera::{CameraError, PinholeCamera};
 pub use ellipsoid::Ellipsoid;
 pub use geometry::{BuildTimes, Geometry, GeometryBuilder, OccluderHint};
+pub use packet::{ShadowOrigins, ShadowPacket, ShadowTarget, LANES};
 pub use ray::{Hit, Ray};
 pub use shapes::{Plane, Sphere, Triangle};

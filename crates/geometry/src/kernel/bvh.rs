@@ -32,7 +32,7 @@ use crate::PrimId;
 const PAD_ULPS: Real = 4.0;
 
 /// pbrt's 1 + 2γ3 (γ3 ≈ 1.5 ε): covers the rounding of (plane - o) * inv on both distances.
-const FAR_SLACK: Real = 1.0 + 4.0 * Real::EPSILON;
+pub(super) const FAR_SLACK: Real = 1.0 + 4.0 * Real::EPSILON;
 
 /// Most primitives in a leaf. The SAH makes most leaves 2 or 3; measured on the 1M-triangle
 /// scene, a cap of 4 traced as fast as 8 and built slightly faster.
@@ -45,14 +45,14 @@ thread_local! {
 }
 
 /// `Node8::meta` of an inner child (and of an empty slot, whose box can never be hit).
-const INNER: u32 = 0;
+pub(super) const INNER: u32 = 0;
 
 /// What a leaf's `Node8::meta` says it holds, in this order in `Bvh::prims`.
 #[derive(Clone, Copy, Debug)]
-struct LeafCounts {
-    tri: usize,
-    sph: usize,
-    ext: usize,
+pub(super) struct LeafCounts {
+    pub(super) tri: usize,
+    pub(super) sph: usize,
+    pub(super) ext: usize,
 }
 
 impl LeafCounts {
@@ -62,7 +62,7 @@ impl LeafCounts {
     }
 
     #[inline(always)]
-    fn of(meta: u32) -> LeafCounts {
+    pub(super) fn of(meta: u32) -> LeafCounts {
         LeafCounts {
             tri: (meta & 0xff) as usize,
             sph: ((meta >> 8) & 0xff) as usize,
@@ -156,7 +156,7 @@ impl LeafPrim {
 const MERGED: u32 = 5;
 
 /// Children per node.
-const WIDTH: usize = 8;
+pub(super) const WIDTH: usize = 8;
 
 /// Eight child boxes as structure of arrays, each plane in two halves of four (one SSE register
 /// each): 256 bytes, four cache lines, fetched together.
@@ -167,11 +167,11 @@ const WIDTH: usize = 8;
 /// [`LeafCounts`]). Empty slots have inverted boxes.
 #[derive(Clone, Copy, Debug)]
 #[repr(C, align(64))]
-struct Node8 {
-    min: [[Vec4; 2]; 3],
-    max: [[Vec4; 2]; 3],
-    child: [u32; WIDTH],
-    meta: [u32; WIDTH],
+pub(super) struct Node8 {
+    pub(super) min: [[Vec4; 2]; 3],
+    pub(super) max: [[Vec4; 2]; 3],
+    pub(super) child: [u32; WIDTH],
+    pub(super) meta: [u32; WIDTH],
 }
 
 impl Node8 {
@@ -193,7 +193,7 @@ impl Node8 {
 /// The BVH and its primitives in leaf order.
 #[derive(Clone, Debug)]
 pub(crate) struct Bvh {
-    nodes: Vec<Node8>,
+    pub(super) nodes: Vec<Node8>,
     prims: Vec<LeafPrim>,
     /// Indices into `normal_pool` of each leaf slot's vertex normals (`NO_NORMALS` where a
     /// primitive has none); empty when no triangle has any.
@@ -201,7 +201,9 @@ pub(crate) struct Bvh {
     /// Vertex normals, shared by the faces of a mesh (zero ones shade as no normals).
     normal_pool: Vec<Vec3>,
     /// Largest stack the traversal can need (`WIDTH - 1` per level + 1).
-    stack_need: usize,
+    pub(super) stack_need: usize,
+    /// The largest coordinate magnitude of the root box (what the box padding is relative to).
+    pub(super) magnitude: Real,
 }
 
 /// Per-ray data of the node test, computed once per ray.
@@ -235,7 +237,7 @@ impl BoxRay {
     /// Conservative ray/child-boxes test: bit i of the mask is set when child i may be crossed
     /// within `[0, t_max]`; also returns the (lower-bound) entry distances.
     #[inline(always)]
-    fn test(&self, n: &Node8, t_max: Real) -> (u32, [Real; WIDTH]) {
+    pub(super) fn test(&self, n: &Node8, t_max: Real) -> (u32, [Real; WIDTH]) {
         let (lo, t_lo) = self.test_half(n, 0, t_max);
         let (hi, t_hi) = self.test_half(n, 1, t_max);
         let mut t_near = [0.0; WIDTH];
@@ -489,6 +491,7 @@ impl Bvh {
             normals: leaf_normals,
             normal_pool,
             stack_need: (WIDTH - 1) * depth + 1,
+            magnitude: magnitude.max_element() as Real,
         })
     }
 
@@ -583,7 +586,7 @@ impl Bvh {
     }
 
     #[inline(always)]
-    fn leaf_closest(
+    pub(super) fn leaf_closest(
         &self,
         first: u32,
         meta: u32,
@@ -678,28 +681,9 @@ impl Bvh {
                     len += 1;
                     continue;
                 }
-                let first = node.child[slot] as usize;
-                let n = LeafCounts::of(meta);
-                for (k, p) in self.prims[first..first + n.tri].iter().enumerate() {
-                    if p.blocks(false, r, t_max, skip) {
-                        return (first + k) as u32;
-                    }
-                }
-                if n.sph > 0 {
-                    let at = first + n.tri;
-                    for (k, p) in self.prims[at..at + n.sph].iter().enumerate() {
-                        if p.blocks(true, r, t_max, skip) {
-                            return (at + k) as u32 | SPHERE_SLOT;
-                        }
-                    }
-                }
-                if n.ext > 0 {
-                    let at = first + n.tri + n.sph;
-                    for (k, p) in self.prims[at..at + n.ext].iter().enumerate() {
-                        if p.id != skip && external(p.id) < t_max {
-                            return (at + k) as u32 | EXTERNAL_SLOT;
-                        }
-                    }
+                let found = self.leaf_any(node.child[slot], meta, r, t_max, skip, external);
+                if found != NO_SLOT {
+                    return found;
                 }
             }
             if len == 0 {
@@ -708,6 +692,45 @@ impl Bvh {
             len -= 1;
             current = stack[len].0;
         }
+    }
+
+    /// The any-hit test of one leaf (`first`, `meta` as a node holds them): the slot of its
+    /// first primitive other than `skip` hit with t < t_max (flagged as [`Bvh::any`] flags
+    /// it), or `NO_SLOT`.
+    #[inline(always)]
+    pub(super) fn leaf_any(
+        &self,
+        first: u32,
+        meta: u32,
+        r: &PreparedRay,
+        t_max: Real,
+        skip: PrimId,
+        external: &impl Fn(PrimId) -> Real,
+    ) -> u32 {
+        let first = first as usize;
+        let n = LeafCounts::of(meta);
+        for (k, p) in self.prims[first..first + n.tri].iter().enumerate() {
+            if p.blocks(false, r, t_max, skip) {
+                return (first + k) as u32;
+            }
+        }
+        if n.sph > 0 {
+            let at = first + n.tri;
+            for (k, p) in self.prims[at..at + n.sph].iter().enumerate() {
+                if p.blocks(true, r, t_max, skip) {
+                    return (at + k) as u32 | SPHERE_SLOT;
+                }
+            }
+        }
+        if n.ext > 0 {
+            let at = first + n.tri + n.sph;
+            for (k, p) in self.prims[at..at + n.ext].iter().enumerate() {
+                if p.id != skip && external(p.id) < t_max {
+                    return (at + k) as u32 | EXTERNAL_SLOT;
+                }
+            }
+        }
+        NO_SLOT
     }
 
     /// The primitive in leaf slot `slot`.

@@ -375,12 +375,12 @@ static NEXT_BUILD: AtomicU64 = AtomicU64::new(1);
 pub struct Geometry {
     prims: Vec<Prim>,
     /// Infinite planes cannot be bounded, so they are tested in a loop beside the BVH.
-    planes: Vec<(Plane, PrimId)>,
+    pub(super) planes: Vec<(Plane, PrimId)>,
     /// Ellipsoids: the BVH bounds them as external primitives (by PrimId), their data is here.
     ellipsoids: Vec<(Ellipsoid, PrimId)>,
-    bvh: Option<Bvh>,
+    pub(super) bvh: Option<Bvh>,
     /// This build's number (clones share it, and their contents): what hints are checked against.
-    build: u64,
+    pub(super) build: u64,
     times: BuildTimes,
 }
 
@@ -425,10 +425,10 @@ fn offset_ray_origin(p: Vec3, error: Vec3, n: Vec3, dir: Vec3) -> Vec3 {
 }
 
 /// A shadow ray ready to test: prepared ray, shortened t_max, primitive to ignore.
-struct ShadowRay {
-    r: PreparedRay,
-    t_max: Real,
-    skip: PrimId,
+pub(super) struct ShadowRay {
+    pub(super) r: PreparedRay,
+    pub(super) t_max: Real,
+    pub(super) skip: PrimId,
 }
 
 impl Geometry {
@@ -492,7 +492,7 @@ impl Geometry {
     /// Distance to the BVH's external primitive `id` (an ellipsoid), +inf on a miss: the
     /// brute-force test by PrimId, so both paths agree bit for bit.
     #[inline]
-    fn external_t(&self, id: PrimId, r: &PreparedRay) -> Real {
+    pub(super) fn external_t(&self, id: PrimId, r: &PreparedRay) -> Real {
         self.prims
             .get(id as usize)
             .map_or(Real::INFINITY, |prim| self.prim_t(prim, r))
@@ -524,7 +524,7 @@ impl Geometry {
 
     /// The hit record of the winner, if any.
     #[inline]
-    fn finish(&self, r: &PreparedRay, best: Best) -> Option<Hit> {
+    pub(super) fn finish(&self, r: &PreparedRay, best: Best) -> Option<Hit> {
         if best.id == NO_PRIM {
             return None;
         }
@@ -597,7 +597,7 @@ impl Geometry {
         self.any_hit_brute_force(&s)
     }
 
-    fn any_hit(&self, s: &ShadowRay, hint: &mut OccluderHint) -> bool {
+    pub(super) fn any_hit(&self, s: &ShadowRay, hint: &mut OccluderHint) -> bool {
         for (p, id) in &self.planes {
             if *id != s.skip && plane_t(&s.r, p.point, p.normal) < s.t_max {
                 return true;
@@ -640,7 +640,13 @@ impl Geometry {
     }
 
     #[inline]
-    fn shadow_ray(&self, from: &Hit, dir: Vec3, t_max: Real, skip_self: bool) -> Option<ShadowRay> {
+    pub(super) fn shadow_ray(
+        &self,
+        from: &Hit,
+        dir: Vec3,
+        t_max: Real,
+        skip_self: bool,
+    ) -> Option<ShadowRay> {
         if !(t_max > 0.0) {
             return None;
         }

@@ -10,7 +10,7 @@ use crate::{
 
 /// Integer-cornered boxes (12 triangles each): their faces lie on integer planes, which the
 /// in-plane rays below run along exactly.
-fn box_mesh(lo: Vec3, hi: Vec3) -> TriangleMesh {
+pub(super) fn box_mesh(lo: Vec3, hi: Vec3) -> TriangleMesh {
     let p = |x: bool, y: bool, z: bool| {
         Vec3::new(
             if x { hi.x } else { lo.x },
@@ -43,7 +43,7 @@ fn box_mesh(lo: Vec3, hi: Vec3) -> TriangleMesh {
 /// A scene of random triangles, spheres, ellipsoids, boxes and planes placed by `xf`; also the
 /// boxes (in scene coordinates) and points on or just off the ellipsoids' surfaces (in the
 /// world) for rays to aim at.
-fn random_scene(
+pub(super) fn random_scene(
     rng: &mut Rng,
     xf: Affine3A,
     scale: f32,
@@ -131,7 +131,7 @@ fn random_scene(
 }
 
 /// Rays of many kinds in scene coordinates (before `xf`).
-fn rays(rng: &mut Rng, boxes: &[(Vec3, Vec3)]) -> Vec<Ray> {
+pub(super) fn rays(rng: &mut Rng, boxes: &[(Vec3, Vec3)]) -> Vec<Ray> {
     let mut rays = Vec::new();
     let axes = [Vec3::X, Vec3::Y, Vec3::Z];
     for _ in 0..3000 {

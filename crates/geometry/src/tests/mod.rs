@@ -3,6 +3,7 @@
 mod bvh_vs_brute;
 mod camera;
 mod normals;
+mod packets;
 mod shadows;
 mod shapes;
 mod watertight;
