@@ -31,7 +31,7 @@ pub mod systems;
 
 pub use frame::{Frame, RowFrame};
 pub use materials::{RenderLights, RenderMaterials};
-pub use pass::{run_pass, run_pass_rows, Precision, RenderOptions, RenderStats};
+pub use pass::{run_pass, run_pass_rows, set_packet_tiles, Precision, RenderOptions, RenderStats};
 pub use probe::{probe, LightProbe, Probe};
 pub use single::{
     render_frame, render_pass, render_rows, shade_pixel, trace, trace_observed, LightEval,

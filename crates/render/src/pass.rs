@@ -74,6 +74,21 @@ impl Progress {
     }
 }
 
+/// Whether the beauty pass traces its centre samples tile by tile as packets (see
+/// [`set_packet_tiles`]).
+static PACKET_TILES: AtomicBool = AtomicBool::new(true);
+
+/// Turns the packet tracing of the beauty pass's centre samples on (the default) or off, for
+/// comparisons: the image is the same bit for bit either way, only the time differs.
+pub fn set_packet_tiles(on: bool) {
+    PACKET_TILES.store(on, Ordering::Relaxed);
+}
+
+/// Whether the beauty pass traces tiles as packets.
+pub(crate) fn packet_tiles() -> bool {
+    PACKET_TILES.load(Ordering::Relaxed)
+}
+
 /// Rows of one parallel work item (a band): 135 bands for 1080p keep two threads balanced.
 const BAND_ROWS: usize = 8;
 /// Width of the tiles a band is traced in (8x8 pixels).
@@ -125,6 +140,23 @@ where
     run_over(width, rows.len(), |r| rows[r], options, progress, per_pixel)
 }
 
+/// A tile of a band: columns `x0..x1` of the image rows `rows[..n_rows]`, which the tile
+/// closure of [`run_pass_tiles`] fills row by row (`(x1 - x0) · n_rows` values).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Tile {
+    /// First column.
+    pub x0: u32,
+    /// One past the last column.
+    pub x1: u32,
+    /// The image rows of the tile, top first.
+    pub rows: [u32; BAND_ROWS],
+    /// How many of `rows` the tile has.
+    pub n_rows: usize,
+}
+
+/// Most pixels of a [`Tile`].
+pub(crate) const TILE_PIXELS: usize = BAND_ROWS * TILE_WIDTH;
+
 /// The parallel loop: `count` rows of `width` pixels, the `r`-th being image row `row_of(r)`.
 fn run_over<T, F, R>(
     width: u32,
@@ -139,7 +171,81 @@ where
     F: Fn(u32, u32, &mut RenderStats) -> T + Sync,
     R: Fn(usize) -> u32 + Sync,
 {
-    let (w, h) = (width as usize, count);
+    let w = width as usize;
+    run_bands(w, count, options, progress, |r0, band, stats| {
+        let rows = band.len() / w;
+        // Tile by tile across the band: neighbouring rays in both directions run one
+        // after another, so the BVH nodes and triangles they visit stay in cache.
+        for x0 in (0..w).step_by(TILE_WIDTH) {
+            for r in 0..rows {
+                let j = row_of(r0 + r);
+                let row = &mut band[r * w..(r + 1) * w];
+                for (i, px) in row.iter_mut().enumerate().skip(x0).take(TILE_WIDTH) {
+                    *px = per_pixel(i as u32, j, stats);
+                }
+            }
+        }
+    })
+}
+
+/// [`run_pass`] with a closure per tile of up to 8x8 pixels instead of per pixel: the tiles
+/// are those [`run_pass`] visits, in the same order, and `per_tile(tile, stats, values)`
+/// writes the tile's values row by row into `values`.
+pub(crate) fn run_pass_tiles<T, F>(
+    width: u32,
+    rows: &[u32],
+    options: &RenderOptions,
+    progress: Option<&Progress>,
+    per_tile: F,
+) -> (Vec<T>, RenderStats)
+where
+    T: Send + Default,
+    F: Fn(&Tile, &mut RenderStats, &mut [T]) + Sync,
+{
+    let w = width as usize;
+    run_bands(w, rows.len(), options, progress, |r0, band, stats| {
+        let n_rows = band.len() / w;
+        let mut tile = Tile {
+            x0: 0,
+            x1: 0,
+            rows: [0; BAND_ROWS],
+            n_rows,
+        };
+        for (r, j) in tile.rows.iter_mut().enumerate().take(n_rows) {
+            *j = rows[r0 + r];
+        }
+        let mut values: Vec<T> = std::iter::repeat_with(T::default)
+            .take(TILE_PIXELS)
+            .collect();
+        for x0 in (0..w).step_by(TILE_WIDTH) {
+            let x1 = (x0 + TILE_WIDTH).min(w);
+            (tile.x0, tile.x1) = (x0 as u32, x1 as u32);
+            let tw = x1 - x0;
+            per_tile(&tile, stats, &mut values[..tw * n_rows]);
+            for r in 0..n_rows {
+                let row = &mut band[r * w + x0..r * w + x1];
+                for (px, v) in row.iter_mut().zip(&mut values[r * tw..(r + 1) * tw]) {
+                    *px = std::mem::take(v);
+                }
+            }
+        }
+    })
+}
+
+/// The bands of the parallel loop: `count` rows of `w` pixels in bands of [`BAND_ROWS`], each
+/// filled by `band_fn(first row, band, stats)`.
+fn run_bands<T, B>(
+    w: usize,
+    count: usize,
+    options: &RenderOptions,
+    progress: Option<&Progress>,
+    band_fn: B,
+) -> (Vec<T>, RenderStats)
+where
+    T: Send + Default,
+    B: Fn(usize, &mut [T], &mut RenderStats) + Sync,
+{
+    let h = count;
     let pass = || {
         // Written in place: the image is the only pixel buffer (no per-row vectors to join).
         let mut pixels: Vec<T> = lumen_pages::vec_with_capacity(w * h);
@@ -155,21 +261,10 @@ where
                 if progress.is_some_and(Progress::cancelled) {
                     return stats;
                 }
-                let rows = band.len() / w;
-                let r0 = band_index * BAND_ROWS;
-                // Tile by tile across the band: neighbouring rays in both directions run one
-                // after another, so the BVH nodes and triangles they visit stay in cache.
-                for x0 in (0..w).step_by(TILE_WIDTH) {
-                    for r in 0..rows {
-                        let j = row_of(r0 + r);
-                        let row = &mut band[r * w..(r + 1) * w];
-                        for (i, px) in row.iter_mut().enumerate().skip(x0).take(TILE_WIDTH) {
-                            *px = per_pixel(i as u32, j, &mut stats);
-                        }
-                    }
-                }
+                band_fn(band_index * BAND_ROWS, band, &mut stats);
                 if let Some(p) = progress {
-                    p.rows_done.fetch_add(rows as u64, Ordering::Relaxed);
+                    p.rows_done
+                        .fetch_add((band.len() / w) as u64, Ordering::Relaxed);
                 }
                 stats
             })

@@ -357,6 +357,10 @@ fn child(scene: &Path, args: &Args) -> Result<String, String> {
         .file_stem()
         .map_or("scene".into(), |s| s.to_string_lossy().into_owned());
     let out = scene.with_extension("png");
+    // For same-binary comparisons: the beauty pass pixel by pixel instead of in packets.
+    if std::env::var_os("LUMEN_BENCH_NO_PACKETS").is_some() {
+        lumen_render::set_packet_tiles(false);
+    }
     let mut f = Figures {
         scene: name,
         runs: args.runs,

@@ -639,7 +639,7 @@ impl Geometry {
             .is_some_and(|s| self.any_hit(&s, &mut OccluderHint::default()))
     }
 
-    #[inline]
+    #[inline(always)]
     pub(super) fn shadow_ray(
         &self,
         from: &Hit,

@@ -67,14 +67,21 @@ impl ShadowOrigins {
     pub fn add(&mut self, hit: &Hit) {
         // `offset_ray_origin` moves the point by `|n| · error` along ±n, rounds, then one ulp.
         let w = hit.geometric_normal.abs().dot(hit.error);
-        let slack = w * (1.0 + 8.0 * Real::EPSILON)
-            + hit.point.abs().max_element() * (4.0 * Real::EPSILON)
-            + 4.0 * Real::MIN_POSITIVE;
+        let slack = origin_slack(w, hit.point);
         self.finite &= hit.point.is_finite() && slack.is_finite();
         self.lo = self.lo.min(hit.point - Vec3::splat(slack));
         self.hi = self.hi.max(hit.point + Vec3::splat(slack));
         self.reach = self.reach.max(w);
     }
+}
+
+/// How far (per axis) `offset_ray_origin` can move `point` for an offset of `w = |n| · error`
+/// along the unit normal: `w` itself, its rounding and the one ulp step.
+#[inline(always)]
+fn origin_slack(w: Real, point: Vec3) -> Real {
+    w * (1.0 + 8.0 * Real::EPSILON)
+        + point.abs().max_element() * (4.0 * Real::EPSILON)
+        + 4.0 * Real::MIN_POSITIVE
 }
 
 /// Where the shadow rays of a packet go.
@@ -97,6 +104,12 @@ pub struct ShadowPacket {
     /// Where the segments end (a box around the light), unless `dir` is set.
     end_lo: Vec3,
     end_hi: Vec3,
+    /// `end_lo..end_hi` shrunk by half its slack: where `point + t_max · dir` of a hit's own
+    /// ray must end for [`ShadowPacket::admits_hit`].
+    inner_lo: Vec3,
+    inner_hi: Vec3,
+    /// The largest offset along the normal of the hits gathered.
+    reach: Real,
     /// The one direction of rays to infinity.
     dir: Option<Vec3>,
     /// Leaves (first primitive, meta) the volume may touch.
@@ -112,6 +125,9 @@ impl Default for ShadowPacket {
             hi: Vec3::ZERO,
             end_lo: Vec3::ZERO,
             end_hi: Vec3::ZERO,
+            inner_lo: Vec3::ZERO,
+            inner_hi: Vec3::ZERO,
+            reach: 0.0,
             dir: None,
             count: 0,
             leaves: [(0, 0); MAX_LEAVES],
@@ -136,6 +152,29 @@ impl ShadowPacket {
         }
     }
 
+    /// Whether the shadow ray that [`Geometry::shadow_ray`] makes from `from` along `dir` to
+    /// `t_max` lies in the packet's volume, judged without making it: its origin is within the
+    /// slack [`ShadowOrigins::add`] gives `from.point`, so in the origins' box when that slack
+    /// is; it ends within `2 · |n| · error` (the offset, twice) and a few ulps of
+    /// `from.point + t_max · dir`, so in the end box when that point is in the box shrunk by
+    /// half its slack.
+    #[inline]
+    fn admits_hit(&self, from: &Hit, dir: Vec3, t_max: Real) -> bool {
+        let w = from.geometric_normal.abs().dot(from.error);
+        let slack = Vec3::splat(origin_slack(w, from.point));
+        let inside = (from.point - slack).cmpge(self.lo) & (from.point + slack).cmple(self.hi);
+        if !(inside.all() && w <= self.reach) {
+            return false;
+        }
+        match self.dir {
+            Some(d) => dir == d && t_max == Real::INFINITY,
+            None => {
+                let e = from.point + t_max * dir;
+                e.cmpge(self.inner_lo).all() && e.cmple(self.inner_hi).all()
+            }
+        }
+    }
+
     /// Whether this packet names leaves of a geometry (so its lanes may use them).
     pub fn is_used(&self) -> bool {
         self.build != 0
@@ -143,10 +182,18 @@ impl ShadowPacket {
 
     /// Whether the shadow ray of `from` along `dir` to `t_max` is answered from the packet.
     #[cfg(test)]
+    ///
+    /// Also checks that a ray [`ShadowPacket::admits_hit`] admits by its hit alone is in the
+    /// volume.
     pub(crate) fn answers(&self, g: &Geometry, from: &Hit, dir: Vec3, t_max: Real) -> bool {
-        self.build == g.build
-            && g.shadow_ray(from, dir, t_max, true)
-                .is_some_and(|s| self.admits(&s))
+        let ray = g.shadow_ray(from, dir, t_max, true);
+        let real = self.build == g.build && ray.as_ref().is_some_and(|s| self.admits(s));
+        let by_hit = self.build == g.build && self.admits_hit(from, dir, t_max);
+        assert!(
+            !by_hit || real || ray.is_none(),
+            "admitted by its hit, yet its ray leaves the volume: {from:?} {dir} {t_max}"
+        );
+        real
     }
 }
 
@@ -161,15 +208,23 @@ struct Sweep {
     margin: Real,
 }
 
-/// `x` moved away from zero, or towards it, by a few ulps (covers one division's rounding).
+/// `x` moved up, or down, by a few ulps (covers one division's rounding; infinities stay).
 #[inline(always)]
 fn up(x: Real) -> Real {
-    x + x.abs() * (4.0 * Real::EPSILON)
+    x * if x > 0.0 {
+        1.0 + 4.0 * Real::EPSILON
+    } else {
+        1.0 - 4.0 * Real::EPSILON
+    }
 }
 
 #[inline(always)]
 fn down(x: Real) -> Real {
-    x - x.abs() * (4.0 * Real::EPSILON)
+    x * if x > 0.0 {
+        1.0 - 4.0 * Real::EPSILON
+    } else {
+        1.0 + 4.0 * Real::EPSILON
+    }
 }
 
 impl Sweep {
@@ -470,6 +525,8 @@ impl Geometry {
                 let mag = magnitude.max(light.abs().max_element());
                 let e = Vec3::splat(4.0 * origins.reach + 64.0 * Real::EPSILON * mag);
                 (p.end_lo, p.end_hi) = (light - e, light + e);
+                let half = Vec3::splat(2.0 * origins.reach + 32.0 * Real::EPSILON * mag);
+                (p.inner_lo, p.inner_hi) = (light - half, light + half);
                 Sweep {
                     a: lo,
                     b: p.end_lo - lo,
@@ -497,6 +554,7 @@ impl Geometry {
         match bvh.leaves_meeting(&sweep, &mut p.leaves) {
             Some(count) => {
                 (p.build, p.lo, p.hi, p.count) = (self.build, lo, hi, count);
+                p.reach = origins.reach;
                 p
             }
             None => ShadowPacket::default(),
@@ -517,6 +575,17 @@ impl Geometry {
     ) -> bool {
         if packet.build != self.build {
             return self.occluded_hinted(from, dir, t_max, hint);
+        }
+        // No primitive of the BVH meets the volume, and the only plane (if any) is the surface
+        // the ray leaves, which it never tests: a ray in the volume meets nothing. This is the
+        // usual case, answered without making the ray.
+        let only_own_plane = match self.planes.as_slice() {
+            [] => true,
+            [(_, id)] => *id == from.prim,
+            _ => false,
+        };
+        if packet.count == 0 && only_own_plane && packet.admits_hit(from, dir, t_max) {
+            return false;
         }
         let Some(s) = self.shadow_ray(from, dir, t_max, true) else {
             return false;

@@ -95,6 +95,7 @@ fn check_shadows(
         occluded += want as usize;
         // A ray the packet was not made for: another direction and length.
         let (dir, t_max) = (rng.unit(), rng.range(0.0, 30.0));
+        packet.answers(g, h, dir, t_max);
         let other = g.occluded_in(&packet, h, dir, t_max, &mut hint);
         assert_eq!(other, g.occluded(h, dir, t_max), "stray lane from {h:?}");
     }
@@ -205,4 +206,53 @@ fn sparse_scene(rng: &mut Rng, boxes: &[(Vec3, Vec3)], xf: Affine3A, scale: f32)
         Vec3::Y,
     ));
     b.build()
+}
+
+/// lumen-bench's `lights_64` in small: a floor, a row of spheres, tiles of floor and sphere
+/// hits, point lights above. Every lane must be answered from its packet (none falls back to
+/// the single-ray path), with the single-ray answer.
+#[test]
+fn shadow_packets_answer_every_lane_of_a_lit_floor() {
+    let mut b = GeometryBuilder::new();
+    b.plane(Plane::new(Vec3::ZERO, Vec3::Y));
+    for i in 0..5 {
+        b.sphere(Sphere::new(
+            Vec3::new((i as f32 - 2.0) * 2.8, 0.5, 0.0),
+            0.5,
+        ));
+    }
+    let g = b.build();
+    let mut rng = Rng::new(5);
+    let eye = Vec3::new(0.0, 10.5, 17.5);
+    let (mut answered, mut total, mut shadowed) = (0, 0, 0);
+    for k in 0..400 {
+        let aim = if k % 2 == 0 {
+            rng.vec_in_box(Vec3::new(-8.0, 0.0, -8.0), Vec3::new(8.0, 0.0, 8.0))
+        } else {
+            Vec3::new(rng.int(-2, 2) as f32 * 2.8, 0.5, 0.0) + rng.unit() * 0.6
+        };
+        let rays = coherent(&mut rng, eye, aim, 0.003);
+        let hits: Vec<Hit> = rays.iter().filter_map(|r| g.intersect(r)).collect();
+        let light = rng.vec_in_box(Vec3::new(-7.0, 3.0, -7.0), Vec3::new(7.0, 3.0, 7.0));
+        let mut origins = ShadowOrigins::default();
+        for h in &hits {
+            origins.add(h);
+        }
+        let p = g.shadow_packet(&origins, ShadowTarget::Point(light));
+        let mut hint = OccluderHint::default();
+        for h in &hits {
+            let delta = h.point - light;
+            let d = delta.length();
+            let dir = -(delta / d);
+            total += 1;
+            answered += p.answers(&g, h, dir, d) as usize;
+            let want = g.occluded(h, dir, d);
+            assert_eq!(g.occluded_in(&p, h, dir, d, &mut hint), want);
+            shadowed += want as usize;
+        }
+    }
+    assert!(
+        answered == total && shadowed > 100,
+        "{answered} of {total}, {shadowed}"
+    );
 }

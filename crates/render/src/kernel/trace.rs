@@ -8,11 +8,16 @@
 use std::cell::Cell;
 
 use super::data::SceneView;
-use super::geometry::{Hit, OccluderHint, Ray};
-use super::shading::{face_forward, light_terms, reflect, shade, LightSample, LightTerms, Terms};
+use super::geometry::{Hit, OccluderHint, Ray, ShadowOrigins, ShadowPacket, ShadowTarget};
+use super::shading::{
+    face_forward, light_terms, reflect, shade, Light, LightSample, LightTerms, Terms,
+};
 use super::{to_f32, Real, Vec3};
 use crate::frame::Frame;
-use crate::pass::{run_pass, run_pass_rows, Progress, RenderOptions, RenderStats};
+use crate::pass::{
+    packet_tiles, run_pass, run_pass_rows, run_pass_tiles, Progress, RenderOptions, RenderStats,
+    Tile, TILE_PIXELS,
+};
 use crate::sampling::{differs, needs_more, offsets, Sampling};
 
 /// Everything the pass found along one camera ray (the default is a miss on a black background).
@@ -68,6 +73,9 @@ thread_local! {
     /// which is then found without a search. Hints only save time; the answers do not depend on
     /// them.
     static OCCLUDERS: Cell<Vec<OccluderHint>> = const { Cell::new(Vec::new()) };
+    /// Each thread's shadow packets of the tile it shades, one per light (kept from tile to
+    /// tile so that no tile allocates).
+    static PACKETS: Cell<Vec<ShadowPacket>> = const { Cell::new(Vec::new()) };
 }
 
 /// Traces one camera ray and computes the luminance where it lands.
@@ -83,10 +91,25 @@ pub fn trace_observed(
     view: &SceneView<'_>,
     ray: &Ray,
     stats: &mut RenderStats,
+    observe: impl FnMut(&LightEval),
+) -> PixelTrace {
+    let hit = view.geometry.geometry.intersect(ray);
+    shade_traced(view, ray, hit, None, stats, observe)
+}
+
+/// [`trace_observed`] for a camera ray whose nearest hit is known, with each light's shadow
+/// packet of the ray's tile if there are any (the same answers, found faster).
+#[inline(always)]
+fn shade_traced(
+    view: &SceneView<'_>,
+    ray: &Ray,
+    hit: Option<Hit>,
+    packets: Option<&[ShadowPacket]>,
+    stats: &mut RenderStats,
     mut observe: impl FnMut(&LightEval),
 ) -> PixelTrace {
     stats.primary_rays += 1;
-    let Some(hit) = view.geometry.geometry.intersect(ray) else {
+    let Some(hit) = hit else {
         return PixelTrace {
             value: view.camera.background,
             ..PixelTrace::default()
@@ -119,12 +142,12 @@ pub fn trace_observed(
             } else {
                 stats.shadow_rays += 1;
                 eval.shadow_ray = true;
-                eval.occluded = view.geometry.geometry.occluded_hinted(
-                    &hit,
-                    -sample.ld,
-                    sample.distance,
-                    &mut hints[index],
-                );
+                let geometry = &view.geometry.geometry;
+                let (dir, hint) = (-sample.ld, &mut hints[index]);
+                eval.occluded = match packets.and_then(|p| p.get(index)) {
+                    Some(p) => geometry.occluded_in(p, &hit, dir, sample.distance, hint),
+                    None => geometry.occluded_hinted(&hit, dir, sample.distance, hint),
+                };
                 occluded_lights += eval.occluded as u32;
             }
         }
@@ -147,6 +170,72 @@ pub fn trace_observed(
 /// The value of pixel column `i`, row `j`.
 pub fn shade_pixel(view: &SceneView<'_>, i: u32, j: u32) -> Vec3 {
     trace(view, &view.camera.camera.pixel_ray(i, j)).value
+}
+
+/// Where the shadow rays towards `light` go.
+fn shadow_target(light: &Light) -> ShadowTarget {
+    match light {
+        Light::Directional(l) => ShadowTarget::Direction(-l.direction),
+        Light::Point(l) => ShadowTarget::Point(l.position),
+        Light::Spot(l) => ShadowTarget::Point(l.position),
+    }
+}
+
+/// The centre samples of one tile, the values [`trace_observed`] gives its pixels: the camera
+/// rays first, then one shadow packet per light for the tile's hits, then each pixel shaded
+/// with its light's packet.
+fn centre_tile(view: &SceneView<'_>, tile: &Tile, stats: &mut RenderStats, out: &mut [glam::Vec3]) {
+    let cam = &view.camera.camera;
+    let geometry = &view.geometry.geometry;
+    let tw = (tile.x1 - tile.x0) as usize;
+    let n = tw * tile.n_rows;
+    let mut rays = [Ray {
+        origin: Vec3::ZERO,
+        dir: Vec3::ZERO,
+    }; TILE_PIXELS];
+    let mut hits = [None; TILE_PIXELS];
+    for (k, ray) in rays[..n].iter_mut().enumerate() {
+        *ray = cam.pixel_ray(tile.x0 + (k % tw) as u32, tile.rows[k / tw]);
+    }
+    let mut origins = ShadowOrigins::default();
+    for (ray, hit) in rays[..n].iter().zip(&mut hits[..n]) {
+        *hit = geometry.intersect(ray);
+        if let Some(h) = hit {
+            origins.add(h);
+        }
+    }
+    let mut packets = PACKETS.take();
+    packets.clear();
+    packets.extend(
+        view.lights
+            .iter()
+            .map(|l| geometry.shadow_packet(&origins, shadow_target(l))),
+    );
+    for k in 0..n {
+        let traced = shade_traced(view, &rays[k], hits[k], Some(&packets), stats, |_| {});
+        out[k] = to_f32(traced.value);
+    }
+    PACKETS.set(packets);
+}
+
+/// The centre samples of the listed image rows, tile by tile as packets when
+/// [`packet_tiles`] is on (pixel by pixel otherwise): the same values either way.
+fn centre_rows(
+    view: &SceneView<'_>,
+    options: &RenderOptions,
+    rows: &[u32],
+    progress: Option<&Progress>,
+) -> (Vec<glam::Vec3>, RenderStats) {
+    let cam = &view.camera.camera;
+    if packet_tiles() {
+        run_pass_tiles(cam.width(), rows, options, progress, |tile, stats, out| {
+            centre_tile(view, tile, stats, out)
+        })
+    } else {
+        run_pass_rows(cam.width(), rows, options, progress, |i, j, stats| {
+            to_f32(trace_observed(view, &cam.pixel_ray(i, j), stats, |_| {}).value)
+        })
+    }
 }
 
 /// Runs `per_pixel(i, j, stats)` for every pixel of the view's camera (column `i`, row `j`),
@@ -173,15 +262,14 @@ pub fn render_frame(
 ) -> (Frame, RenderStats) {
     let cam = &view.camera.camera;
     let (width, height) = (cam.width(), cam.height());
-    let centre = |i, j, stats: &mut RenderStats| {
-        to_f32(trace_observed(view, &cam.pixel_ray(i, j), stats, |_| {}).value)
-    };
+    let all: Vec<u32> = (0..height).collect();
+    let centre = || centre_rows(view, options, &all, progress);
     let (pixels, stats) = match options.sampling {
-        Sampling::Center => render_pass(view, options, progress, centre),
-        Sampling::Stratified(n) if n <= 1 => render_pass(view, options, progress, centre),
+        Sampling::Center => centre(),
+        Sampling::Stratified(n) if n <= 1 => centre(),
         Sampling::Stratified(n) => render_samples(view, options, progress, n, None),
         Sampling::Adaptive { max_spp, threshold } => {
-            let (first, stats) = render_pass(view, options, progress, centre);
+            let (first, stats) = centre();
             let marks = needs_more(&first, width, height, threshold);
             let (refined, more) =
                 render_samples(view, options, progress, max_spp, Some((&marks, &first)));
@@ -238,9 +326,6 @@ pub fn render_rows(
 ) -> (Vec<glam::Vec3>, RenderStats) {
     let cam = &view.camera.camera;
     let (width, height) = (cam.width(), cam.height());
-    let centre = |i, j, stats: &mut RenderStats| {
-        to_f32(trace_observed(view, &cam.pixel_ray(i, j), stats, |_| {}).value)
-    };
     let samples = |n: u32| {
         let cells = offsets(n);
         let scale = 1.0 / cells.len() as Real;
@@ -255,7 +340,7 @@ pub fn render_rows(
     };
     match options.sampling {
         Sampling::Center | Sampling::Stratified(0 | 1) => {
-            run_pass_rows(width, rows, options, progress, centre)
+            centre_rows(view, options, rows, progress)
         }
         Sampling::Stratified(n) => run_pass_rows(width, rows, options, progress, samples(n)),
         Sampling::Adaptive { max_spp, threshold } => {
@@ -272,7 +357,7 @@ pub fn render_rows(
                 .collect();
             halo.sort_unstable();
             halo.dedup();
-            let (first, stats) = run_pass_rows(width, &halo, options, None, centre);
+            let (first, stats) = centre_rows(view, options, &halo, None);
             let w = width as usize;
             let at = |i: u32, j: u32| -> Option<glam::Vec3> {
                 let r = halo.binary_search(&j).ok()?;
