@@ -309,3 +309,55 @@ fn showcase_shows_every_term_and_light() {
         assert!(changed > 2000, "light {e:?} changes only {changed} pixels");
     }
 }
+
+/// The beauty pass in packets (a tile's camera rays, then one shadow packet per light for its
+/// hits) gives the image of the pixel-by-pixel pass bit for bit: every scene of `scenes/` and
+/// `scenes/hard/`, in f32 and f64.
+#[test]
+fn packet_tiles_give_the_pixel_by_pixel_image() {
+    use lumen_render::{Precision, RenderOptions, RenderSettings};
+    let mut paths = Vec::new();
+    for dir in ["scenes", "scenes/hard"] {
+        for entry in std::fs::read_dir(crate::util::root().join(dir)).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().and_then(|e| e.to_str()) == Some("ron") {
+                paths.push(path);
+            }
+        }
+    }
+    paths.sort();
+    let mut compared = 0;
+    for path in &paths {
+        let Ok(desc) = lumen_scene::load(path) else {
+            continue;
+        };
+        for precision in [Precision::F32, Precision::F64] {
+            let mut frames = Vec::new();
+            for packets in [false, true] {
+                let mut world = desc.to_world();
+                world.insert_resource(RenderSettings {
+                    options: RenderOptions {
+                        precision,
+                        ..Default::default()
+                    },
+                });
+                lumen_render::set_packet_tiles(packets);
+                frames.push(render(&mut world));
+                lumen_render::set_packet_tiles(true);
+            }
+            let bits = |f: &lumen_render::Frame| -> Vec<u32> {
+                f.pixels
+                    .iter()
+                    .flat_map(|p| p.to_array().map(f32::to_bits))
+                    .collect()
+            };
+            assert!(
+                bits(&frames[0]) == bits(&frames[1]),
+                "{} in {precision:?}: packets change the image",
+                path.display()
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared >= 40, "{compared} images compared");
+}

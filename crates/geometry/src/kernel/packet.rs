@@ -483,6 +483,7 @@ impl Geometry {
     /// The raw nearest hits (t, PrimId, leaf slot, barycentrics) of up to [`LANES`] rays by the
     /// packet traversal, and of each ray alone by the single-ray traversal.
     #[cfg(test)]
+    #[allow(dead_code)] // used by the f32 tests only
     pub(crate) fn raw_nearest(&self, rays: &[Ray]) -> Vec<[(Real, PrimId, u32, [Real; 3]); 2]> {
         let raw = |b: &Best| (b.t, b.id, b.slot, b.bary);
         let packet = self.nearest_lanes(rays).map(|(_, _, best)| best);
