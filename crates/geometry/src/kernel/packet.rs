@@ -181,10 +181,11 @@ impl ShadowPacket {
     }
 
     /// Whether the shadow ray of `from` along `dir` to `t_max` is answered from the packet.
-    #[cfg(test)]
     ///
     /// Also checks that a ray [`ShadowPacket::admits_hit`] admits by its hit alone is in the
     /// volume.
+    #[cfg(test)]
+    #[allow(dead_code)] // used by the f32 tests only
     pub(crate) fn answers(&self, g: &Geometry, from: &Hit, dir: Vec3, t_max: Real) -> bool {
         let ray = g.shadow_ray(from, dir, t_max, true);
         let real = self.build == g.build && ray.as_ref().is_some_and(|s| self.admits(s));
@@ -432,6 +433,10 @@ impl Bvh {
     }
 }
 
+/// A nearest hit as the traversal leaves it: t, PrimId, leaf slot, barycentrics.
+#[cfg(test)]
+type RawHit = (Real, PrimId, u32, [Real; 3]);
+
 impl Geometry {
     /// [`Geometry::intersect`] of every ray, the same hits bit for bit, traced [`LANES`] at a
     /// time through the BVH together (coherent rays, such as a tile's camera rays, share their
@@ -484,7 +489,7 @@ impl Geometry {
     /// packet traversal, and of each ray alone by the single-ray traversal.
     #[cfg(test)]
     #[allow(dead_code)] // used by the f32 tests only
-    pub(crate) fn raw_nearest(&self, rays: &[Ray]) -> Vec<[(Real, PrimId, u32, [Real; 3]); 2]> {
+    pub(crate) fn raw_nearest(&self, rays: &[Ray]) -> Vec<[RawHit; 2]> {
         let raw = |b: &Best| (b.t, b.id, b.slot, b.bary);
         let packet = self.nearest_lanes(rays).map(|(_, _, best)| best);
         rays.iter()

@@ -128,7 +128,7 @@ fn packets_match_single_rays_at_all_scales_and_offsets() {
             let all: Vec<Ray> = rays(&mut rng, &boxes).into_iter().map(world).collect();
             let mut lanes_hit = 0;
             for packet in all.chunks(LANES) {
-                lanes_hit += check_nearest(&g, packet, &what);
+                lanes_hit += check_nearest(g, packet, &what);
             }
             // Coherent packets from one eye, aimed at box corners and edges, in narrow and wide
             // cones; their hits make the shadow packets, towards point lights (some on box
@@ -149,7 +149,7 @@ fn packets_match_single_rays_at_all_scales_and_offsets() {
                         .into_iter()
                         .map(world)
                         .collect();
-                    lanes_hit += check_nearest(&g, &packet, &what);
+                    lanes_hit += check_nearest(g, &packet, &what);
                     tile.extend(packet.iter().filter_map(|r| g.intersect(r)));
                 }
                 if tile.is_empty() {
@@ -164,7 +164,7 @@ fn packets_match_single_rays_at_all_scales_and_offsets() {
                     _ if k % 2 == 0 => ShadowTarget::Direction(rng.unit()),
                     _ => ShadowTarget::Direction([Vec3::X, -Vec3::Y, Vec3::Z][k % 3]),
                 };
-                let (u, occluded) = check_shadows(&g, &mut rng, &tile, target);
+                let (u, occluded) = check_shadows(g, &mut rng, &tile, target);
                 used += u;
                 shadowed += occluded;
                 lit += tile.len() - occluded;
