@@ -318,7 +318,8 @@ fn file_edits_rebuild_only_what_changed_and_bad_edits_keep_the_last_image() {
         + 1;
     let broken = lit.replace("radius: 0.45", "radius: -1");
     std::fs::write(&s.scene, &broken).unwrap();
-    let bad = s.wait(|st| !st["error"].is_null());
+    // (Written in place, the file may be read half-written first: that error passes.)
+    let bad = s.wait(|st| st["error"].as_str().is_some_and(|e| e.contains("radius")));
     let error = bad["error"].as_str().unwrap();
     let at = format!("scene.ron:{line}:");
     assert!(error.contains(&at) && error.contains("radius"), "{error}");
