@@ -597,11 +597,15 @@ impl Geometry {
         self.any_hit_brute_force(&s)
     }
 
+    /// Whether a plane (other than the one the ray leaves) blocks `s`.
+    pub(super) fn plane_blocks(&self, s: &ShadowRay) -> bool {
+        (self.planes.iter())
+            .any(|(p, id)| *id != s.skip && plane_t(&s.r, p.point, p.normal) < s.t_max)
+    }
+
     pub(super) fn any_hit(&self, s: &ShadowRay, hint: &mut OccluderHint) -> bool {
-        for (p, id) in &self.planes {
-            if *id != s.skip && plane_t(&s.r, p.point, p.normal) < s.t_max {
-                return true;
-            }
+        if self.plane_blocks(s) {
+            return true;
         }
         let Some(bvh) = &self.bvh else {
             return false;

@@ -599,10 +599,8 @@ impl Geometry {
         if !packet.admits(&s) {
             return self.any_hit(&s, hint);
         }
-        for (p, id) in &self.planes {
-            if *id != s.skip && plane_t(&s.r, p.point, p.normal) < s.t_max {
-                return true;
-            }
+        if self.plane_blocks(&s) {
+            return true;
         }
         let Some(bvh) = &self.bvh else {
             return false;
