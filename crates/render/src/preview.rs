@@ -16,7 +16,7 @@ pub const BLOCK: u32 = 4;
 /// Where the render system hands a coarse image of the state it is about to render in full;
 /// while this resource is in the world, every full f32 render is preceded by one.
 #[derive(Resource, Clone)]
-pub struct PreviewSink(pub Arc<dyn Fn(&Frame) + Send + Sync>);
+pub struct PreviewSink(pub Arc<dyn Fn(Frame) + Send + Sync>);
 
 /// The pixel a block of the coarse image is traced through: its centre, within the image.
 pub fn block_centre(block: u32, size: u32) -> u32 {

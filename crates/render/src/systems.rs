@@ -383,7 +383,7 @@ pub fn render(
                 ),
                 None => {
                     if let Some(sink) = &preview {
-                        (sink.0)(&crate::preview::coarse_frame(&view, &options));
+                        (sink.0)(crate::preview::coarse_frame(&view, &options));
                     }
                     Rendered::full(render_frame(&view, &options, rows))
                 }

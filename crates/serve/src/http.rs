@@ -65,11 +65,6 @@ impl Answer {
         headers.extend(self.headers.iter().map(|(k, v)| (*k, v.as_str())));
         request.respond(self.status, &headers, &self.body);
     }
-
-    /// The status code.
-    pub fn status(&self) -> u16 {
-        self.status
-    }
 }
 
 /// The hosts a request may name: loopback names and addresses with the server's port (and

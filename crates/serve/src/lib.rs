@@ -125,7 +125,7 @@ impl Server {
         if let Some(after) = options.preview_after {
             // Weak: the sink lives in the session, which lives in `shared`.
             let weak = Arc::downgrade(&shared);
-            let sink = PreviewSink(Arc::new(move |frame: &lumen_render::Frame| {
+            let sink = PreviewSink(Arc::new(move |frame: lumen_render::Frame| {
                 if let Some(shared) = weak.upgrade() {
                     shared.publish_preview(frame);
                 }

@@ -159,9 +159,9 @@ impl Shared {
     }
 
     /// Keeps a coarse image of the state being rendered and tells the SSE clients.
-    pub fn publish_preview(&self, frame: &Frame) {
+    pub fn publish_preview(&self, frame: Frame) {
         let generation = lock(&self.published).generation + 1;
-        *lock(&self.preview) = Some((generation, Arc::new(frame.clone())));
+        *lock(&self.preview) = Some((generation, Arc::new(frame)));
         let data = format!("{{\"generation\":{generation}}}");
         self.hub.publish("preview", &data);
     }
