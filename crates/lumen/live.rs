@@ -51,7 +51,7 @@ pub struct ServeArgs {
 /// The loader the server calls after each save: the scene's files read anew, but for the
 /// meshes whose files did not change.
 fn loader(path: PathBuf, input: InputArgs) -> Loader {
-    let meshes = lumen_scene::MeshCache::new();
+    let meshes = std::sync::Arc::new(lumen_scene::MeshCache::new());
     Box::new(move || load_live(&path, &input, &meshes).map_err(|e| e.to_string()))
 }
 

@@ -81,7 +81,7 @@ pub fn load_scene_with(path: &Path, input: &InputArgs, frame: i64) -> Result<Sce
 pub fn load_live(
     path: &Path,
     input: &InputArgs,
-    meshes: &lumen_scene::MeshCache,
+    meshes: &std::sync::Arc<lumen_scene::MeshCache>,
 ) -> Result<lumen_serve::Loaded, CliError> {
     let (scene, desc, mut files) = match extension(path).as_deref() {
         Some("rhai") | Some("ray") => {
@@ -103,7 +103,12 @@ pub fn load_live(
         }
     };
     files.extend(lumen_scene::mesh_paths(&scene, path));
-    Ok(lumen_serve::Loaded { scene, desc, files })
+    Ok(lumen_serve::Loaded {
+        scene,
+        desc,
+        files,
+        meshes: std::sync::Arc::clone(meshes),
+    })
 }
 
 /// The text of `path` if it is a readable UTF-8 file within the scene size limit (else

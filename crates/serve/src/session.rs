@@ -2,6 +2,7 @@
 //! incremental renders. Both `lumen serve` and `lumen render --watch` run on it.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use bevy_ecs::world::World;
@@ -23,6 +24,8 @@ pub struct Loaded {
     pub desc: SceneDesc,
     /// Every file the scene was read from (scene, includes, script, meshes), to watch.
     pub files: Vec<PathBuf>,
+    /// The meshes the loader read through, which in-page edits check the scene with too.
+    pub meshes: Arc<MeshCache>,
 }
 
 /// Reads the scene's files anew; the error is the message to show, with `file:line:column`.
@@ -67,8 +70,6 @@ pub struct Session {
     pending: Vec<Timing>,
     /// The world changed since the last finished render.
     stale: bool,
-    /// Meshes for checking edited scenes (the files are not read again for an edit).
-    meshes: MeshCache,
     /// Where coarse images go, and after how slow a full render they are made.
     preview: Option<(Duration, PreviewSink)>,
 }
@@ -94,7 +95,6 @@ impl Session {
             size,
             pending: Vec::new(),
             stale: true,
-            meshes: MeshCache::new(),
             preview: None,
         }
     }
@@ -153,7 +153,7 @@ impl Session {
             return Ok(loaded.desc.clone());
         }
         let scene = edits.apply(&loaded.scene);
-        lumen_scene::check_with(&scene, &self.origin, &self.meshes).map_err(|e| e.to_string())
+        lumen_scene::check_with(&scene, &self.origin, &loaded.meshes).map_err(|e| e.to_string())
     }
 
     fn sync(&mut self, desc: SceneDesc) -> SyncReport {

@@ -25,6 +25,7 @@ fn loaded(text: &str) -> Loaded {
         scene: lumen_scene::format::from_str(text).unwrap(),
         desc: lumen_scene::parse(text, origin).unwrap(),
         files: vec![origin.to_path_buf()],
+        meshes: Default::default(),
     }
 }
 
