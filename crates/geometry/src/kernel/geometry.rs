@@ -455,16 +455,20 @@ impl Geometry {
     /// Ties in t go to the lowest PrimId, so the result does not depend on traversal order.
     pub fn intersect(&self, ray: &Ray) -> Option<Hit> {
         let r = PreparedRay::new(ray.origin, ray.dir)?;
+        let best = self.nearest_best(&r);
+        self.finish(&r, best)
+    }
+
+    /// The nearest primitive along `r`: the planes, then the tree.
+    pub(super) fn nearest_best(&self, r: &PreparedRay) -> Best {
         let mut best = Best::NONE;
         for (p, id) in &self.planes {
-            best.consider(plane_t(&r, p.point, p.normal), *id, NO_SLOT);
+            best.consider(plane_t(r, p.point, p.normal), *id, NO_SLOT);
         }
         if let Some(bvh) = &self.bvh {
-            bvh.closest(&r, &BoxRay::new(&r), &mut best, |id| {
-                self.external_t(id, &r)
-            });
+            bvh.closest(r, &BoxRay::new(r), &mut best, |id| self.external_t(id, r));
         }
-        self.finish(&r, best)
+        best
     }
 
     /// Same as intersect, by testing every primitive (reference for tests).

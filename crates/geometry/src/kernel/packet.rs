@@ -495,18 +495,8 @@ impl Geometry {
         rays.iter()
             .enumerate()
             .map(|(l, ray)| {
-                let single = PreparedRay::new(ray.origin, ray.dir).map_or(Best::NONE, |r| {
-                    let mut best = Best::NONE;
-                    for (p, id) in &self.planes {
-                        best.consider(plane_t(&r, p.point, p.normal), *id, NO_SLOT);
-                    }
-                    if let Some(bvh) = &self.bvh {
-                        bvh.closest(&r, &BoxRay::new(&r), &mut best, |id| {
-                            self.external_t(id, &r)
-                        });
-                    }
-                    best
-                });
+                let single = PreparedRay::new(ray.origin, ray.dir)
+                    .map_or(Best::NONE, |r| self.nearest_best(&r));
                 [raw(&packet.map_or(Best::NONE, |p| p[l])), raw(&single)]
             })
             .collect()
