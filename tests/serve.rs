@@ -27,14 +27,21 @@ fn showcase_text() -> String {
         .replace("height: 360", "height: 90")
 }
 
-/// The PNG `lumen render` writes for the scene `text` (with the showcase's mesh beside it).
-fn cli_png(text: &str) -> Vec<u8> {
+/// A temp folder with `text` as `scene.ron` and the showcase's mesh beside it.
+fn scene_dir(text: &str) -> (tempfile::TempDir, PathBuf) {
     let dir = tempfile::tempdir().unwrap();
     std::fs::create_dir(dir.path().join("meshes")).unwrap();
     let mesh = root().join("scenes/meshes/blob.obj");
     std::fs::copy(mesh, dir.path().join("meshes/blob.obj")).unwrap();
-    let (scene, png) = (dir.path().join("scene.ron"), dir.path().join("out.png"));
+    let scene = dir.path().join("scene.ron");
     std::fs::write(&scene, text).unwrap();
+    (dir, scene)
+}
+
+/// The PNG `lumen render` writes for the scene `text` (with the showcase's mesh beside it).
+fn cli_png(text: &str) -> Vec<u8> {
+    let (dir, scene) = scene_dir(text);
+    let png = dir.path().join("out.png");
     let cli = lumen(&[
         "render",
         scene.to_str().unwrap(),
@@ -60,15 +67,7 @@ impl Served {
 
     /// A server with these further arguments.
     fn start_with(extra: &[&str]) -> Served {
-        let dir = tempfile::tempdir().unwrap();
-        std::fs::create_dir(dir.path().join("meshes")).unwrap();
-        std::fs::copy(
-            root().join("scenes/meshes/blob.obj"),
-            dir.path().join("meshes/blob.obj"),
-        )
-        .unwrap();
-        let scene = dir.path().join("scene.ron");
-        std::fs::write(&scene, showcase_text()).unwrap();
+        let (dir, scene) = scene_dir(&showcase_text());
         Served::start_on(dir, scene, extra)
     }
 
@@ -440,16 +439,8 @@ fn events_deliver_a_state_after_a_file_edit() {
 
 #[test]
 fn render_watch_rewrites_the_image_after_each_save() {
-    let dir = tempfile::tempdir().unwrap();
-    std::fs::create_dir(dir.path().join("meshes")).unwrap();
-    std::fs::copy(
-        root().join("scenes/meshes/blob.obj"),
-        dir.path().join("meshes/blob.obj"),
-    )
-    .unwrap();
-    let scene = dir.path().join("scene.ron");
+    let (dir, scene) = scene_dir(&showcase_text());
     let out = dir.path().join("out.png");
-    std::fs::write(&scene, showcase_text()).unwrap();
     let mut child = crate::util::spawn_watch(&scene, &out, &[]);
     let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
     let first = lines.next().unwrap().unwrap();
