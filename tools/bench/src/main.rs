@@ -120,34 +120,6 @@ fn main() -> ExitCode {
     }
 }
 
-/// The peers' blob scene (`shared/peers/scene.json`, as `to_ron.py` converts it) around our mesh.
-fn blob_ron(mesh: &str) -> String {
-    format!(
-        r#"Scene(
-    camera: (eye: (0, 1.8, 4.6), look_at: (0, 0.95, 0), up: (0, 1, 0), fov_y: 40, width: 1920, height: 1080),
-    ambient: (1, 1, 1),
-    materials: {{
-        "ground": (ambient: (0.035, 0.035, 0.035), diffuse: (0.56, 0.56, 0.56), specular: (0, 0, 0), k_spec: 0.0078125),
-        "blob": (ambient: (0.04, 0.0175, 0.0125), diffuse: (0.64, 0.28, 0.2), specular: (0.3, 0.3, 0.3), k_spec: 0.3125),
-    }},
-    lights: [
-        Directional(direction: (-0.4, -1, -0.3), color: (0.6, 0.6, 0.55)),
-        Point(position: (2.5, 3, 2), color: (0.9, 0.85, 0.8), attenuation: (1, 0, 0.05)),
-        Spot(position: (-3, 4, 1.5), direction: (3, -3, -1.5), color: (0.7, 0.8, 1), attenuation: (1, 0, 0.02), cutoff: 22, drop_off: 0.03125),
-    ],
-    objects: [
-        Mesh(path: "ground.obj", material: "ground"),
-        Mesh(path: "{mesh}", material: "blob", transform: (translate: (0, 1.1, 0))),
-    ],
-)
-"#
-    )
-}
-
-/// The 200 × 200 ground quad of the peers' scene, two triangles.
-const GROUND_OBJ: &str = "v -100 0 -100\nv 100 0 -100\nv 100 0 100\nv -100 0 100\n\
-vn 0 1 0\nvn 0 1 0\nvn 0 1 0\nvn 0 1 0\nf 1//1 4//4 3//3\nf 1//1 3//3 2//2\n";
-
 /// Writes scene `name` (and its mesh) into `dir` unless already there; returns the RON path.
 fn generate(name: &str, dir: &Path) -> Result<PathBuf, String> {
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
@@ -164,7 +136,7 @@ fn generate(name: &str, dir: &Path) -> Result<PathBuf, String> {
         _ => None,
     };
     if let Some(n) = cells {
-        write("ground.obj", GROUND_OBJ)?;
+        write("ground.obj", lumen_tools::blob::GROUND_OBJ)?;
         // The mesh depends on n and the seed only: regenerate only when missing.
         let mesh = format!("blob_n{n}_s12345.obj");
         let path = dir.join(&mesh);
@@ -175,7 +147,10 @@ fn generate(name: &str, dir: &Path) -> Result<PathBuf, String> {
                 .map_err(|e| format!("{}: {e}", tmp.display()))?;
             std::fs::rename(&tmp, &path).map_err(|e| format!("{}: {e}", path.display()))?;
         }
-        write(&format!("{name}.ron"), &blob_ron(&mesh))?;
+        write(
+            &format!("{name}.ron"),
+            &lumen_tools::blob::scene_ron(&mesh, 1920, 1080),
+        )?;
     } else if name == "spheres_10k" || name == "ellipsoids_10k" {
         let mut scene = sphere_field(&SphereField {
             count: 10_000,

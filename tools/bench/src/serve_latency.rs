@@ -104,30 +104,13 @@ fn blob(dir: &Path) -> Result<Case, String> {
         let (positions, faces) = lumen_tools::blob::blob(289, 12345, 0.12);
         lumen_tools::blob::write_obj(&mesh, &positions, &faces).map_err(|e| e.to_string())?;
     }
-    let ground = "v -100 0 -100\nv 100 0 -100\nv 100 0 100\nv -100 0 100\nf 1 4 3\nf 1 3 2\n";
-    std::fs::write(dir.join("ground.obj"), ground).map_err(|e| e.to_string())?;
-    let text = r#"Scene(
-    camera: (eye: (0, 1.8, 4.6), look_at: (0, 0.95, 0), up: (0, 1, 0), fov_y: 40, width: 960, height: 540),
-    ambient: (1, 1, 1),
-    materials: {
-        "ground": (ambient: (0.035, 0.035, 0.035), diffuse: (0.56, 0.56, 0.56), k_spec: 0.0078125),
-        "blob": (ambient: (0.04, 0.0175, 0.0125), diffuse: (0.64, 0.28, 0.2), specular: (0.3, 0.3, 0.3), k_spec: 0.3125),
-    },
-    lights: [
-        Directional(direction: (-0.4, -1, -0.3), color: (0.6, 0.6, 0.55)),
-        Point(position: (2.5, 3, 2), color: (0.9, 0.85, 0.8), attenuation: (1, 0, 0.05)),
-        Spot(position: (-3, 4, 1.5), direction: (3, -3, -1.5), color: (0.7, 0.8, 1), attenuation: (1, 0, 0.02), cutoff: 22, drop_off: 0.03125),
-    ],
-    objects: [
-        Mesh(path: "ground.obj", material: "ground"),
-        Mesh(path: "blob_n289_s12345.obj", material: "blob", transform: (translate: (0, 1.1, 0))),
-    ],
-)
-"#;
+    let ground = dir.join("ground.obj");
+    std::fs::write(ground, lumen_tools::blob::GROUND_OBJ).map_err(|e| e.to_string())?;
+    let text = lumen_tools::blob::scene_ron("blob_n289_s12345.obj", 960, 540);
     Ok(Case {
         name: "blob_1m",
         image: "960x540",
-        text: text.to_string(),
+        text,
         edits: vec![
             Edit {
                 kind: "material",

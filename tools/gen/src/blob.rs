@@ -121,3 +121,42 @@ pub fn write_obj(path: &Path, positions: &[Vec3], faces: &[[u32; 3]]) -> std::io
     }
     out.flush()
 }
+
+/// The peers' blob scene (`shared/peers/scene.json`, as `to_ron.py` converts it) around the OBJ
+/// file `mesh`, at `width` x `height`, with [`GROUND_OBJ`] as `ground.obj` beside it.
+pub fn scene_ron(mesh: &str, width: u32, height: u32) -> String {
+    format!(
+        r#"Scene(
+    camera: (eye: (0, 1.8, 4.6), look_at: (0, 0.95, 0), up: (0, 1, 0), fov_y: 40, width: {width}, height: {height}),
+    ambient: (1, 1, 1),
+    materials: {{
+        "ground": (ambient: (0.035, 0.035, 0.035), diffuse: (0.56, 0.56, 0.56), specular: (0, 0, 0), k_spec: 0.0078125),
+        "blob": (ambient: (0.04, 0.0175, 0.0125), diffuse: (0.64, 0.28, 0.2), specular: (0.3, 0.3, 0.3), k_spec: 0.3125),
+    }},
+    lights: [
+        Directional(direction: (-0.4, -1, -0.3), color: (0.6, 0.6, 0.55)),
+        Point(position: (2.5, 3, 2), color: (0.9, 0.85, 0.8), attenuation: (1, 0, 0.05)),
+        Spot(position: (-3, 4, 1.5), direction: (3, -3, -1.5), color: (0.7, 0.8, 1), attenuation: (1, 0, 0.02), cutoff: 22, drop_off: 0.03125),
+    ],
+    objects: [
+        Mesh(path: "ground.obj", material: "ground"),
+        Mesh(path: "{mesh}", material: "blob", transform: (translate: (0, 1.1, 0))),
+    ],
+)
+"#
+    )
+}
+
+/// The 200 × 200 ground quad of the peers' scene, two triangles.
+pub const GROUND_OBJ: &str = "v -100 0 -100\nv 100 0 -100\nv 100 0 100\nv -100 0 100\n\
+vn 0 1 0\nvn 0 1 0\nvn 0 1 0\nvn 0 1 0\nf 1//1 4//4 3//3\nf 1//1 3//3 2//2\n";
+
+#[cfg(test)]
+mod scene_tests {
+    #[test]
+    fn the_blob_scene_reads_as_ron_at_the_size_asked() {
+        let scene = lumen_scene::format::from_str(&super::scene_ron("m.obj", 960, 540)).unwrap();
+        assert_eq!((scene.camera.width, scene.camera.height), (960, 540));
+        assert_eq!(scene.objects.len(), 2);
+    }
+}
