@@ -41,6 +41,8 @@ fn affine(m: glam::DAffine3) -> geometry::Affine {
 
 #[path = "kernel/data.rs"]
 mod data;
+#[path = "kernel/tile.rs"]
+mod tile;
 #[path = "kernel/trace.rs"]
 mod trace;
 

@@ -15,6 +15,11 @@ mod model;
 
 pub use model::*;
 
+#[path = "lanes.rs"]
+mod lanes;
+
+pub use lanes::*;
+
 /// Widens an f32 material exactly.
 impl From<crate::single::Material> for Material {
     fn from(m: crate::single::Material) -> Self {

@@ -23,4 +23,6 @@ pub mod single;
 pub use single::*;
 
 #[cfg(test)]
+mod lanes_tests;
+#[cfg(test)]
 mod tests;

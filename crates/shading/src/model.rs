@@ -349,6 +349,12 @@ pub fn shade(
         sum.specular += t.specular;
         sum.transmission += t.transmission;
     }
+    shade_sum(m, ambient_light, sum)
+}
+
+/// The luminance terms at a point from the sums of its lights' terms (as [`shade`] adds them).
+#[inline]
+pub fn shade_sum(m: &Material, ambient_light: Rgb, sum: LightTerms) -> Terms {
     Terms {
         emission: m.emission,
         ambient: ambient_light * m.ambient,

@@ -12,3 +12,8 @@ pub type Vec3 = glam::Vec3;
 mod model;
 
 pub use model::*;
+
+#[path = "lanes.rs"]
+mod lanes;
+
+pub use lanes::*;

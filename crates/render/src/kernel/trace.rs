@@ -8,15 +8,13 @@
 use std::cell::Cell;
 
 use super::data::SceneView;
-use super::geometry::{Hit, OccluderHint, Ray, ShadowOrigins, ShadowPacket, ShadowTarget};
-use super::shading::{
-    face_forward, light_terms, reflect, shade, Light, LightSample, LightTerms, Terms,
-};
+use super::geometry::{Hit, OccluderHint, Ray};
+use super::shading::{face_forward, light_terms, reflect, shade, LightSample, LightTerms, Terms};
+use super::tile::centre_tile;
 use super::{to_f32, Real, Vec3};
 use crate::frame::Frame;
 use crate::pass::{
     packet_tiles, run_pass, run_pass_rows, run_pass_tiles, Progress, RenderOptions, RenderStats,
-    Tile, TILE_PIXELS,
 };
 use crate::sampling::{differs, needs_more, offsets, Sampling};
 
@@ -73,9 +71,6 @@ thread_local! {
     /// which is then found without a search. Hints only save time; the answers do not depend on
     /// them.
     static OCCLUDERS: Cell<Vec<OccluderHint>> = const { Cell::new(Vec::new()) };
-    /// Each thread's shadow packets of the tile it shades, one per light (kept from tile to
-    /// tile so that no tile allocates).
-    static PACKETS: Cell<Vec<ShadowPacket>> = const { Cell::new(Vec::new()) };
 }
 
 /// Traces one camera ray and computes the luminance where it lands.
@@ -91,23 +86,9 @@ pub fn trace_observed(
     view: &SceneView<'_>,
     ray: &Ray,
     stats: &mut RenderStats,
-    observe: impl FnMut(&LightEval),
-) -> PixelTrace {
-    let hit = view.geometry.geometry.intersect(ray);
-    shade_traced(view, ray, hit, None, stats, observe)
-}
-
-/// [`trace_observed`] for a camera ray whose nearest hit is known, with each light's shadow
-/// packet of the ray's tile if there are any (the same answers, found faster).
-#[inline(always)]
-fn shade_traced(
-    view: &SceneView<'_>,
-    ray: &Ray,
-    hit: Option<Hit>,
-    packets: Option<&[ShadowPacket]>,
-    stats: &mut RenderStats,
     mut observe: impl FnMut(&LightEval),
 ) -> PixelTrace {
+    let hit = view.geometry.geometry.intersect(ray);
     stats.primary_rays += 1;
     let Some(hit) = hit else {
         return PixelTrace {
@@ -144,10 +125,7 @@ fn shade_traced(
                 eval.shadow_ray = true;
                 let geometry = &view.geometry.geometry;
                 let (dir, hint) = (-sample.ld, &mut hints[index]);
-                eval.occluded = match packets.and_then(|p| p.get(index)) {
-                    Some(p) => geometry.occluded_in(p, &hit, dir, sample.distance, hint),
-                    None => geometry.occluded_hinted(&hit, dir, sample.distance, hint),
-                };
+                eval.occluded = geometry.occluded_hinted(&hit, dir, sample.distance, hint);
                 occluded_lights += eval.occluded as u32;
             }
         }
@@ -170,52 +148,6 @@ fn shade_traced(
 /// The value of pixel column `i`, row `j`.
 pub fn shade_pixel(view: &SceneView<'_>, i: u32, j: u32) -> Vec3 {
     trace(view, &view.camera.camera.pixel_ray(i, j)).value
-}
-
-/// Where the shadow rays towards `light` go.
-fn shadow_target(light: &Light) -> ShadowTarget {
-    match light {
-        Light::Directional(l) => ShadowTarget::Direction(-l.direction),
-        Light::Point(l) => ShadowTarget::Point(l.position),
-        Light::Spot(l) => ShadowTarget::Point(l.position),
-    }
-}
-
-/// The centre samples of one tile, the values [`trace_observed`] gives its pixels: the camera
-/// rays first, then one shadow packet per light for the tile's hits, then each pixel shaded
-/// with its light's packet.
-fn centre_tile(view: &SceneView<'_>, tile: &Tile, stats: &mut RenderStats, out: &mut [glam::Vec3]) {
-    let cam = &view.camera.camera;
-    let geometry = &view.geometry.geometry;
-    let tw = (tile.x1 - tile.x0) as usize;
-    let n = tw * tile.n_rows;
-    let mut rays = [Ray {
-        origin: Vec3::ZERO,
-        dir: Vec3::ZERO,
-    }; TILE_PIXELS];
-    let mut hits = [None; TILE_PIXELS];
-    for (k, ray) in rays[..n].iter_mut().enumerate() {
-        *ray = cam.pixel_ray(tile.x0 + (k % tw) as u32, tile.rows[k / tw]);
-    }
-    let mut origins = ShadowOrigins::default();
-    for (ray, hit) in rays[..n].iter().zip(&mut hits[..n]) {
-        *hit = geometry.intersect(ray);
-        if let Some(h) = hit {
-            origins.add(h);
-        }
-    }
-    let mut packets = PACKETS.take();
-    packets.clear();
-    packets.extend(
-        view.lights
-            .iter()
-            .map(|l| geometry.shadow_packet(&origins, shadow_target(l))),
-    );
-    for k in 0..n {
-        let traced = shade_traced(view, &rays[k], hits[k], Some(&packets), stats, |_| {});
-        out[k] = to_f32(traced.value);
-    }
-    PACKETS.set(packets);
 }
 
 /// The centre samples of the listed image rows, tile by tile as packets when
