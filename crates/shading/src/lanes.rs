@@ -3,9 +3,10 @@
 //! points side by side in SIMD registers.
 //!
 //! The scalar functions of the model are the definition. Every lane performs the IEEE
-//! operations of [`Light::sample`], [`light_terms`] and [`shade`] for its point, in the same
-//! order, so each lane's result is the same bit for bit (`tests.rs` checks it on random and
-//! edge-case inputs). Only `powf`, which has no exact SIMD form, runs lane by lane.
+//! operations of [`Light::sample`], [`light_terms`](super::light_terms) and [`shade`](super::shade) for its point, in the same
+//! order, so each lane's result is the same bit for bit (`lanes_tests.rs` checks it on random
+//! and edge-case inputs). Only `powf`, which has no exact SIMD form, runs lane by lane. The
+//! loops run in AVX2 registers where the CPU has them ([`crate::wide`]).
 
 use super::{pow_pos, shade_sum, Light, LightTerms, Material, Real, Rgb, Terms, Vec3};
 
@@ -147,7 +148,7 @@ impl Surfaces {
 }
 
 /// One light's evaluation at every lane of a batch: the sample and the three terms as if
-/// unoccluded, which is what [`Light::sample`] and [`light_terms`] give each point.
+/// unoccluded, which is what [`Light::sample`] and [`light_terms`](super::light_terms) give each point.
 #[derive(Clone, Debug)]
 pub struct LightLanes {
     /// `ld`.
@@ -206,9 +207,14 @@ impl LightLanes {
 }
 
 impl Light {
-    /// This light at every lane of `s`, into `out`: [`Light::sample`] and [`light_terms`] of
+    /// This light at every lane of `s`, into `out`: [`Light::sample`] and [`light_terms`](super::light_terms) of
     /// each active lane, the same bit for bit.
     pub fn lanes(&self, s: &Surfaces, out: &mut LightLanes) {
+        crate::wide(|| self.lanes_here(s, out))
+    }
+
+    #[inline(always)]
+    fn lanes_here(&self, s: &Surfaces, out: &mut LightLanes) {
         match self {
             Light::Directional(l) => {
                 for k in 0..LANES {
@@ -283,7 +289,7 @@ fn arriving_lanes(
     }
 }
 
-/// `R_D`, `R_S` and `R_T` per lane from the arriving light, as [`light_terms`] computes them;
+/// `R_D`, `R_S` and `R_T` per lane from the arriving light, as [`light_terms`](super::light_terms) computes them;
 /// zero in lanes not sampled.
 #[inline(always)]
 fn terms_lanes(s: &Surfaces, out: &mut LightLanes) {
@@ -330,7 +336,7 @@ fn terms_lanes(s: &Surfaces, out: &mut LightLanes) {
 }
 
 /// The sums `Σ R_D`, `Σ R_S`, `Σ R_T` of the lights that reach each lane, in light order, as
-/// [`shade`] adds them.
+/// [`shade`](super::shade) adds them.
 #[derive(Clone, Debug)]
 pub struct TermSums {
     diffuse: Lanes3,
@@ -354,6 +360,11 @@ impl TermSums {
     /// Where it is not, zero is added instead, which leaves the sum's bits unchanged: a sum
     /// that starts at +0 is never -0, and `x + 0 = x` for every other `x`.
     pub fn add(&mut self, l: &LightLanes, reaches: &[bool; LANES]) {
+        crate::wide(|| self.add_here(l, reaches))
+    }
+
+    #[inline(always)]
+    fn add_here(&mut self, l: &LightLanes, reaches: &[bool; LANES]) {
         for ch in 0..3 {
             let sums = [
                 (self.diffuse.channel_mut(ch), l.diffuse.channel(ch)),
@@ -371,7 +382,7 @@ impl TermSums {
         }
     }
 
-    /// The five terms at lane `k` of material `m` under ambient light `ambient`, as [`shade`]
+    /// The five terms at lane `k` of material `m` under ambient light `ambient`, as [`shade`](super::shade)
     /// gives them from the same lights.
     #[inline]
     pub fn terms(&self, k: usize, m: &Material, ambient: Rgb) -> Terms {

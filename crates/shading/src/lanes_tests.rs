@@ -1,4 +1,5 @@
-//! The model over lanes against the scalar model, bit for bit, in f32 and f64: random points,
+//! The model over lanes against the scalar model, bit for bit, in f32 and f64 and in both
+//! builds of the lanes (AVX2 where the CPU has it, and the baseline): random points,
 //! normals, views, materials and lights, with the edge cases placed on purpose (a point light
 //! at a lane's point, lanes on the spot's cutoff, back faces, zero exponents, inactive lanes).
 
@@ -25,10 +26,11 @@ impl Rng {
 }
 
 macro_rules! lanes_agree {
-    ($name:ident, $m:path) => {
+    ($name:ident, $m:path, $narrow:expr) => {
         #[test]
         fn $name() {
             use $m::*;
+            crate::NARROW.set($narrow);
             let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
             let vec3 = |rng: &mut Rng, r: f64| {
                 Vec3::new(
@@ -156,5 +158,24 @@ macro_rules! lanes_agree {
     };
 }
 
-lanes_agree!(lanes_agree_with_the_scalar_model_in_f32, crate::single);
-lanes_agree!(lanes_agree_with_the_scalar_model_in_f64, crate::double);
+// On a CPU with AVX2 the lanes run in its build unless told otherwise; both builds are checked.
+lanes_agree!(
+    lanes_agree_with_the_scalar_model_in_f32,
+    crate::single,
+    false
+);
+lanes_agree!(
+    lanes_agree_with_the_scalar_model_in_f64,
+    crate::double,
+    false
+);
+lanes_agree!(
+    baseline_lanes_agree_with_the_scalar_model_in_f32,
+    crate::single,
+    true
+);
+lanes_agree!(
+    baseline_lanes_agree_with_the_scalar_model_in_f64,
+    crate::double,
+    true
+);
