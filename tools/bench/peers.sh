@@ -6,8 +6,9 @@
 # missing, generates the peers' meshes, converts the scene to lumen RON with their to_ron.py, then
 # times POV-Ray (bench_pov.py), Embree (bench_embree.py), the `lumen render` process
 # (/usr/bin/time, wall and max RSS) and lumen's phases (lumen-bench --child, same RON).
-# POV-Ray and lumen runs alternate, one of each at a time, so that both see the same load on a
-# shared machine; the table gives each one's median and the median of the run-by-run ratios.
+# POV-Ray's and lumen's processes alternate, one of each at a time, and so do Embree's traces
+# and lumen's phases, so that both sides of a pair see the same load on a shared machine; the
+# table gives each one's median, and below it the median of the pair-by-pair ratios.
 # Output: $WORK/out/peers.jsonl (raw) and $WORK/out/peers.md (the side-by-side table).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
@@ -65,14 +66,33 @@ row["wall_s_all"] = [r["wall_s"] for r in runs]
 row["trace_s_all"] = [r["trace_s"] for r in runs]
 print(json.dumps(row))
 PYEOF
-  $PY bench_embree.py --mesh out/blob_$s.obj --threads 2 --repeats 5 | tee -a "$R"
-  "$BENCH" --child out/blob_$s.ron --runs "$REPEATS" > out/lumen_phases.json
+  # Embree's trace and lumen's phases alternate too, three warm runs of each at a time (each
+  # one's median of its three is one side of a pair).
+  : > out/embree_runs.jsonl; : > out/lumen_phases.json
+  for i in $(seq "$REPEATS"); do
+    $PY bench_embree.py --mesh out/blob_$s.obj --threads 2 --repeats 3 --build-repeats 1 >> out/embree_runs.jsonl
+    "$BENCH" --child out/blob_$s.ron --runs 3 >> out/lumen_phases.json
+  done
+  $PY - out/embree_runs.jsonl <<'PYEOF' | tee -a "$R"
+import json, statistics, sys
+runs = [json.loads(l) for l in open(sys.argv[1]) if l.startswith("{")]
+row = dict(runs[0])
+for k in ("bvh_build_s", "primary_s", "shadow_s", "primary_mrays_s", "shadow_mrays_s", "build_rss_delta_mb"):
+    row[k] = statistics.median(r[k] for r in runs)
+row["repeats"] = len(runs)
+row["trace_s_all"] = [r["primary_s"] + r["shadow_s"] for r in runs]
+print(json.dumps(row))
+PYEOF
   $PY - "$s" "${walls[*]}" "${rss[*]}" out/lumen_phases.json >> "$R" <<'PYEOF'
 import json, statistics, sys
 s, walls, rss, phases = sys.argv[1], sys.argv[2].split(), sys.argv[3].split(), sys.argv[4]
-p = json.loads(open(phases).read().strip().splitlines()[-1])
+runs = [json.loads(l) for l in open(phases) if l.startswith("{")]
+p = dict(runs[0])
+for k in ("load_s", "build_s", "bvh_s", "render_s", "write_s", "total_s", "peak_mb"):
+    p[k] = statistics.median(r[k] for r in runs)
 print(json.dumps({"peer": "lumen", "scene": "blob_" + s, "width": p["width"], "height": p["height"],
     "wall_s": statistics.median(map(float, walls)), "wall_s_all": [float(w) for w in walls],
+    "render_s_all": [r["render_s"] for r in runs],
     "rss_mb": max(int(m) for m in rss) / 1024, **{k: p[k] for k in p if k not in ("scene", "width", "height")}}))
 PYEOF
   tail -1 "$R"
@@ -83,6 +103,7 @@ import json, statistics, sys
 rows = [json.loads(l) for l in open(sys.argv[1]) if l.startswith("{")]
 f = lambda x, n=3: "-" if x is None else "%.*f" % (n, x)
 pov = {r["scene"]: r for r in rows if r["peer"] == "povray"}
+embree = {r["mesh"].replace(".obj", ""): r for r in rows if r["peer"] == "embree"}
 print("| peer | scene | build/parse s | render s | whole process s | primary Mrays/s | shadow Mrays/s | peak RSS MB |")
 print("|---|---|---|---|---|---|---|---|")
 for r in rows:
@@ -107,5 +128,16 @@ for r in rows:
         ratios = sorted(a / b for a, b in zip(p["wall_s_all"], r["wall_s_all"]))
         print("%s, whole process, POV-Ray / lumen run by run: %s; median %.2fx (of the medians: %.2fx)" % (
               r["scene"], ", ".join("%.2f" % x for x in ratios), statistics.median(ratios), p["wall_s"] / r["wall_s"]))
+# Embree's and lumen's runs alternate as well: rays per second, lumen's (shading included) over
+# Embree's (trace only), each counting the rays it casts.
+print()
+for r in rows:
+    e = embree.get(r["scene"]) if r["peer"] == "lumen" else None
+    if e and len(e["trace_s_all"]) == len(r.get("render_s_all", [])):
+        lumen_rays = r["primary_rays"] + r["shadow_rays"]
+        embree_rays = e["primary_rays"] + e["shadow_rays"]
+        ratios = sorted((lumen_rays / a) / (embree_rays / b) for a, b in zip(r["render_s_all"], e["trace_s_all"]))
+        print("%s, rays per second, lumen (with shading) / Embree (trace only) run by run: %s; median %.2fx" % (
+              r["scene"], ", ".join("%.2f" % x for x in ratios), statistics.median(ratios)))
 PYEOF
 cat out/peers.md
