@@ -3,9 +3,9 @@
 //! points side by side in SIMD registers.
 //!
 //! The scalar functions of the model are the definition. Every lane performs the IEEE
-//! operations of [`Light::sample`], [`light_terms`](super::light_terms) and [`shade`](super::shade) for its point, in the same
-//! order, so each lane's result is the same bit for bit (`lanes_tests.rs` checks it on random
-//! and edge-case inputs). Only `powf`, which has no exact SIMD form, runs lane by lane. The
+//! operations of [`Light::sample`], [`light_terms`](super::light_terms) and
+//! [`shade`](super::shade) for its point, in the same order, so each lane's result is the same
+//! bit for bit (`lanes_tests.rs` checks it on random and edge-case inputs). Only `powf`, which has no exact SIMD form, runs lane by lane. The
 //! loops run in AVX2 registers where the CPU has them ([`crate::wide`]).
 
 use super::{pow_pos, shade_sum, Light, LightTerms, Material, Real, Rgb, Terms, Vec3};
@@ -147,8 +147,42 @@ impl Surfaces {
     }
 }
 
+/// `R_D`, `R_S` and `R_T` per lane: one light's terms, or their sums over lights.
+#[derive(Clone, Debug)]
+pub struct TermLanes {
+    /// `R_D`.
+    pub diffuse: Lanes3,
+    /// `R_S`.
+    pub specular: Lanes3,
+    /// `R_T`.
+    pub transmission: Lanes3,
+}
+
+impl Default for TermLanes {
+    fn default() -> Self {
+        TermLanes {
+            diffuse: Lanes3::ZERO,
+            specular: Lanes3::ZERO,
+            transmission: Lanes3::ZERO,
+        }
+    }
+}
+
+impl TermLanes {
+    /// Lane `k`'s terms.
+    #[inline(always)]
+    pub fn get(&self, k: usize) -> LightTerms {
+        LightTerms {
+            diffuse: self.diffuse.get(k),
+            specular: self.specular.get(k),
+            transmission: self.transmission.get(k),
+        }
+    }
+}
+
 /// One light's evaluation at every lane of a batch: the sample and the three terms as if
-/// unoccluded, which is what [`Light::sample`] and [`light_terms`](super::light_terms) give each point.
+/// unoccluded, which is what [`Light::sample`] and [`light_terms`](super::light_terms) give
+/// each point.
 #[derive(Clone, Debug)]
 pub struct LightLanes {
     /// `ld`.
@@ -157,16 +191,10 @@ pub struct LightLanes {
     pub distance: [Real; LANES],
     /// Whether the light was sampled: the lane is active and the light does not sit at `P`.
     pub sampled: [bool; LANES],
-    /// `R_D`.
-    pub diffuse: Lanes3,
-    /// `R_S`.
-    pub specular: Lanes3,
-    /// `R_T`.
-    pub transmission: Lanes3,
+    /// The terms (zero in lanes not sampled).
+    pub terms: TermLanes,
     /// `A · SP · l`, kept between the sample and the terms.
     arriving: Lanes3,
-    /// The base of the specular power, `-v · dr`.
-    spec_base: [Real; LANES],
 }
 
 impl Default for LightLanes {
@@ -175,11 +203,8 @@ impl Default for LightLanes {
             ld: Lanes3::ZERO,
             distance: [0.0; LANES],
             sampled: [false; LANES],
-            diffuse: Lanes3::ZERO,
-            specular: Lanes3::ZERO,
-            transmission: Lanes3::ZERO,
+            terms: TermLanes::default(),
             arriving: Lanes3::ZERO,
-            spec_base: [0.0; LANES],
         }
     }
 }
@@ -189,26 +214,13 @@ impl LightLanes {
     /// needed): sampled, and its terms not all zero ([`LightTerms::is_zero`]).
     #[inline(always)]
     pub fn contributes(&self, k: usize) -> bool {
-        let zero = [&self.diffuse, &self.specular, &self.transmission]
-            .iter()
-            .all(|t| t.x[k] == 0.0 && t.y[k] == 0.0 && t.z[k] == 0.0);
-        self.sampled[k] && !zero
-    }
-
-    /// Lane `k`'s terms.
-    #[inline]
-    pub fn terms(&self, k: usize) -> LightTerms {
-        LightTerms {
-            diffuse: self.diffuse.get(k),
-            specular: self.specular.get(k),
-            transmission: self.transmission.get(k),
-        }
+        self.sampled[k] && !self.terms.get(k).is_zero()
     }
 }
 
 impl Light {
-    /// This light at every lane of `s`, into `out`: [`Light::sample`] and [`light_terms`](super::light_terms) of
-    /// each active lane, the same bit for bit.
+    /// This light at every lane of `s`, into `out`: [`Light::sample`] and
+    /// [`light_terms`](super::light_terms) of each active lane, the same bit for bit.
     pub fn lanes(&self, s: &Surfaces, out: &mut LightLanes) {
         crate::wide(|| self.lanes_here(s, out))
     }
@@ -289,12 +301,14 @@ fn arriving_lanes(
     }
 }
 
-/// `R_D`, `R_S` and `R_T` per lane from the arriving light, as [`light_terms`](super::light_terms) computes them;
-/// zero in lanes not sampled.
+/// `R_D`, `R_S` and `R_T` per lane from the arriving light, as
+/// [`light_terms`](super::light_terms) computes them; zero in lanes not sampled.
 #[inline(always)]
 fn terms_lanes(s: &Surfaces, out: &mut LightLanes) {
     let (n, v, ld) = (&s.normal, &s.view, &out.ld);
     let mut cos = [0.0; LANES];
+    // The base of the specular power, `-v · dr`, where the power is needed.
+    let mut base = [0.0; LANES];
     let mut spec_on = [false; LANES];
     for k in 0..LANES {
         // n · -ld
@@ -307,27 +321,27 @@ fn terms_lanes(s: &Surfaces, out: &mut LightLanes) {
             ld.y[k] + two * n.y[k],
             ld.z[k] + two * n.z[k],
         );
-        out.spec_base[k] = (-v.x[k] * rx) + (-v.y[k] * ry) + (-v.z[k] * rz);
+        base[k] = (-v.x[k] * rx) + (-v.y[k] * ry) + (-v.z[k] * rz);
         spec_on[k] = out.sampled[k] & (c > 0.0) & s.has_specular[k];
     }
     let mut power = [0.0; LANES];
     for k in 0..LANES {
         if spec_on[k] {
-            power[k] = pow_pos(out.spec_base[k], s.exponent[k]);
+            power[k] = pow_pos(base[k], s.exponent[k]);
         }
     }
     let (md, ms, arr) = (&s.diffuse, &s.specular, &out.arriving);
     for ch in 0..3 {
         let (md, ms, arr) = (md.channel(ch), ms.channel(ch), arr.channel(ch));
-        let dif = out.diffuse.channel_mut(ch);
+        let dif = out.terms.diffuse.channel_mut(ch);
         for k in 0..LANES {
             dif[k] = ((arr[k] * md[k]) * cos[k]).keep(out.sampled[k] & (cos[k] > 0.0));
         }
-        let spe = out.specular.channel_mut(ch);
+        let spe = out.terms.specular.channel_mut(ch);
         for k in 0..LANES {
             spe[k] = ((arr[k] * ms[k]) * power[k]).keep(spec_on[k]);
         }
-        let tra = out.transmission.channel_mut(ch);
+        let tra = out.terms.transmission.channel_mut(ch);
         for k in 0..LANES {
             let back = out.sampled[k] & (cos[k] < 0.0) & (s.k_trans[k] != 0.0);
             tra[k] = (s.k_trans[k] * ((arr[k] * md[k]) * -cos[k])).keep(back);
@@ -337,22 +351,8 @@ fn terms_lanes(s: &Surfaces, out: &mut LightLanes) {
 
 /// The sums `Σ R_D`, `Σ R_S`, `Σ R_T` of the lights that reach each lane, in light order, as
 /// [`shade`](super::shade) adds them.
-#[derive(Clone, Debug)]
-pub struct TermSums {
-    diffuse: Lanes3,
-    specular: Lanes3,
-    transmission: Lanes3,
-}
-
-impl Default for TermSums {
-    fn default() -> Self {
-        TermSums {
-            diffuse: Lanes3::ZERO,
-            specular: Lanes3::ZERO,
-            transmission: Lanes3::ZERO,
-        }
-    }
-}
+#[derive(Clone, Debug, Default)]
+pub struct TermSums(TermLanes);
 
 impl TermSums {
     /// Adds the light's terms in the lanes where `reaches` is set.
@@ -365,14 +365,12 @@ impl TermSums {
 
     #[inline(always)]
     fn add_here(&mut self, l: &LightLanes, reaches: &[bool; LANES]) {
+        let (sum, t) = (&mut self.0, &l.terms);
         for ch in 0..3 {
             let sums = [
-                (self.diffuse.channel_mut(ch), l.diffuse.channel(ch)),
-                (self.specular.channel_mut(ch), l.specular.channel(ch)),
-                (
-                    self.transmission.channel_mut(ch),
-                    l.transmission.channel(ch),
-                ),
+                (sum.diffuse.channel_mut(ch), t.diffuse.channel(ch)),
+                (sum.specular.channel_mut(ch), t.specular.channel(ch)),
+                (sum.transmission.channel_mut(ch), t.transmission.channel(ch)),
             ];
             for (s, t) in sums {
                 for k in 0..LANES {
@@ -382,15 +380,10 @@ impl TermSums {
         }
     }
 
-    /// The five terms at lane `k` of material `m` under ambient light `ambient`, as [`shade`](super::shade)
-    /// gives them from the same lights.
+    /// The five terms at lane `k` of material `m` under ambient light `ambient`, as
+    /// [`shade`](super::shade) gives them from the same lights.
     #[inline]
     pub fn terms(&self, k: usize, m: &Material, ambient: Rgb) -> Terms {
-        let sum = LightTerms {
-            diffuse: self.diffuse.get(k),
-            specular: self.specular.get(k),
-            transmission: self.transmission.get(k),
-        };
-        shade_sum(m, ambient, sum)
+        shade_sum(m, ambient, self.0.get(k))
     }
 }

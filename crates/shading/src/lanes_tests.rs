@@ -126,7 +126,7 @@ macro_rules! lanes_agree {
                             [t.diffuse, t.specular, t.transmission]
                                 .map(|c| c.to_array().map(|x| x.to_bits()))
                         };
-                        assert_eq!(bits(out.terms(k)), bits(want), "trial {trial} lane {k}");
+                        assert_eq!(bits(out.terms.get(k)), bits(want), "trial {trial} lane {k}");
                         assert_eq!(out.ld.get(k), sample.ld);
                         assert_eq!(out.distance[k].to_bits(), sample.distance.to_bits());
                         assert_eq!(out.contributes(k), !want.is_zero());
