@@ -84,7 +84,8 @@ pub(super) fn centre_tile(
     st.hints.resize(view.lights.len(), OccluderHint::default());
     let mut objects = [0u32; TILE_PIXELS];
     for k in 0..LANES {
-        match hits.get(k).copied().flatten().filter(|_| k < n) {
+        // Lanes past the tile's pixels hold no hit.
+        match hits[k] {
             Some(h) => {
                 let object = view.geometry.object_of(h.prim);
                 let m = &view.materials[object as usize];

@@ -1,9 +1,10 @@
 //! The per-pixel luminance pass: one ray per pixel, the nearest hit, the five terms there.
 //!
-//! There is one shading routine, [`trace_observed`]. The beauty pass, the term images
-//! (AOVs), the probe and the debug overlay all call it; they differ only in what they keep
+//! There is one shading routine, [`trace_observed`]. The term images (AOVs), the probe, the
+//! debug overlay and the beauty pass's samples all call it; they differ only in what they keep
 //! of each pixel (an observer closure sees every light's evaluation), so they cannot drift
-//! apart.
+//! apart. The beauty pass's centre samples take `tile.rs`, which gives the same values a tile
+//! at a time (tested pixel for pixel against this routine).
 
 use std::cell::Cell;
 
