@@ -43,6 +43,19 @@ R=out/peers.jsonl
 cat out/peers_sysinfo.txt
 
 [ -f out/blob_1m.obj ] || $PY gen_mesh.py --out out
+# One row from a peer's runs: each number's median (the image size and thread count as given),
+# and the run count; the three summaries below import it.
+cat > median_row.py <<'PYEOF'
+import json, statistics
+
+def median_row(path):
+    runs = [json.loads(l) for l in open(path) if l.startswith("{")]
+    row = dict(runs[0])
+    for k, v in runs[0].items():
+        if isinstance(v, (int, float)) and not isinstance(v, bool) and k not in ("width", "height", "threads"):
+            row[k] = statistics.median(r[k] for r in runs)
+    return row, runs
+PYEOF
 for s in $SIZES; do
   echo "== blob_$s (load average: $(cut -d' ' -f1-3 /proc/loadavg))"
   $PY to_pov.py blob --mesh out/blob_$s.obj -o out/blob_$s.pov
@@ -55,12 +68,9 @@ for s in $SIZES; do
   done
   # One POV-Ray row: each figure's median over the alternating runs.
   $PY - out/pov_runs.jsonl <<'PYEOF' | tee -a "$R"
-import json, statistics, sys
-runs = [json.loads(l) for l in open(sys.argv[1]) if l.startswith("{")]
-row = dict(runs[0])
-for k, v in runs[0].items():
-    if isinstance(v, (int, float)) and k not in ("width", "height", "threads"):
-        row[k] = statistics.median(r[k] for r in runs)
+import json, sys
+from median_row import median_row
+row, runs = median_row(sys.argv[1])
 row["repeats"] = len(runs)
 row["wall_s_all"] = [r["wall_s"] for r in runs]
 row["trace_s_all"] = [r["trace_s"] for r in runs]
@@ -74,22 +84,18 @@ PYEOF
     "$BENCH" --child out/blob_$s.ron --runs 3 >> out/lumen_phases.json
   done
   $PY - out/embree_runs.jsonl <<'PYEOF' | tee -a "$R"
-import json, statistics, sys
-runs = [json.loads(l) for l in open(sys.argv[1]) if l.startswith("{")]
-row = dict(runs[0])
-for k in ("bvh_build_s", "primary_s", "shadow_s", "primary_mrays_s", "shadow_mrays_s", "build_rss_delta_mb"):
-    row[k] = statistics.median(r[k] for r in runs)
+import json, sys
+from median_row import median_row
+row, runs = median_row(sys.argv[1])
 row["repeats"] = len(runs)
 row["trace_s_all"] = [r["primary_s"] + r["shadow_s"] for r in runs]
 print(json.dumps(row))
 PYEOF
   $PY - "$s" "${walls[*]}" "${rss[*]}" out/lumen_phases.json >> "$R" <<'PYEOF'
 import json, statistics, sys
+from median_row import median_row
 s, walls, rss, phases = sys.argv[1], sys.argv[2].split(), sys.argv[3].split(), sys.argv[4]
-runs = [json.loads(l) for l in open(phases) if l.startswith("{")]
-p = dict(runs[0])
-for k in ("load_s", "build_s", "bvh_s", "render_s", "write_s", "total_s", "peak_mb"):
-    p[k] = statistics.median(r[k] for r in runs)
+p, runs = median_row(phases)
 print(json.dumps({"peer": "lumen", "scene": "blob_" + s, "width": p["width"], "height": p["height"],
     "wall_s": statistics.median(map(float, walls)), "wall_s_all": [float(w) for w in walls],
     "render_s_all": [r["render_s"] for r in runs],
