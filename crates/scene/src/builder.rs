@@ -302,6 +302,24 @@ impl SceneBuilder {
         self.object(Object::Mesh {
             name: None,
             path: path.to_string(),
+            data: None,
+            material: material.to_string(),
+            transform,
+            matrix: None,
+        })
+    }
+
+    /// Adds a mesh held in the scene (no file) placed by `transform`.
+    pub fn mesh_data(
+        self,
+        data: impl Into<std::sync::Arc<crate::format::MeshData>>,
+        material: &str,
+        transform: Transform,
+    ) -> Self {
+        self.object(Object::Mesh {
+            name: None,
+            path: String::new(),
+            data: Some(data.into()),
             material: material.to_string(),
             transform,
             matrix: None,

@@ -10,6 +10,7 @@
 //! fields are errors everywhere.
 
 use std::fmt;
+use std::sync::Arc;
 
 use serde::de::{MapAccess, Visitor};
 use serde::ser::SerializeMap;
@@ -204,13 +205,20 @@ pub enum Object {
         #[serde(default, with = "plain", skip_serializing_if = "Option::is_none")]
         matrix: Option<Matrix>,
     },
-    /// A Wavefront OBJ mesh.
+    /// A triangle mesh: a Wavefront OBJ file (`path`) or one held in the scene (`data`).
     Mesh {
         /// Optional name for tools and messages.
         #[serde(default, with = "name", skip_serializing_if = "Option::is_none")]
         name: Option<String>,
-        /// Path of the OBJ file, relative to the scene file's folder.
+        /// Path of the OBJ file, relative to the scene file's folder; empty when the mesh is
+        /// given as `data` (exactly one of the two).
+        #[serde(default, skip_serializing_if = "String::is_empty")]
         path: String,
+        /// The mesh itself, when it comes from memory rather than a file (glTF, Python, a
+        /// builder): `data: (positions: [...], faces: [...])`. Shared, not copied, by every
+        /// object placing it.
+        #[serde(default, with = "plain", skip_serializing_if = "Option::is_none")]
+        data: Option<Arc<MeshData>>,
         /// Key of `materials`.
         material: String,
         /// Placement of the mesh; default identity.
@@ -220,6 +228,21 @@ pub enum Object {
         #[serde(default, with = "plain", skip_serializing_if = "Option::is_none")]
         matrix: Option<Matrix>,
     },
+}
+
+/// A mesh held in the scene: `(positions: [(x, y, z), ...], faces: [(0, 1, 2), ...])`, with
+/// optional per-vertex `normals` (index-aligned with `positions`). Positions are f64 as given,
+/// so a mesh written in large coordinates keeps its shape (it is recentred as an OBJ file is).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MeshData {
+    /// Vertex positions.
+    pub positions: Vec<Triple>,
+    /// Per-vertex normals, one per position, or none (faces then use their flat normal).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub normals: Vec<Triple>,
+    /// Triangles, three indices into `positions` each (counter-clockwise seen from the front).
+    pub faces: Vec<(u32, u32, u32)>,
 }
 
 /// One row of a [`Matrix`]: `(a, b, c, translation)`.

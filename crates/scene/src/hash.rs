@@ -46,10 +46,26 @@ impl Fnv {
 pub fn content_hash(scene: &format::Scene, origin: &Path) -> Result<String, HashError> {
     let mut h = Fnv(Fnv::OFFSET);
     h.write(b"lumen scene v1\0");
-    h.write(format::to_string(scene)?.as_bytes());
+    // Inline meshes are hashed as their numbers' bytes below, not as (much longer) RON text.
+    let mut text_only = scene.clone();
+    for object in &mut text_only.objects {
+        if let format::Object::Mesh {
+            data: Some(data), ..
+        } = object
+        {
+            *data = std::sync::Arc::new(format::MeshData::default());
+        }
+    }
+    h.write(format::to_string(&text_only)?.as_bytes());
     let base = origin.parent().unwrap_or(Path::new(""));
     for object in &scene.objects {
-        if let format::Object::Mesh { path, .. } = object {
+        if let format::Object::Mesh {
+            data: Some(data), ..
+        } = object
+        {
+            h.write(b"\0inline\0");
+            write_inline(&mut h, data);
+        } else if let format::Object::Mesh { path, .. } = object {
             let full = base.join(path);
             let mesh = |source| HashError::Mesh {
                 path: full.clone(),
@@ -68,6 +84,27 @@ pub fn content_hash(scene: &format::Scene, origin: &Path) -> Result<String, Hash
         }
     }
     Ok(format!("{:032x}", h.0))
+}
+
+/// The numbers of an inline mesh, each list preceded by its length so that no two meshes
+/// write the same bytes.
+fn write_inline(h: &mut Fnv, data: &format::MeshData) {
+    let triples = |h: &mut Fnv, list: &[format::Triple]| {
+        h.write(&(list.len() as u64).to_le_bytes());
+        for &(x, y, z) in list {
+            for v in [x, y, z] {
+                h.write(&v.to_le_bytes());
+            }
+        }
+    };
+    triples(h, &data.positions);
+    triples(h, &data.normals);
+    h.write(&(data.faces.len() as u64).to_le_bytes());
+    for &(a, b, c) in &data.faces {
+        for i in [a, b, c] {
+            h.write(&i.to_le_bytes());
+        }
+    }
 }
 
 #[cfg(test)]

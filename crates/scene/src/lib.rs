@@ -104,7 +104,10 @@ pub fn mesh_paths(scene: &format::Scene, origin: &Path) -> Vec<std::path::PathBu
     let base = origin.parent().unwrap_or(Path::new(""));
     let mut paths: Vec<std::path::PathBuf> = Vec::new();
     for object in &scene.objects {
-        if let format::Object::Mesh { path, .. } = object {
+        if let format::Object::Mesh {
+            path, data: None, ..
+        } = object
+        {
             let full = base.join(path);
             if !paths.contains(&full) {
                 paths.push(full);

@@ -34,6 +34,44 @@ pub(crate) fn load(path: &Path, max_triangles: usize) -> Result<(TriangleMesh, D
     Ok((mesh, origin))
 }
 
+/// The mesh a scene holds as `data`, in f32 like an OBJ file's: far from its own origin (by
+/// the same rule), its vertices are stored relative to the centre of its box, which is
+/// returned (zero otherwise, and the values are then the f64 ones rounded once).
+pub(crate) fn inline(data: &crate::format::MeshData) -> (TriangleMesh, DVec3) {
+    let exact: Vec<DVec3> = data.positions.iter().map(|&p| DVec3::from(p)).collect();
+    let origin = match bounds_f64(&exact) {
+        Some((lo, hi))
+            if lo.abs().max(hi.abs()).max_element() > FAR as f64 * (hi - lo).max_element() =>
+        {
+            (lo + hi) * 0.5
+        }
+        _ => DVec3::ZERO,
+    };
+    let positions = exact.iter().map(|p| (*p - origin).as_vec3()).collect();
+    let normals = (!data.normals.is_empty()).then(|| {
+        data.normals
+            .iter()
+            .map(|&n| DVec3::from(n).as_vec3())
+            .collect()
+    });
+    let indices = data.faces.iter().map(|&(a, b, c)| [a, b, c]).collect();
+    let mesh = TriangleMesh {
+        positions,
+        normals,
+        indices,
+    };
+    (mesh, origin)
+}
+
+fn bounds_f64(positions: &[DVec3]) -> Option<(DVec3, DVec3)> {
+    let first = *positions.first()?;
+    Some(
+        positions
+            .iter()
+            .fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p))),
+    )
+}
+
 /// True when the mesh lies further from its own origin than [`FAR`] times its size.
 fn is_far(mesh: &TriangleMesh) -> bool {
     bounds(&mesh.positions).is_some_and(|(lo, hi)| {

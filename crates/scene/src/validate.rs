@@ -183,20 +183,28 @@ impl Checker<'_> {
         let base = self.origin.parent().unwrap_or(Path::new(""));
         let mut budget = MAX_TRIANGLES.saturating_sub(count_triangles(objects));
         let mut cache: HashMap<PathBuf, (Arc<TriangleMesh>, Vec3)> = HashMap::new();
+        // Inline meshes by the address of their data: placed several times, converted once.
+        let mut inline: HashMap<*const format::MeshData, (Arc<TriangleMesh>, Vec3)> =
+            HashMap::new();
         for (i, (o, desc)) in objects.iter().zip(descs.iter_mut()).enumerate() {
-            let format::Object::Mesh { path, .. } = o else {
+            let format::Object::Mesh { path, data, .. } = o else {
                 continue;
             };
             let item = object_item(i, o);
-            let full = base.join(path);
-            let (mesh, origin) = match cache.get(&full) {
-                Some((mesh, origin)) => (Arc::clone(mesh), *origin),
-                None => {
-                    let (mesh, origin) = (self.meshes.load(&full, budget))
-                        .map_err(|e| self.error(&item, mesh_problem(path, e)))?;
-                    cache.insert(full, (Arc::clone(&mesh), origin));
-                    (mesh, origin)
+            let (mesh, origin) = if let Some(data) = data {
+                let key = Arc::as_ptr(data);
+                match inline.get(&key) {
+                    Some((mesh, origin)) => (Arc::clone(mesh), *origin),
+                    None => {
+                        let converted =
+                            inline_mesh(data, budget).map_err(|p| self.error(&item, p))?;
+                        inline.insert(key, (Arc::clone(&converted.0), converted.1));
+                        converted
+                    }
                 }
+            } else {
+                self.file_mesh(&mut cache, &base.join(path), path, budget)
+                    .map_err(|p| self.error(&item, p))?
             };
             budget = take_budget(budget, mesh.indices.len()).map_err(|p| self.error(&item, p))?;
             desc.shape = Shape::Mesh(mesh);
@@ -208,6 +216,61 @@ impl Checker<'_> {
             .keep_only(&cache.into_keys().collect::<Vec<_>>());
         Ok(())
     }
+
+    /// The OBJ mesh at `full` (`path` as the scene writes it), read once per load.
+    fn file_mesh(
+        &self,
+        cache: &mut HashMap<PathBuf, (Arc<TriangleMesh>, Vec3)>,
+        full: &Path,
+        path: &str,
+        budget: usize,
+    ) -> Result<(Arc<TriangleMesh>, Vec3), Problem> {
+        if let Some((mesh, origin)) = cache.get(full) {
+            return Ok((Arc::clone(mesh), *origin));
+        }
+        let (mesh, origin) = self
+            .meshes
+            .load(full, budget)
+            .map_err(|e| mesh_problem(path, e))?;
+        cache.insert(full.to_path_buf(), (Arc::clone(&mesh), origin));
+        Ok((mesh, origin))
+    }
+}
+
+/// An inline mesh checked as an OBJ file is (indices, finite values, normal count) and within
+/// the triangle budget before anything is allocated for it.
+fn inline_mesh(
+    data: &format::MeshData,
+    budget: usize,
+) -> Result<(Arc<TriangleMesh>, Vec3), Problem> {
+    take_budget(budget, data.faces.len())?;
+    if !data.normals.is_empty() && data.normals.len() != data.positions.len() {
+        let message = format!(
+            "has {} normals for {} positions (one per position, or none)",
+            data.normals.len(),
+            data.positions.len()
+        );
+        return Err(Problem::new("data.normals", message).kind(ErrorKind::Mesh));
+    }
+    if let Some(i) = data
+        .positions
+        .iter()
+        .position(|p| !Vec3::from(*p).is_finite())
+    {
+        let (x, y, z) = data.positions[i];
+        let message = format!("has a non-finite vertex {i}: ({x}, {y}, {z})");
+        return Err(Problem::new("data.positions", message).kind(ErrorKind::Mesh));
+    }
+    let (mesh, origin) = crate::recentre::inline(data);
+    mesh.validate().map_err(|e| {
+        let field = match e {
+            lumen_geometry::MeshError::IndexOutOfRange { .. } => "data.faces",
+            lumen_geometry::MeshError::NonFiniteNormal { .. } => "data.normals",
+            _ => "data.positions",
+        };
+        Problem::new(field, format!("is invalid: {e}")).kind(ErrorKind::Mesh)
+    })?;
+    Ok((Arc::new(mesh), origin))
 }
 
 fn top_colour(checker: &Checker, v: Triple, field: &'static str) -> Result<Vec3, SceneError> {
@@ -456,10 +519,25 @@ fn shape(
             (Shape::Triangle(Triangle { v, normals: None }), None)
         }
         format::Object::Mesh {
-            path, transform, ..
+            path,
+            data,
+            transform,
+            ..
         } => {
-            if path.is_empty() {
-                return Err(Problem::new("path", "must not be empty"));
+            match (path.is_empty(), data.is_some()) {
+                (true, false) => {
+                    return Err(Problem::new(
+                        "path",
+                        "must not be empty (a mesh is an OBJ file's `path` or the mesh itself as `data`)",
+                    ))
+                }
+                (false, true) => {
+                    return Err(Problem::new(
+                        "data",
+                        "and `path` cannot both be given: the mesh comes from one of them",
+                    ))
+                }
+                _ => {}
             }
             let placement = placement(transform)?;
             (Shape::Mesh(Arc::clone(placeholder)), Some(placement))

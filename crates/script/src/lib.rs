@@ -480,6 +480,7 @@ fn object(kind: &str, map: Map) -> Result<Object, String> {
         _ => Object::Mesh {
             name,
             path: f.string("path")?,
+            data: None,
             material,
             transform: f.transform("transform")?,
             matrix,

@@ -87,6 +87,7 @@ pub fn random_scene(seed: u64) -> Scene {
     objects.push(Object::Mesh {
         name: None,
         path: "meshes/blob.obj".into(),
+        data: None,
         material: material(&mut rng),
         transform: Transform {
             translate: (rng.range(-1.0, 1.0), 0.8, rng.range(-2.0, -1.0)),
