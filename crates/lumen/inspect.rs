@@ -8,11 +8,11 @@ use bevy_ecs::world::World;
 use lumen_render::aov::{render_aovs, Aov};
 use lumen_render::output::{self, OutputFormat};
 use lumen_render::overlay::{draw_overlay, OverlayOptions};
+use lumen_render::probe::json::{light_name, object_name};
 use lumen_render::{
     Frame, Probe, RenderCamera, RenderGeometry, RenderLights, RenderMaterials, RenderOptions,
     SceneView,
 };
-use lumen_serve::probe::{light_name, object_name};
 use lumen_shading::Light;
 
 use crate::CliError;
@@ -173,7 +173,7 @@ pub fn probe_text(world: &World, lights: &[Light], p: &Probe) -> String {
             "light {} ({}, {})",
             e.light,
             light_name(world, e.light),
-            lumen_serve::probe::light_kind(&lights[e.light])
+            lumen_render::probe::json::light_kind(&lights[e.light])
         );
         let Some(smp) = e.sample else {
             let _ = writeln!(s, ": exactly at P, contributes nothing");

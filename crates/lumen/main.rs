@@ -345,7 +345,7 @@ fn probe(args: &ProbeArgs) -> Result<(), CliError> {
     }
     let p = lumen_render::probe(&view, i, j);
     let text = if args.json {
-        lumen_serve::probe::probe_json(&world, view.lights, &p)
+        lumen_render::probe::json::probe_json(&world, view.lights, &p)
     } else {
         inspect::probe_text(&world, view.lights, &p)
     };

@@ -21,7 +21,7 @@ pub mod output;
 pub mod overlay;
 mod pass;
 pub mod preview;
-mod probe;
+pub mod probe;
 pub mod sampling;
 pub mod shard;
 // Hidden: its items are re-exported at the crate root, which is the stable path; the module

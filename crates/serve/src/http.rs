@@ -8,9 +8,9 @@ use lumen_render::Frame;
 
 use crate::edit::Edit;
 use crate::live::{lock, Shared};
-use crate::probe::probe_json;
 use crate::view;
 use crate::wire::Request;
+use lumen_render::probe::json::probe_json;
 
 /// Largest request body accepted (an edit is a few dozen bytes).
 pub const MAX_BODY: usize = 64 << 10;

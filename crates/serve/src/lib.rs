@@ -27,7 +27,6 @@ use lumen_render::{
 pub mod edit;
 pub mod http;
 pub mod live;
-pub mod probe;
 pub mod session;
 pub mod sse;
 pub mod state;

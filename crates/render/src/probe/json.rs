@@ -1,11 +1,12 @@
-//! The probe of one pixel as JSON: what `lumen probe --json` prints and `/api/probe` serves,
-//! written in one place so the two are the same bytes.
+//! The probe of one pixel as JSON: what `lumen probe --json` prints, `/api/probe` serves and
+//! the Python package's `Scene.probe` parses, written in one place so all three are the same
+//! bytes.
 
 use std::fmt::Write as _;
 
+use crate::{LightProbe, Probe, RenderGeometry, RenderLights};
 use bevy_ecs::world::World;
 use glam::Vec3;
-use lumen_render::{LightProbe, Probe, RenderGeometry, RenderLights};
 use lumen_scene::Label;
 use lumen_shading::{Light, Material};
 

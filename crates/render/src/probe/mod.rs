@@ -4,6 +4,8 @@ use glam::{DVec3, Vec3};
 use lumen_geometry::Ray;
 use lumen_shading::Material;
 
+pub mod json;
+
 use crate::SceneView;
 use crate::{trace_observed, LightEval, PixelTrace, RenderStats};
 
