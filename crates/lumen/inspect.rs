@@ -9,29 +9,14 @@ use lumen_render::aov::{render_aovs, Aov};
 use lumen_render::output::{self, OutputFormat};
 use lumen_render::overlay::{draw_overlay, OverlayOptions};
 use lumen_render::probe::json::{light_name, object_name};
-use lumen_render::{
-    Frame, Probe, RenderCamera, RenderGeometry, RenderLights, RenderMaterials, RenderOptions,
-    SceneView,
-};
+use lumen_render::{Frame, Probe, RenderLights, RenderOptions, SceneView};
 use lumen_shading::Light;
 
 use crate::CliError;
 
 /// The render data of a world the schedule has run on.
 pub fn view(world: &World) -> Result<SceneView<'_>, CliError> {
-    let missing = || CliError::Render("the scene has no render data".into());
-    Ok(SceneView {
-        geometry: world.get_resource::<RenderGeometry>().ok_or_else(missing)?,
-        materials: &world
-            .get_resource::<RenderMaterials>()
-            .ok_or_else(missing)?
-            .materials,
-        lights: &world
-            .get_resource::<RenderLights>()
-            .ok_or_else(missing)?
-            .lights,
-        camera: world.get_resource::<RenderCamera>().ok_or_else(missing)?,
-    })
+    lumen_render::view(world).ok_or_else(|| CliError::Render("the scene has no render data".into()))
 }
 
 /// Parses `X,Y` into a pixel.

@@ -8,12 +8,12 @@ use std::time::Instant;
 
 use lumen_render::output;
 use lumen_render::{RenderOptions, RenderSettings};
-use lumen_serve::session::{ms, RenderFailure};
 use lumen_serve::watch::FileWatcher;
 use lumen_serve::{Loader, ServeOptions, Server, Session};
+use lumen_session::{ms, RenderFailure};
 
 use crate::display::{all_layers, image_name, Display};
-use crate::load::{load_live, InputArgs};
+use crate::load::{load_all, InputArgs};
 use crate::{inspect, CliError, RenderArgs};
 
 /// `lumen serve`'s arguments.
@@ -52,7 +52,7 @@ pub struct ServeArgs {
 /// meshes whose files did not change.
 fn loader(path: PathBuf, input: InputArgs) -> Loader {
     let meshes = std::sync::Arc::new(lumen_scene::MeshCache::new());
-    Box::new(move || load_live(&path, &input, &meshes).map_err(|e| e.to_string()))
+    Box::new(move || load_all(&path, &input, &meshes).map_err(|e| e.to_string()))
 }
 
 /// Runs the server until Ctrl-C.

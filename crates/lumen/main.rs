@@ -180,7 +180,7 @@ pub enum CliError {
     #[error(transparent)]
     Output(#[from] output::OutputError),
     #[error(transparent)]
-    Load(#[from] load::LoadError),
+    Load(#[from] lumen_load::LoadError),
     #[error(transparent)]
     Shard(#[from] shard::ShardError),
     #[error(transparent)]

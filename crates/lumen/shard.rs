@@ -15,7 +15,7 @@ use lumen_render::shard::{self, ShardMeta, LAYOUT};
 use lumen_render::{Precision, Progress, RenderRows, RenderSettings, RowFrame};
 use lumen_scene::{format, SceneDesc};
 
-use crate::load::{load_format, InputArgs};
+use crate::load::InputArgs;
 use crate::progress::ProgressBar;
 use crate::{CliError, RenderArgs};
 
@@ -204,25 +204,9 @@ fn options_text(settings: &RenderSettings) -> String {
 
 /// The checked scene and its format types (what the content hash covers), reading it once.
 fn load_both(path: &Path, input: &InputArgs) -> Result<(SceneDesc, format::Scene), CliError> {
-    let is_ron = !matches!(
-        path.extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase)
-            .as_deref(),
-        Some("rhai") | Some("ray")
-    );
-    if is_ron {
-        let desc = crate::load::load_scene_with(path, input, 0)?;
-        // Loading succeeded, so the text is there and parses; read it again for the hash.
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| crate::load::LoadError::Read(path.display().to_string(), e))?;
-        let scene = format::from_str(&text)
-            .map_err(|e| CliError::Render(format!("{}: {e}", path.display())))?;
-        Ok((desc, scene))
-    } else {
-        let scene = load_format(path, input, 0)?;
-        Ok((lumen_scene::check(&scene, path)?, scene))
-    }
+    let meshes = std::sync::Arc::new(lumen_scene::MeshCache::new());
+    let loaded = crate::load::load_all(path, input, &meshes)?;
+    Ok((loaded.desc, loaded.scene))
 }
 
 /// `lumen render SCENE -o OUT.exr --shard K/N`: renders part `k` of `n` to `OUT.exr`.

@@ -39,6 +39,6 @@ pub use single::{
     PixelTrace, RenderCamera, RenderGeometry, SceneView,
 };
 pub use systems::{
-    run, schedule, Progress, RebuildCounts, RenderError, RenderRows, RenderSchedule,
+    run, schedule, view, Progress, RebuildCounts, RenderError, RenderRows, RenderSchedule,
     RenderSettings, StepTimes,
 };

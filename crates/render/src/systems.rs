@@ -90,6 +90,17 @@ pub struct LastRenderStats(pub RenderStats);
 #[derive(bevy_ecs::schedule::ScheduleLabel, Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct RenderSchedule;
 
+/// The f32 render data of a world [`run`] has run on, if it has them all: what the probe,
+/// the AOVs and the overlay read.
+pub fn view(world: &World) -> Option<SceneView<'_>> {
+    Some(SceneView {
+        geometry: world.get_resource::<RenderGeometry>()?,
+        materials: &world.get_resource::<RenderMaterials>()?.materials,
+        lights: &world.get_resource::<RenderLights>()?.lights,
+        camera: world.get_resource::<RenderCamera>()?,
+    })
+}
+
 /// Brings the render data of `world` up to date and renders a [`Frame`] if anything changed.
 ///
 /// The schedule is kept in the world (added on the first call), so that change detection

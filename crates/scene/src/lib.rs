@@ -26,6 +26,7 @@ mod error;
 mod files;
 pub mod format;
 mod hash;
+mod loaded;
 mod locate;
 mod meshes;
 pub mod obj;
@@ -37,6 +38,7 @@ pub use components::*;
 pub use desc::{LightDesc, ObjectDesc, SceneDesc};
 pub use error::{ErrorKind, Location, SceneError};
 pub use hash::{content_hash, HashError};
+pub use loaded::Loaded;
 pub use meshes::MeshCache;
 pub use sync::{SyncReport, SyncedScene};
 

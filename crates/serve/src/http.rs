@@ -6,7 +6,6 @@ use lumen_render::aov::{Aov, AovSet};
 use lumen_render::output::{encode, OutputFormat};
 use lumen_render::Frame;
 
-use crate::edit::Edit;
 use crate::live::{lock, Shared};
 use crate::view;
 use crate::wire::Request;
@@ -133,7 +132,7 @@ fn post_edit(shared: &Shared, body: &[u8]) -> Answer {
         Ok(v) => v,
         Err(e) => return Answer::text(400, format!("the body is not JSON: {e}")),
     };
-    match Edit::from_json(&value).and_then(|edit| shared.edit(&edit)) {
+    match crate::edit_json::edit(&value).and_then(|edit| shared.edit(&edit)) {
         Ok(state) => Answer::json(202, state),
         Err(e) => Answer::text(400, e),
     }

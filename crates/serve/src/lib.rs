@@ -18,36 +18,25 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use bevy_ecs::world::World;
 use lumen_render::preview::PreviewSink;
-use lumen_render::{
-    Progress, RenderCamera, RenderGeometry, RenderLights, RenderMaterials, RenderOptions, SceneView,
-};
+use lumen_render::{Progress, RenderOptions};
 
-pub mod edit;
+pub mod edit_json;
 pub mod http;
 pub mod live;
-pub mod session;
 pub mod sse;
 pub mod state;
 pub mod watch;
 pub mod wire;
 
 pub use live::DisplayHook;
-pub use session::{Loaded, Loader, Session};
+pub use lumen_scene::Loaded;
+pub use lumen_session::{Loader, Session};
 
 /// Requests handled at once (SSE streams included); more are answered 503 at once.
 pub const MAX_CONNECTIONS: usize = 32;
 
-/// The render data of a world the schedule has run on, if it has them all.
-pub fn view(world: &World) -> Option<SceneView<'_>> {
-    Some(SceneView {
-        geometry: world.get_resource::<RenderGeometry>()?,
-        materials: &world.get_resource::<RenderMaterials>()?.materials,
-        lights: &world.get_resource::<RenderLights>()?.lights,
-        camera: world.get_resource::<RenderCamera>()?,
-    })
-}
+pub use lumen_render::view;
 
 /// Where and what to serve.
 #[derive(Clone, Debug)]

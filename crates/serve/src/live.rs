@@ -9,11 +9,11 @@ use std::time::{Duration, Instant};
 use lumen_render::aov::{render_aovs, AovSet};
 use lumen_render::{Frame, Progress, RenderOptions};
 
-use crate::edit::Edit;
-use crate::session::{ms, Loader, RenderFailure, Session};
 use crate::sse::Hub;
 use crate::state::{scene_info, Published};
 use crate::watch::FileWatcher;
+use lumen_session::edit::Edit;
+use lumen_session::{ms, Loader, RenderFailure, Session};
 
 /// A flag with a condition variable: "there is work", set by one thread, taken by another.
 #[derive(Default)]

@@ -9,7 +9,7 @@ use lumen_render::{Frame, RebuildCounts};
 use lumen_shading::double::Light;
 use serde_json::{json, Value};
 
-use crate::session::{Session, Timing};
+use lumen_session::{Session, Timing};
 
 /// The published state: the latest full image and everything `/api/state` says.
 #[derive(Clone, Debug, Default)]

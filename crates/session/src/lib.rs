@@ -1,8 +1,18 @@
-//! One scene kept live: the world, the scene as loaded, the in-memory edits on top, and
-//! incremental renders. Both `lumen serve` and `lumen render --watch` run on it.
+#![doc = include_str!("../README.md")]
+//!
+//! # Design
+//!
+//! One scene kept live: the world, the scene as loaded, the in-memory edits on top
+//! ([`edit`]), and incremental renders. An edit or a reload becomes a new checked
+//! [`SceneDesc`], which [`SyncedScene`] writes into the world value by value, so that the
+//! render systems' change detection rebuilds only what differs.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod edit;
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
+
 use std::time::{Duration, Instant};
 
 use bevy_ecs::world::World;
@@ -11,22 +21,9 @@ use lumen_render::{
     Frame, Progress, RebuildCounts, RenderError, RenderOptions, RenderSettings, StepTimes,
 };
 use lumen_scene::format::Scene;
-use lumen_scene::{MeshCache, SceneDesc, SyncReport, SyncedScene};
+use lumen_scene::{Loaded, SceneDesc, SyncReport, SyncedScene};
 
 use crate::edit::{Edit, Edits};
-
-/// What a loader produced from the scene's files.
-#[derive(Clone, Debug)]
-pub struct Loaded {
-    /// The scene in the format's types, as the files say (what in-page edits change).
-    pub scene: Scene,
-    /// The same scene, checked.
-    pub desc: SceneDesc,
-    /// Every file the scene was read from (scene, includes, script, meshes), to watch.
-    pub files: Vec<PathBuf>,
-    /// The meshes the loader read through, which in-page edits check the scene with too.
-    pub meshes: Arc<MeshCache>,
-}
 
 /// Reads the scene's files anew; the error is the message to show, with `file:line:column`.
 pub type Loader = Box<dyn Fn() -> Result<Loaded, String> + Send + Sync>;

@@ -5,8 +5,9 @@ use std::path::Path;
 use std::sync::atomic::Ordering;
 
 use lumen_render::{Progress, RebuildCounts, RenderOptions};
-use lumen_serve::session::RenderFailure;
-use lumen_serve::{Loaded, Session};
+use lumen_scene::Loaded;
+use lumen_session::RenderFailure;
+use lumen_session::Session;
 
 const SCENE: &str = r#"Scene(
     camera: (eye: (0.0, 1.0, 5.0), look_at: (0.0, 0.5, 0.0), fov_y: 40.0, width: 96, height: 64),
@@ -26,6 +27,7 @@ fn loaded(text: &str) -> Loaded {
         desc: lumen_scene::parse(text, origin).unwrap(),
         files: vec![origin.to_path_buf()],
         meshes: Default::default(),
+        warnings: Vec::new(),
     }
 }
 
