@@ -198,7 +198,7 @@ fn probe_names_the_occluder() {
         let p = probe(view, i, j);
         let l = &p.lights[0];
         assert!(l.eval.occluded);
-        let ball = l.occluder.expect("an occluder");
+        let ball = l.occluder.expect("an occluder").object;
         let label = world
             .get::<lumen_scene::Label>(view.geometry.objects[ball as usize])
             .unwrap();

@@ -167,11 +167,14 @@ pub fn probe_text(world: &World, lights: &[Light], p: &Probe) -> String {
         let status = match (e.shadow_ray, e.occluded) {
             (false, _) => "cannot contribute here: no shadow ray".to_string(),
             (true, false) => "visible".to_string(),
-            (true, true) => format!(
-                "occluded by {}",
-                l.occluder
-                    .map_or("an object".into(), |o| object_name(world, o))
-            ),
+            (true, true) => match l.occluder {
+                Some(o) => format!(
+                    "occluded by {} at {}",
+                    object_name(world, o.object),
+                    o.point
+                ),
+                None => "occluded by an object".to_string(),
+            },
         };
         let _ = writeln!(s, ": {status}");
         let _ = writeln!(

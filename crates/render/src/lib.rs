@@ -33,7 +33,7 @@ pub mod systems;
 pub use frame::{Frame, RowFrame};
 pub use materials::{RenderLights, RenderMaterials};
 pub use pass::{run_pass, run_pass_rows, set_packet_tiles, Precision, RenderOptions, RenderStats};
-pub use probe::{probe, LightProbe, Probe};
+pub use probe::{probe, LightProbe, Occluder, Probe};
 pub use single::{
     render_frame, render_pass, render_rows, shade_pixel, trace, trace_observed, LightEval,
     PixelTrace, RenderCamera, RenderGeometry, SceneView,

@@ -150,14 +150,16 @@ fn light_json(world: &World, lights: &[Light], l: &LightProbe) -> String {
         };
         let _ = write!(
             s,
-            ", \"ld\": {}, \"dr\": {}, \"d\": {d}, \"A\": {}, \"SP\": {}, \"shadow_ray\": {}, \"occluded\": {}, \"occluder\": {}, \"R_D\": {}, \"R_S\": {}, \"R_T\": {}",
+            ", \"ld\": {}, \"dr\": {}, \"d\": {d}, \"A\": {}, \"SP\": {}, \"shadow_ray\": {}, \"occluded\": {}, \"occluder\": {}, \"occluder_index\": {}, \"occluder_point\": {}, \"R_D\": {}, \"R_S\": {}, \"R_T\": {}",
             v3(smp.ld),
             v3(e.dr),
             num(smp.attenuation),
             num(smp.spot),
             e.shadow_ray,
             e.occluded,
-            l.occluder.map_or("null".into(), |o| json_str(&object_name(world, o))),
+            l.occluder.map_or("null".into(), |o| json_str(&object_name(world, o.object))),
+            l.occluder.map_or("null".into(), |o| o.object.to_string()),
+            l.occluder.map_or("null".into(), |o| d3(o.point)),
             v3(e.terms.diffuse),
             v3(e.terms.specular),
             v3(e.terms.transmission)

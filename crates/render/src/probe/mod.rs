@@ -14,8 +14,17 @@ use crate::{trace_observed, LightEval, PixelTrace, RenderStats};
 pub struct LightProbe {
     /// The evaluation the renderer made (vectors, factors, terms, occlusion).
     pub eval: LightEval,
-    /// The object that blocks the light, when it is occluded.
-    pub occluder: Option<u32>,
+    /// What blocks the light, when it is occluded.
+    pub occluder: Option<Occluder>,
+}
+
+/// The object that blocks a light at the probed point, and where the shadow ray meets it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Occluder {
+    /// The object's index in scene order.
+    pub object: u32,
+    /// Where the shadow ray from `P` towards the light first meets it, in world coordinates.
+    pub point: DVec3,
 }
 
 /// The probe of one pixel: what the renderer computed there, in full.
@@ -69,7 +78,7 @@ pub fn probe(view: &SceneView<'_>, i: u32, j: u32) -> Probe {
 
 /// The nearest object on the segment towards the light (diagnostics only: the verdict
 /// "occluded" itself comes from the renderer's shadow test).
-fn find_occluder(view: &SceneView<'_>, trace: &PixelTrace, eval: &LightEval) -> Option<u32> {
+fn find_occluder(view: &SceneView<'_>, trace: &PixelTrace, eval: &LightEval) -> Option<Occluder> {
     let hit = trace.hit?;
     let sample = eval.sample?;
     let dir = -sample.ld;
@@ -82,8 +91,10 @@ fn find_occluder(view: &SceneView<'_>, trace: &PixelTrace, eval: &LightEval) -> 
     let offset = 4.0 * hit.geometric_normal.abs().dot(hit.error) + f32::MIN_POSITIVE;
     let origin = hit.point + side * offset * hit.geometric_normal;
     let found = view.geometry.geometry.intersect(&Ray { origin, dir })?;
-    (found.t < sample.distance || sample.distance.is_infinite())
-        .then(|| view.geometry.object_of(found.prim))
+    (found.t < sample.distance || sample.distance.is_infinite()).then(|| Occluder {
+        object: view.geometry.object_of(found.prim),
+        point: view.camera.anchor + found.point.as_dvec3(),
+    })
 }
 
 impl Probe {
