@@ -14,12 +14,6 @@ use lumen_render::probe::json::probe_json;
 /// Largest request body accepted (an edit is a few dozen bytes).
 pub const MAX_BODY: usize = 64 << 10;
 
-const INDEX_HTML: &str = include_str!("../assets/index.html");
-const APP_JS: &str = include_str!("../assets/app.js");
-const VIEW_JS: &str = include_str!("../assets/view.js");
-const PANEL_JS: &str = include_str!("../assets/panel.js");
-const APP_CSS: &str = include_str!("../assets/app.css");
-
 /// A finished answer.
 pub struct Answer {
     status: u16,
@@ -139,12 +133,10 @@ fn post_edit(shared: &Shared, body: &[u8]) -> Answer {
 }
 
 fn get(shared: &Shared, path: &str, query: &str) -> Result<Answer, Answer> {
+    if let Some((content_type, bytes)) = crate::assets::get(path) {
+        return Ok(Answer::new(200, content_type, bytes));
+    }
     Ok(match path {
-        "/" | "/index.html" => Answer::new(200, "text/html; charset=utf-8", INDEX_HTML),
-        "/app.js" => Answer::new(200, "text/javascript; charset=utf-8", APP_JS),
-        "/view.js" => Answer::new(200, "text/javascript; charset=utf-8", VIEW_JS),
-        "/panel.js" => Answer::new(200, "text/javascript; charset=utf-8", PANEL_JS),
-        "/app.css" => Answer::new(200, "text/css; charset=utf-8", APP_CSS),
         "/api/state" => Answer::json(200, shared.state_line()),
         "/api/probe" => probe(shared, query)?,
         "/api/arrows" => arrows(shared, query)?,

@@ -21,6 +21,7 @@ use std::time::Duration;
 use lumen_render::preview::PreviewSink;
 use lumen_render::{Progress, RenderOptions};
 
+mod assets;
 pub mod edit_json;
 pub mod http;
 pub mod live;
