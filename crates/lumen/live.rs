@@ -100,8 +100,9 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
         open(&url);
     }
     let stop = crate::signals::stop_flag();
-    server.run(&stop);
-    Ok(())
+    server
+        .run(&stop)
+        .map_err(|e| CliError::Render(e.to_string()))
 }
 
 fn open(url: &str) {

@@ -48,15 +48,20 @@ impl Answer {
         self
     }
 
-    /// Sends the answer; a client that went away is no one's problem.
-    pub fn send(self, request: Request) {
+    /// The response: the headers every answer carries, then its own.
+    pub fn into_response(self) -> hyper::Response<http_body_util::Full<hyper::body::Bytes>> {
         let mut headers = vec![
             ("Content-Type", self.content_type),
             ("Cache-Control", "no-store"),
             ("X-Content-Type-Options", "nosniff"),
         ];
         headers.extend(self.headers.iter().map(|(k, v)| (*k, v.as_str())));
-        request.respond(self.status, &headers, &self.body);
+        crate::wire::response(self.status, &headers, self.body)
+    }
+
+    /// The status.
+    pub fn status(&self) -> u16 {
+        self.status
     }
 }
 
@@ -85,40 +90,73 @@ impl Hosts {
     }
 }
 
-/// Handles one request (an SSE request keeps the thread until its client leaves).
-pub fn handle(shared: &Arc<Shared>, hosts: &Hosts, request: Request) {
+/// What to do with a request, decided without the world: answer at once, stream events,
+/// or answer on a thread that may wait for the world (a render holds it).
+pub enum Plan {
+    /// The answer, made without waiting for anything.
+    Now(Answer),
+    /// Subscribe to the Server-Sent Events.
+    Events,
+    /// Call [`answer`] where blocking is allowed.
+    Blocking,
+}
+
+/// Checks `request` (Host, Origin, method) and says how it is to be answered.
+pub fn plan(shared: &Shared, hosts: &Hosts, request: &Request) -> Plan {
     // DNS rebinding: a page on another name that resolves here must not reach the API.
-    let Some(host) = request.header("Host").map(str::to_string) else {
-        return Answer::text(403, "a Host header is required").send(request);
+    let Some(host) = request.header("Host") else {
+        return Plan::Now(Answer::text(403, "a Host header is required"));
     };
-    if !hosts.allows(&host) {
-        return Answer::text(403, format!("Host {host:?} is not this server")).send(request);
+    if !hosts.allows(host) {
+        return Plan::Now(Answer::text(
+            403,
+            format!("Host {host:?} is not this server"),
+        ));
     }
-    let url = request.target().to_string();
-    let (path, query) = url.split_once('?').unwrap_or((url.as_str(), ""));
-    let method = request.method().to_string();
-    if method == "POST" {
-        let origin = request.header("Origin");
-        if origin != Some(format!("http://{host}").as_str()) {
-            return Answer::text(403, "a change must come from the page's own origin")
-                .send(request);
+    let (path, _) = split(request.target());
+    match request.method() {
+        "POST" => {
+            // CSRF: a form or script on another origin must not change the scene.
+            if request.header("Origin") != Some(format!("http://{host}").as_str()) {
+                return Plan::Now(Answer::text(
+                    403,
+                    "a change must come from the page's own origin",
+                ));
+            }
+            if path != "/api/edit" {
+                return Plan::Now(Answer::text(404, format!("no POST {path}")));
+            }
+            Plan::Blocking
         }
-        if path != "/api/edit" {
-            return Answer::text(404, format!("no POST {path}")).send(request);
+        "GET" | "HEAD" => {
+            if path == "/events" {
+                return Plan::Events;
+            }
+            if let Some((content_type, bytes)) = crate::assets::get(path) {
+                return Plan::Now(Answer::new(200, content_type, bytes));
+            }
+            if path == "/api/state" {
+                // `published` is never held across a render.
+                return Plan::Now(Answer::json(200, shared.state_line()));
+            }
+            Plan::Blocking
         }
-        // (The body was read whole, within MAX_BODY, with the head.)
-        return post_edit(shared, request.body()).send(request);
+        _ => Plan::Now(Answer::text(405, "only GET and POST")),
     }
-    if method != "GET" && method != "HEAD" {
-        return Answer::text(405, "only GET and POST").send(request);
+}
+
+/// Answers a request that [`plan`] passed as [`Plan::Blocking`]: it may wait for the world.
+pub fn answer(shared: &Shared, request: &Request) -> Answer {
+    let (path, query) = split(request.target());
+    if request.method() == "POST" {
+        // (The body was read whole, within MAX_BODY.)
+        return post_edit(shared, request.body());
     }
-    if path == "/events" {
-        let rx = shared.hub.subscribe();
-        let first = format!("event: state\ndata: {}\n\n", shared.state_line());
-        return crate::sse::stream(Box::new(request.into_stream()), rx, &first);
-    }
-    let answer = get(shared, path, query).unwrap_or_else(|e| e);
-    answer.send(request);
+    get(shared, path, query).unwrap_or_else(|e| e)
+}
+
+fn split(target: &str) -> (&str, &str) {
+    target.split_once('?').unwrap_or((target, ""))
 }
 
 fn post_edit(shared: &Shared, body: &[u8]) -> Answer {
@@ -133,11 +171,7 @@ fn post_edit(shared: &Shared, body: &[u8]) -> Answer {
 }
 
 fn get(shared: &Shared, path: &str, query: &str) -> Result<Answer, Answer> {
-    if let Some((content_type, bytes)) = crate::assets::get(path) {
-        return Ok(Answer::new(200, content_type, bytes));
-    }
     Ok(match path {
-        "/api/state" => Answer::json(200, shared.state_line()),
         "/api/probe" => probe(shared, query)?,
         "/api/arrows" => arrows(shared, query)?,
         "/api/layer" => layer(shared, query)?,

@@ -5,16 +5,17 @@
 //! [`lumen_scene::sync`]), so that only what changed is rebuilt. One worker thread renders
 //! the newest state, abandoning a render in progress when a newer state arrives ([`live`]).
 //! The page and scripts use a small HTTP API ([`http`]; the contract is in the README):
-//! the state, pixel probes, layers, the image, in-memory edits and Server-Sent Events.
+//! the state, pixel probes, layers, the image, in-memory edits and Server-Sent Events,
+//! served by hyper on a small tokio runtime ([`conn`]).
 //!
 //! This crate knows HTTP; the scene and render crates do not, and it does not know the scene
 //! formats other than RON: the binary passes in a [`Loader`].
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-use std::net::{IpAddr, SocketAddr, TcpListener, TcpStream};
+use std::net::{IpAddr, SocketAddr, TcpListener};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -22,6 +23,7 @@ use lumen_render::preview::PreviewSink;
 use lumen_render::{Progress, RenderOptions};
 
 mod assets;
+pub mod conn;
 pub mod edit_json;
 pub mod http;
 pub mod live;
@@ -34,8 +36,7 @@ pub use live::DisplayHook;
 pub use lumen_scene::Loaded;
 pub use lumen_session::{Loader, Session};
 
-/// Requests handled at once (SSE streams included); more are answered 503 at once.
-pub const MAX_CONNECTIONS: usize = 32;
+pub use conn::MAX_CONNECTIONS;
 
 pub use lumen_render::view;
 
@@ -64,6 +65,14 @@ pub enum ServeError {
     /// The address could not be bound.
     #[error("cannot listen on {addr}: {message}")]
     Bind {
+        /// The address.
+        addr: SocketAddr,
+        /// Why.
+        message: String,
+    },
+    /// The connections could not be served (the runtime could not start).
+    #[error("cannot serve on {addr}: {message}")]
+    Serve {
         /// The address.
         addr: SocketAddr,
         /// Why.
@@ -167,77 +176,17 @@ impl Server {
     }
 
     /// Answers requests until `stop` is set, then stops every thread.
-    pub fn run(self, stop: &AtomicBool) {
-        let active = Arc::new(AtomicUsize::new(0));
-        std::thread::scope(|scope| {
-            // `accept` blocks; once `stop` is set this wakes it with a connection of its own.
-            let addr = self.addr;
-            scope.spawn(move || {
-                while !stop.load(Ordering::Relaxed) {
-                    std::thread::sleep(Duration::from_millis(100));
-                }
-                let _ = TcpStream::connect_timeout(&wake_address(addr), Duration::from_secs(1));
-            });
-            for stream in self.listener.incoming() {
-                if stop.load(Ordering::Relaxed) {
-                    break;
-                }
-                match stream {
-                    Ok(stream) => self.answer(stream, &active),
-                    // A connection reset before it was accepted, or out of descriptors for now.
-                    Err(_) => std::thread::sleep(Duration::from_millis(10)),
-                }
-            }
-        });
+    pub fn run(self, stop: &AtomicBool) -> Result<(), ServeError> {
+        let served = conn::serve(self.listener, Arc::clone(&self.shared), self.hosts, stop);
         self.shared.quit.store(true, Ordering::Relaxed);
         self.shared.progress.cancel.store(true, Ordering::Relaxed);
         for t in self.threads {
             let _ = t.join();
         }
         drop(lock(&self.shared.published));
-    }
-
-    /// Hands one connection to a thread of its own, or answers 503 when too many are open.
-    fn answer(&self, stream: TcpStream, active: &Arc<AtomicUsize>) {
-        if active.fetch_add(1, Ordering::AcqRel) >= MAX_CONNECTIONS {
-            active.fetch_sub(1, Ordering::AcqRel);
-            // Written at once and within the timeout, or not at all.
-            let _ = stream.set_write_timeout(Some(wire::IO_TIMEOUT));
-            let busy = b"too many connections\n";
-            wire::respond(stream, 503, &[("Content-Type", "text/plain")], busy, false);
-            return;
-        }
-        let (shared, hosts, done) = (
-            Arc::clone(&self.shared),
-            Arc::clone(&self.hosts),
-            Arc::clone(active),
-        );
-        let spawned = std::thread::Builder::new().spawn(move || {
-            match wire::Request::read(stream, http::MAX_BODY) {
-                Ok(request) => http::handle(&shared, &hosts, request),
-                Err((stream, refusal)) if refusal.status != 0 => {
-                    wire::refuse(stream, refusal.status, &refusal.message);
-                }
-                // Gone or stalled: nothing to answer.
-                Err(_) => {}
-            }
-            done.fetch_sub(1, Ordering::AcqRel);
-        });
-        if spawned.is_err() {
-            active.fetch_sub(1, Ordering::AcqRel);
-        }
-    }
-}
-
-/// Where to connect to reach a listener on `addr` (an unspecified address through loopback).
-fn wake_address(addr: SocketAddr) -> SocketAddr {
-    match addr.ip() {
-        IpAddr::V4(ip) if ip.is_unspecified() => {
-            SocketAddr::new(IpAddr::from([127, 0, 0, 1]), addr.port())
-        }
-        IpAddr::V6(ip) if ip.is_unspecified() => {
-            SocketAddr::new(IpAddr::from(std::net::Ipv6Addr::LOCALHOST), addr.port())
-        }
-        _ => addr,
+        served.map_err(|e| ServeError::Serve {
+            addr: self.addr,
+            message: e.to_string(),
+        })
     }
 }
