@@ -1,7 +1,7 @@
 //! `lumen serve`: a live lighting debugger on a local web page.
 //!
 //! The scene's files are watched ([`watch`]); after a save the loader the caller gave re-reads
-//! them and the difference is applied to the existing world ([`session`], through
+//! them and the difference is applied to the existing world ([`lumen_session`], through
 //! [`lumen_scene::sync`]), so that only what changed is rebuilt. One worker thread renders
 //! the newest state, abandoning a render in progress when a newer state arrives ([`live`]).
 //! The page and scripts use a small HTTP API ([`http`]; the contract is in the README):
