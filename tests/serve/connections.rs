@@ -1,0 +1,81 @@
+//! Many connections at once: idle ones and event streams that are never read neither
+//! starve the page nor stay held once they go.
+
+use std::io::Write;
+use std::net::TcpStream;
+use std::time::{Duration, Instant};
+
+use super::{showcase_text, Served, PATIENCE};
+
+/// The open file descriptors and threads of process `pid` (Linux's `/proc`).
+fn fds_and_threads(pid: u32) -> (usize, usize) {
+    let fds = std::fs::read_dir(format!("/proc/{pid}/fd"))
+        .unwrap()
+        .count();
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+    let threads = status
+        .lines()
+        .find_map(|l| l.strip_prefix("Threads:"))
+        .and_then(|n| n.trim().parse().ok())
+        .unwrap();
+    (fds, threads)
+}
+
+/// Polls `f` until it holds (or the patience runs out); says whether it did.
+fn eventually(f: impl Fn() -> bool) -> bool {
+    let start = Instant::now();
+    while start.elapsed() < PATIENCE {
+        if f() {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    false
+}
+
+#[test]
+fn a_crowd_of_idle_and_stalled_connections_neither_starves_the_page_nor_stays_held() {
+    let s = Served::start();
+    let pid = s.child.id();
+    let host = s.host();
+    let (fds, threads) = fds_and_threads(pid);
+    // 200 connections that never send a byte, 50 event streams that are never read.
+    let mut crowd: Vec<TcpStream> = (0..200)
+        .map(|_| TcpStream::connect(("127.0.0.1", s.port)).unwrap())
+        .collect();
+    for _ in 0..50 {
+        let mut c = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
+        write!(c, "GET /events HTTP/1.1\r\nHost: {host}\r\n\r\n").unwrap();
+        crowd.push(c);
+    }
+    // Every one of them is held by the server (one descriptor each) before we ask.
+    assert!(
+        eventually(|| fds_and_threads(pid).0 >= fds + 250),
+        "the server did not take the crowd: {} fds, {fds} before",
+        fds_and_threads(pid).0
+    );
+    // An update reaches the stalled streams meanwhile.
+    s.save_by_rename(&showcase_text().replace("k_spec: 0.4", "k_spec: 0.9"));
+    for path in ["/api/state", "/", "/api/state", "/app.js"] {
+        let start = Instant::now();
+        let r = s.get(path);
+        let took = start.elapsed();
+        assert_eq!(r.status, 200, "{path}: {}", r.text());
+        // A functional bound (the old server answered 503 for ~15 s), not a speed figure.
+        assert!(took < Duration::from_secs(1), "{path} took {took:?}");
+    }
+    s.wait(|st| st["generation"].as_u64() >= Some(2));
+    assert_eq!(s.get("/api/probe?x=80&y=60").status, 200);
+    drop(crowd);
+    assert!(
+        eventually(|| fds_and_threads(pid).0 == fds),
+        "descriptors still held: {} against {fds}",
+        fds_and_threads(pid).0
+    );
+    // (Blocking threads end 2 s after their last job.)
+    assert!(
+        eventually(|| fds_and_threads(pid).1 <= threads),
+        "threads still held: {} against {threads}",
+        fds_and_threads(pid).1
+    );
+}
