@@ -344,8 +344,7 @@ mod tests {
         let _newcomer = registry.open();
         let closed: Vec<u64> = closes
             .iter_mut()
-            .filter(|(_, rx)| rx.try_recv().is_ok())
-            .map(|(id, _)| *id)
+            .filter_map(|(id, rx)| rx.try_recv().is_ok().then_some(*id))
             .collect();
         assert_eq!(closed, vec![closes[2].0]);
         assert_eq!(registry.len(), MAX_CONNECTIONS + 1);

@@ -309,8 +309,17 @@ fn time_requests(server: &Server, path: &str, n: usize) -> Result<(f64, f64, Str
 
 /// Waits up to a minute for `done`; the seconds it took, or `None`.
 fn settle(pid: u32, done: impl Fn(Figures) -> bool) -> Result<Option<f64>, String> {
+    settle_within(pid, Duration::from_secs(60), done)
+}
+
+/// Waits up to `limit` for `done`; the seconds it took, or `None`.
+fn settle_within(
+    pid: u32,
+    limit: Duration,
+    done: impl Fn(Figures) -> bool,
+) -> Result<Option<f64>, String> {
     let start = Instant::now();
-    while start.elapsed() < Duration::from_secs(60) {
+    while start.elapsed() < limit {
         if done(figures(pid)?) {
             return Ok(Some(start.elapsed().as_secs_f64()));
         }
@@ -345,20 +354,34 @@ fn connections(args: &Args) -> Result<(), String> {
         crowd.push(c);
     }
     let opened = Instant::now();
-    settle(pid, |f| f.fds >= base.fds + 250)?.ok_or("the server did not take the crowd")?;
+    // (A server that refuses some of them never holds all 250: measured after 5 s then.)
+    let _ = settle_within(pid, Duration::from_secs(5), |f| f.fds >= base.fds + 250)?;
     let held = figures(pid)?;
     for path in ["/api/state", "/"] {
         let (median, max, statuses) = time_requests(&server, path, 20)?;
         println!("| 200 idle + 50 unread SSE | `{path}` | {median:.2} | {max:.2} | {statuses} |");
     }
     let asked = opened.elapsed().as_secs_f64();
+    // How long the page stays locked out, if it is (the server before hyper: about 15 s).
+    let mut first_200 = None;
+    while opened.elapsed() < Duration::from_secs(60) {
+        if server.request("GET", "/api/state", "")?.0 == 200 {
+            first_200 = Some(opened.elapsed().as_secs_f64());
+            break;
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    }
     drop(crowd);
     let fds_back = settle(pid, |f| f.fds <= base.fds)?;
     let threads_back = settle(pid, |f| f.threads <= base.threads)?;
     let after = figures(pid)?;
     let secs = |s: Option<f64>| s.map_or("not within 60 s".into(), |s| format!("{s:.2} s"));
     println!();
-    println!("(all asked within {asked:.1} s of opening the crowd)");
+    println!(
+        "(all asked within {asked:.1} s of opening the crowd; the first 200 from /api/state \
+         {} after it)",
+        secs(first_200)
+    );
     println!();
     println!("| | fds | threads | RSS MiB |");
     println!("|---|---|---|---|");
