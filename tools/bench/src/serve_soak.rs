@@ -292,7 +292,8 @@ fn time_requests(server: &Server, path: &str, n: usize) -> Result<(f64, f64, Str
     let mut statuses = Vec::new();
     for _ in 0..n {
         let start = Instant::now();
-        let (status, _) = server.request("GET", path, "")?;
+        // No answer at all (a reset, a refusal before the request was read) counts as 0.
+        let status = server.request("GET", path, "").map_or(0, |(s, _)| s);
         times.push(start.elapsed().as_secs_f64() * 1e3);
         if !statuses.contains(&status) {
             statuses.push(status);
@@ -350,7 +351,8 @@ fn connections(args: &Args) -> Result<(), String> {
     }
     for _ in 0..50 {
         let mut c = TcpStream::connect(("127.0.0.1", server.port)).map_err(|e| e.to_string())?;
-        write!(c, "GET /events HTTP/1.1\r\nHost: {host}\r\n\r\n").map_err(|e| e.to_string())?;
+        // (A server that refused the connection already may have closed it.)
+        let _ = write!(c, "GET /events HTTP/1.1\r\nHost: {host}\r\n\r\n");
         crowd.push(c);
     }
     let opened = Instant::now();
@@ -365,7 +367,10 @@ fn connections(args: &Args) -> Result<(), String> {
     // How long the page stays locked out, if it is (the server before hyper: about 15 s).
     let mut first_200 = None;
     while opened.elapsed() < Duration::from_secs(60) {
-        if server.request("GET", "/api/state", "")?.0 == 200 {
+        if server
+            .request("GET", "/api/state", "")
+            .is_ok_and(|r| r.0 == 200)
+        {
             first_200 = Some(opened.elapsed().as_secs_f64());
             break;
         }
