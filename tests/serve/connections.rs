@@ -1,7 +1,7 @@
 //! Many connections at once: idle ones and event streams that are never read neither
 //! starve the page nor stay held once they go.
 
-use std::io::Write;
+use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::time::{Duration, Instant};
 
@@ -78,4 +78,36 @@ fn a_crowd_of_idle_and_stalled_connections_neither_starves_the_page_nor_stays_he
         "threads still held: {} against {threads}",
         fds_and_threads(pid).1
     );
+}
+
+#[test]
+fn past_the_cap_the_longest_idle_connection_makes_room_for_the_newcomer() {
+    let s = Served::start();
+    let cap = lumen_serve::MAX_CONNECTIONS;
+    let first = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
+    // Ordered: the first is the longest idle once the others arrive.
+    std::thread::sleep(Duration::from_millis(200));
+    let crowd: Vec<TcpStream> = (0..cap + 10)
+        .map(|_| TcpStream::connect(("127.0.0.1", s.port)).unwrap())
+        .collect();
+    let started = Instant::now();
+    first
+        .set_read_timeout(Some(Duration::from_secs(30)))
+        .unwrap();
+    let closed = (&first).read(&mut [0u8; 16]);
+    assert!(matches!(closed, Ok(0)), "{closed:?}");
+    // Closed for room, well before its 10 s head timeout.
+    assert!(
+        started.elapsed() < Duration::from_secs(5),
+        "{:?}",
+        started.elapsed()
+    );
+    // Past the cap, the page still answers.
+    assert_eq!(s.get("/api/state").status, 200);
+    let pid = s.child.id();
+    let fds = std::fs::read_dir(format!("/proc/{pid}/fd"))
+        .unwrap()
+        .count();
+    assert!(fds < cap + 40, "{fds} descriptors held past a cap of {cap}");
+    drop(crowd);
 }

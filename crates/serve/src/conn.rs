@@ -59,12 +59,13 @@ struct Entry {
 /// The open connections.
 #[derive(Default)]
 struct Registry {
-    next: Mutex<(u64, HashMap<u64, Entry>)>,
+    /// The next id, and the connections by id.
+    inner: Mutex<(u64, HashMap<u64, Entry>)>,
 }
 
 impl Registry {
     fn lock(&self) -> std::sync::MutexGuard<'_, (u64, HashMap<u64, Entry>)> {
-        self.next.lock().unwrap_or_else(PoisonError::into_inner)
+        self.inner.lock().unwrap_or_else(PoisonError::into_inner)
     }
 
     /// Registers a new connection (closing another first when at the cap); its id and the

@@ -3,7 +3,6 @@
 //! response. The head's limits (size, header count, read timeout) are hyper's, set in
 //! [`crate::conn`].
 
-use std::convert::Infallible;
 use std::time::Duration;
 
 use http_body_util::{BodyExt, Full, Limited};
@@ -166,6 +165,3 @@ pub fn refusal(refusal: &Refusal) -> Response<Full<Bytes>> {
         body,
     )
 }
-
-/// Never fails: the bodies we send are in memory or event streams.
-pub type NoError = Infallible;
