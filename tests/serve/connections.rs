@@ -21,6 +21,21 @@ fn fds_and_threads(pid: u32) -> (usize, usize) {
     (fds, threads)
 }
 
+/// The descriptors and threads once they stop changing (a connection just answered may
+/// still be closing).
+fn settled(pid: u32) -> (usize, usize) {
+    let mut last = fds_and_threads(pid);
+    let mut same = 0;
+    let start = Instant::now();
+    while same < 5 && start.elapsed() < PATIENCE {
+        std::thread::sleep(Duration::from_millis(100));
+        let now = fds_and_threads(pid);
+        same = if now == last { same + 1 } else { 0 };
+        last = now;
+    }
+    last
+}
+
 /// Polls `f` until it holds (or the patience runs out); says whether it did.
 fn eventually(f: impl Fn() -> bool) -> bool {
     let start = Instant::now();
@@ -38,7 +53,7 @@ fn a_crowd_of_idle_and_stalled_connections_neither_starves_the_page_nor_stays_he
     let s = Served::start();
     let pid = s.child.id();
     let host = s.host();
-    let (fds, threads) = fds_and_threads(pid);
+    let (fds, threads) = settled(pid);
     // 200 connections that never send a byte, 50 event streams that are never read.
     let mut crowd: Vec<TcpStream> = (0..200)
         .map(|_| TcpStream::connect(("127.0.0.1", s.port)).unwrap())
@@ -68,7 +83,7 @@ fn a_crowd_of_idle_and_stalled_connections_neither_starves_the_page_nor_stays_he
     assert_eq!(s.get("/api/probe?x=80&y=60").status, 200);
     drop(crowd);
     assert!(
-        eventually(|| fds_and_threads(pid).0 == fds),
+        eventually(|| fds_and_threads(pid).0 <= fds),
         "descriptors still held: {} against {fds}",
         fds_and_threads(pid).0
     );
@@ -110,4 +125,41 @@ fn past_the_cap_the_longest_idle_connection_makes_room_for_the_newcomer() {
         .count();
     assert!(fds < cap + 40, "{fds} descriptors held past a cap of {cap}");
     drop(crowd);
+}
+
+#[test]
+fn a_download_that_is_never_read_is_closed_after_the_write_timeout() {
+    // 1920x1080: the beauty layer is 24.9 MB, more than the sockets' buffers hold.
+    let text = showcase_text()
+        .replace("width: 160", "width: 1920")
+        .replace("height: 90", "height: 1080");
+    let (dir, scene) = super::scene_dir(&text);
+    let s = Served::start_on(dir, scene, &[]);
+    let pid = s.child.id();
+    let (fds, _) = settled(pid);
+    let mut c = TcpStream::connect(("127.0.0.1", s.port)).unwrap();
+    write!(
+        c,
+        "GET /api/layer?name=beauty HTTP/1.1\r\nHost: {}\r\n\r\n",
+        s.host()
+    )
+    .unwrap();
+    let asked = Instant::now();
+    assert!(eventually(|| fds_and_threads(pid).0 > fds));
+    // The server lets go of it once the client has taken nothing for 10 s.
+    assert!(
+        eventually(|| fds_and_threads(pid).0 <= fds),
+        "the stalled download is still held"
+    );
+    assert!(
+        asked.elapsed() >= Duration::from_secs(9),
+        "{:?}",
+        asked.elapsed()
+    );
+    // What the client can still read is what the buffers held, not the whole layer.
+    let mut got = Vec::new();
+    c.set_read_timeout(Some(PATIENCE)).unwrap();
+    let _ = c.read_to_end(&mut got);
+    assert!(got.len() < 1920 * 1080 * 12, "{} bytes", got.len());
+    assert_eq!(s.get("/api/state").status, 200);
 }
