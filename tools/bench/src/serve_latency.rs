@@ -8,10 +8,10 @@
 //! cargo build --release && cargo run --release -p lumen-bench --bin serve-latency -- --runs 7
 //! ```
 
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitCode, Stdio};
+use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
@@ -131,73 +131,10 @@ fn blob(dir: &Path) -> Result<Case, String> {
     })
 }
 
-/// A running `lumen serve` with its event stream open.
-struct Server {
-    child: Child,
-    port: u16,
-    events: BufReader<TcpStream>,
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
+mod served;
+use served::Served as Server;
 
 impl Server {
-    fn start(lumen: &Path, scene: &Path) -> Result<Server, String> {
-        let mut child = Command::new(lumen)
-            .args(["serve", &scene.display().to_string(), "--port", "0"])
-            .stdout(Stdio::piped())
-            .spawn()
-            .map_err(|e| format!("{}: {e}", lumen.display()))?;
-        let mut line = String::new();
-        let stdout = child.stdout.take().ok_or("no stdout")?;
-        BufReader::new(stdout)
-            .read_line(&mut line)
-            .map_err(|e| e.to_string())?;
-        let port: u16 = line
-            .trim()
-            .trim_end_matches('/')
-            .rsplit(':')
-            .next()
-            .and_then(|p| p.parse().ok())
-            .ok_or(format!("not a URL: {line:?}"))?;
-        let mut s = TcpStream::connect(("127.0.0.1", port)).map_err(|e| e.to_string())?;
-        s.set_read_timeout(Some(Duration::from_secs(120)))
-            .map_err(|e| e.to_string())?;
-        write!(s, "GET /events HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n")
-            .map_err(|e| e.to_string())?;
-        Ok(Server {
-            child,
-            port,
-            events: BufReader::new(s),
-        })
-    }
-
-    /// The next event: its name and its JSON.
-    fn next_event(&mut self) -> Result<(String, Value), String> {
-        let mut event = String::new();
-        loop {
-            let mut line = String::new();
-            if self
-                .events
-                .read_line(&mut line)
-                .map_err(|e| e.to_string())?
-                == 0
-            {
-                return Err("the event stream ended".into());
-            }
-            if let Some(name) = line.strip_prefix("event: ") {
-                event = name.trim().to_string();
-            } else if let Some(data) = line.strip_prefix("data: ") {
-                let value = serde_json::from_str(data).map_err(|e| e.to_string())?;
-                return Ok((std::mem::take(&mut event), value));
-            }
-        }
-    }
-
     /// Waits for the first state with an image at or past `generation`; also gives when
     /// (ms after `start`) a coarse image of that generation was announced, if one was.
     fn state_at(

@@ -16,10 +16,10 @@
 //! cargo run --release -p lumen-bench --bin serve-soak -- connections
 //! ```
 
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{Read, Write};
 use std::net::TcpStream;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, ExitCode, Stdio};
+use std::process::ExitCode;
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
@@ -91,20 +91,8 @@ fn figures(pid: u32) -> Result<Figures, String> {
     })
 }
 
-/// A running `lumen serve` on a copy of the showcase, with its event stream open.
-struct Server {
-    child: Child,
-    port: u16,
-    scene: PathBuf,
-    events: BufReader<TcpStream>,
-}
-
-impl Drop for Server {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
+mod served;
+use served::Served as Server;
 
 /// The showcase at `size`, with its mesh beside it in `dir`; the scene file's path.
 fn showcase(dir: &Path, size: (u32, u32)) -> Result<(PathBuf, String), String> {
@@ -125,35 +113,9 @@ fn showcase(dir: &Path, size: (u32, u32)) -> Result<(PathBuf, String), String> {
 }
 
 impl Server {
-    fn start(lumen: &Path, scene: &Path) -> Result<Server, String> {
-        let mut child = Command::new(lumen)
-            .args(["serve", &scene.display().to_string(), "--port", "0"])
-            .stdout(Stdio::piped())
-            .spawn()
-            .map_err(|e| format!("{}: {e}", lumen.display()))?;
-        let mut line = String::new();
-        let stdout = child.stdout.take().ok_or("no stdout")?;
-        BufReader::new(stdout)
-            .read_line(&mut line)
-            .map_err(|e| e.to_string())?;
-        let port: u16 = line
-            .trim()
-            .trim_end_matches('/')
-            .rsplit(':')
-            .next()
-            .and_then(|p| p.parse().ok())
-            .ok_or(format!("not a URL: {line:?}"))?;
-        let mut s = TcpStream::connect(("127.0.0.1", port)).map_err(|e| e.to_string())?;
-        s.set_read_timeout(Some(Duration::from_secs(120)))
-            .map_err(|e| e.to_string())?;
-        write!(s, "GET /events HTTP/1.1\r\nHost: 127.0.0.1:{port}\r\n\r\n")
-            .map_err(|e| e.to_string())?;
-        let mut server = Server {
-            child,
-            port,
-            scene: scene.to_path_buf(),
-            events: BufReader::new(s),
-        };
+    /// Starts the server and waits for its first image.
+    fn started(lumen: &Path, scene: &Path) -> Result<Server, String> {
+        let mut server = Server::start(lumen, scene)?;
         server.state_at(1)?;
         Ok(server)
     }
@@ -164,23 +126,10 @@ impl Server {
 
     /// Waits for a state event with an image at or past `generation`.
     fn state_at(&mut self, generation: u64) -> Result<Value, String> {
-        let mut event = String::new();
         loop {
-            let mut line = String::new();
-            let n = self
-                .events
-                .read_line(&mut line)
-                .map_err(|e| e.to_string())?;
-            if n == 0 {
-                return Err("the event stream ended".into());
-            }
-            if let Some(name) = line.strip_prefix("event: ") {
-                event = name.trim().to_string();
-            } else if let Some(data) = line.strip_prefix("data: ") {
-                let v: Value = serde_json::from_str(data).map_err(|e| e.to_string())?;
-                if event == "state" && v["generation"].as_u64() >= Some(generation) {
-                    return Ok(v);
-                }
+            let (name, v) = self.next_event()?;
+            if name == "state" && v["generation"].as_u64() >= Some(generation) {
+                return Ok(v);
             }
         }
     }
@@ -226,7 +175,7 @@ fn row(label: &str, f: Figures, reference: Option<Figures>) {
 
 fn soak(args: &Args) -> Result<(), String> {
     let (scene, text) = showcase(&args.dir, args.size)?;
-    let mut server = Server::start(&args.lumen, &scene)?;
+    let mut server = Server::started(&args.lumen, &scene)?;
     let pid = server.pid();
     let other = text.replace("k_spec: 0.4", "k_spec: 0.9");
     let start = figures(pid)?;
@@ -243,9 +192,9 @@ fn soak(args: &Args) -> Result<(), String> {
     let clock = Instant::now();
     for i in 0..args.count {
         // Saved as editors do: a new file renamed over the old one.
-        let tmp = server.scene.with_extension("ron.tmp");
+        let tmp = scene.with_extension("ron.tmp");
         std::fs::write(&tmp, if i % 2 == 0 { &other } else { &text }).map_err(|e| e.to_string())?;
-        std::fs::rename(&tmp, &server.scene).map_err(|e| e.to_string())?;
+        std::fs::rename(&tmp, &scene).map_err(|e| e.to_string())?;
         generation = server.state_at(generation + 1)?["generation"]
             .as_u64()
             .unwrap_or(generation + 1);
@@ -331,7 +280,7 @@ fn settle_within(
 
 fn connections(args: &Args) -> Result<(), String> {
     let (scene, _) = showcase(&args.dir, args.size)?;
-    let server = Server::start(&args.lumen, &scene)?;
+    let server = Server::started(&args.lumen, &scene)?;
     let pid = server.pid();
     let host = format!("127.0.0.1:{}", server.port);
     // Warm: a blocking thread's first job, the page's files.
