@@ -345,6 +345,18 @@ impl Edits {
     /// the soloed one, get colour zero (so every light keeps its index). A light or material
     /// the scene no longer has (after a reload) is left alone.
     pub fn apply(&self, scene: &Scene) -> Scene {
+        let mut out = self.values(scene);
+        for (i, light) in out.lights.iter_mut().enumerate() {
+            if self.muted.contains(&i) || self.solo.is_some_and(|s| s != i) {
+                *color_mut(light) = Default::default();
+            }
+        }
+        out
+    }
+
+    /// `scene` with the values set and the objects added, every light at its own colour
+    /// (muting and solo left out): what a light's fields read as while it is muted.
+    pub fn values(&self, scene: &Scene) -> Scene {
         let mut out = scene.clone();
         for value in &self.set {
             match value {
@@ -362,11 +374,6 @@ impl Edits {
             }
         }
         out.objects.extend(self.added.iter().cloned());
-        for (i, light) in out.lights.iter_mut().enumerate() {
-            if self.muted.contains(&i) || self.solo.is_some_and(|s| s != i) {
-                *color_mut(light) = Default::default();
-            }
-        }
         out
     }
 }

@@ -43,6 +43,17 @@ pub struct Rendered {
     pub timings: Vec<Timing>,
 }
 
+/// Why an edit was refused (the session is left as it was).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum EditError {
+    /// The edit names what the scene does not have: a material, a light, a field of its kind.
+    #[error("{0}")]
+    Refused(String),
+    /// The edited scene is invalid, as a file with those values would be.
+    #[error(transparent)]
+    Invalid(#[from] lumen_scene::SceneError),
+}
+
 /// Why a render produced no image.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum RenderFailure {
@@ -127,10 +138,18 @@ impl Session {
         self.edits.apply(&self.loaded.scene)
     }
 
+    /// [`Session::edited_scene`] with every light at its own colour, muted or not: the values
+    /// the edits set, to show.
+    pub fn edited_values(&self) -> Scene {
+        self.edits.values(&self.loaded.scene)
+    }
+
     /// Replaces the scene by a new load of the files (edits stay); `load_ms` is what the
     /// load took. Fails, leaving the session as it was, if the edits no longer fit.
     pub fn reload(&mut self, loaded: Loaded, load_ms: f64) -> Result<SyncReport, String> {
-        let desc = self.desc_with(&loaded, &self.edits)?;
+        let desc = self
+            .desc_with(&loaded, &self.edits)
+            .map_err(|e| e.to_string())?;
         self.loaded = loaded;
         self.pending.push(("load", load_ms));
         Ok(self.sync(desc))
@@ -138,19 +157,66 @@ impl Session {
 
     /// Applies an in-page edit; refused (and forgotten) if the edited scene is invalid.
     pub fn edit(&mut self, edit: &Edit) -> Result<SyncReport, String> {
+        self.try_edit(edit).map_err(|e| e.to_string())
+    }
+
+    /// [`Session::edit`] with the reason typed: the checked scene's [`SceneError`]
+    /// (file, field) when the values are invalid.
+    ///
+    /// [`SceneError`]: lumen_scene::SceneError
+    pub fn try_edit(&mut self, edit: &Edit) -> Result<SyncReport, EditError> {
         let mut edits = self.edits.clone();
-        edits.add(edit, &self.loaded.scene)?;
+        edits
+            .add(edit, &self.loaded.scene)
+            .map_err(EditError::Refused)?;
         let desc = self.desc_with(&self.loaded, &edits)?;
         self.edits = edits;
         Ok(self.sync(desc))
     }
 
-    fn desc_with(&self, loaded: &Loaded, edits: &Edits) -> Result<SceneDesc, String> {
+    /// The render options.
+    pub fn options(&self) -> RenderOptions {
+        self.world.resource::<RenderSettings>().options
+    }
+
+    /// Renders with `options` from now on. Only a change of precision rebuilds anything (the
+    /// geometry, in the other precision); an unchanged value marks nothing changed.
+    pub fn set_options(&mut self, options: RenderOptions) {
+        let mut settings = self.world.resource_mut::<RenderSettings>();
+        if settings.options != options {
+            settings.options = options;
+            self.stale = true;
+        }
+    }
+
+    /// The image size overrides (width, height; `None` keeps the camera's).
+    pub fn size(&self) -> (Option<u32>, Option<u32>) {
+        self.size
+    }
+
+    /// Overrides the camera's width and height from now on (`None` keeps the scene's): only
+    /// the camera is rebuilt.
+    pub fn set_size(&mut self, size: (Option<u32>, Option<u32>)) -> SyncReport {
+        if size == self.size {
+            return SyncReport::default();
+        }
+        self.size = size;
+        let mut desc = self.synced.desc().clone();
+        let camera = &self.loaded.desc.camera;
+        (desc.camera.width, desc.camera.height) = (camera.width, camera.height);
+        self.sync(desc)
+    }
+
+    fn desc_with(
+        &self,
+        loaded: &Loaded,
+        edits: &Edits,
+    ) -> Result<SceneDesc, lumen_scene::SceneError> {
         if edits.is_empty() {
             return Ok(loaded.desc.clone());
         }
         let scene = edits.apply(&loaded.scene);
-        lumen_scene::check_with(&scene, &self.origin, &loaded.meshes).map_err(|e| e.to_string())
+        lumen_scene::check_with(&scene, &self.origin, &loaded.meshes)
     }
 
     fn sync(&mut self, desc: SceneDesc) -> SyncReport {

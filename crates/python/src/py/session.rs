@@ -1,0 +1,458 @@
+//! The native scene: a [`lumen_session::Session`] behind a lock, with the render, AOV, probe
+//! and image calls. Edits, getters and the dict form are in `py::edits`.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use lumen_render::aov::{render_aovs, Aov};
+use lumen_render::output::{self, OutputFormat};
+use lumen_render::{Frame, RenderOptions};
+use lumen_session::edit::Edit;
+use lumen_session::{RenderFailure, Rendered};
+use numpy::ndarray::Array3;
+use numpy::{PyArray3, PyReadonlyArray2};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyList};
+
+use crate::image::flatten;
+use crate::options::{Checked, Request};
+use crate::py::edits::{self, PyLightRef};
+use crate::py::errors;
+use crate::py::run::{interruptible, lock};
+use crate::py::values::PyValue;
+
+/// The name a scene from a dict has in the session (its messages drop it).
+pub const DICT: &str = "<dict>";
+
+/// One scene kept live for Python (`lumen_rt.Scene` wraps it).
+#[pyclass(module = "lumen_rt._lumen", name = "Session", frozen)]
+pub struct Session {
+    pub(crate) state: Mutex<State>,
+}
+
+/// What the lock guards.
+pub struct State {
+    /// The world, the scene as loaded and the edits.
+    pub session: lumen_session::Session,
+    /// The scene file; `None` for a scene made from a dict.
+    pub origin: Option<PathBuf>,
+    /// What the reader approximated or skipped.
+    pub warnings: Vec<String>,
+    /// The size set with `scene.width` / `scene.height`; a render's own arguments win.
+    pub size: (Option<u32>, Option<u32>),
+    /// The steps of the last render and what each took, in milliseconds.
+    pub timings: Vec<(&'static str, f64)>,
+}
+
+impl State {
+    /// Whether the scene came from a dict.
+    pub fn is_dict(&self) -> bool {
+        self.origin.is_none()
+    }
+
+    /// The size a render with `size` overrides has.
+    fn size_for(&self, size: (Option<u32>, Option<u32>)) -> (Option<u32>, Option<u32>) {
+        (size.0.or(self.size.0), size.1.or(self.size.1))
+    }
+
+    /// The image size now: the overrides or the camera's.
+    pub fn image_size(&self) -> (u32, u32) {
+        let camera = self.session.desc().camera;
+        (camera.width, camera.height)
+    }
+}
+
+impl Session {
+    /// A session over `session`, read from `origin` (`None`: a dict).
+    pub fn new(
+        session: lumen_session::Session,
+        origin: Option<PathBuf>,
+        warnings: Vec<String>,
+    ) -> Session {
+        Session {
+            state: Mutex::new(State {
+                session,
+                origin,
+                warnings,
+                size: (None, None),
+                timings: Vec::new(),
+            }),
+        }
+    }
+}
+
+/// Renders `state` with `checked`'s options and size, interruptibly.
+fn render_state(py: Python<'_>, state: &mut State, checked: &Checked) -> PyResult<Rendered> {
+    let size = state.size_for(checked.size);
+    let rendered = interruptible(py, checked.threads, |progress| {
+        state.session.set_size(size);
+        state.session.set_options(checked.options);
+        state.session.render(progress)
+    })?;
+    match rendered {
+        Ok(r) => {
+            state.timings = r.timings.clone();
+            Ok(r)
+        }
+        Err(RenderFailure::Scene(message)) => Err(errors::refused(py, message)),
+        // Only an interrupt cancels, and that returned above.
+        Err(RenderFailure::Cancelled) => Err(PyRuntimeError::new_err("the render was abandoned")),
+    }
+}
+
+/// Brings the f32 render data of the world up to date for a probe or AOVs (rendering the
+/// image if anything changed, as the command line does before them).
+fn update_view(py: Python<'_>, state: &mut State, checked: &Checked) -> PyResult<()> {
+    let size = state.size_for(checked.size);
+    state.session.set_size(size);
+    state.session.set_options(RenderOptions::default());
+    if state.session.is_stale() || lumen_render::view(state.session.world()).is_none() {
+        render_state(py, state, checked)?;
+    }
+    Ok(())
+}
+
+/// A frame as a numpy `(H, W, 3)` float32 array that owns the frame's buffer.
+fn to_numpy<'py>(py: Python<'py>, frame: Frame) -> PyResult<Bound<'py, PyArray3<f32>>> {
+    let flat = flatten(frame);
+    let array = Array3::from_shape_vec((flat.height, flat.width, 3), flat.values)
+        .map_err(|e| PyRuntimeError::new_err(format!("lumen: internal error: {e}")))?;
+    Ok(numpy::PyArray3::from_owned_array(py, array))
+}
+
+/// The size arguments of a call that only sizes the image.
+fn sized(width: Option<i64>, height: Option<i64>, threads: Option<i64>) -> PyResult<Checked> {
+    Request {
+        width,
+        height,
+        threads,
+        ..Request::default()
+    }
+    .check()
+    .map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+#[pymethods]
+impl Session {
+    /// The beauty image as float32 (H, W, 3), linear, row 0 at the top: the EXR `lumen
+    /// render` writes with the same options, bit for bit.
+    #[pyo3(signature = (*, spp=None, adaptive=None, precision=None, width=None, height=None, threads=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn render<'py>(
+        &self,
+        py: Python<'py>,
+        spp: Option<i64>,
+        adaptive: Option<f64>,
+        precision: Option<String>,
+        width: Option<i64>,
+        height: Option<i64>,
+        threads: Option<i64>,
+    ) -> PyResult<Bound<'py, PyArray3<f32>>> {
+        let checked = Request {
+            spp,
+            adaptive,
+            precision,
+            width,
+            height,
+            threads,
+        }
+        .check()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let mut guard = lock(py, &self.state);
+        let rendered = render_state(py, &mut guard, &checked)?;
+        drop(guard);
+        to_numpy(py, rendered.frame)
+    }
+
+    /// Term images: name (as the `--aov` files: `diffuse`, `diffuse.L0`, ...) to float32
+    /// (H, W, 3) values, those of the EXR files.
+    #[pyo3(signature = (names, per_light=false, *, width=None, height=None, threads=None))]
+    fn render_aovs<'py>(
+        &self,
+        py: Python<'py>,
+        names: Vec<String>,
+        per_light: bool,
+        width: Option<i64>,
+        height: Option<i64>,
+        threads: Option<i64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let aovs = names
+            .iter()
+            .map(|n| n.parse::<Aov>())
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let checked = sized(width, height, threads)?;
+        let mut guard = lock(py, &self.state);
+        let state: &mut State = &mut guard;
+        update_view(py, state, &checked)?;
+        let session = &state.session;
+        let images = interruptible(py, checked.threads, |_| {
+            let view = lumen_render::view(session.world())?;
+            let set = render_aovs(&view, &RenderOptions::default(), per_light);
+            let mut images = Vec::new();
+            for &aov in &aovs {
+                images.push((aov.name().to_string(), set.values(aov)));
+                if per_light && aov.is_light_term() {
+                    for light in 0..set.light_count {
+                        if let Some(f) = set.light_values(aov, light) {
+                            images.push((format!("{}.L{light}", aov.name()), f));
+                        }
+                    }
+                }
+            }
+            Some(images)
+        })?
+        .ok_or_else(|| PyRuntimeError::new_err("lumen: internal error: no render data"))?;
+        drop(guard);
+        let out = PyDict::new(py);
+        for (name, frame) in images {
+            out.set_item(name, to_numpy(py, frame)?)?;
+        }
+        Ok(out)
+    }
+
+    /// The JSON `lumen probe SCENE --pixel X,Y --json` prints for this pixel.
+    #[pyo3(signature = (x, y, *, width=None, height=None))]
+    fn probe_json(
+        &self,
+        py: Python<'_>,
+        x: i64,
+        y: i64,
+        width: Option<i64>,
+        height: Option<i64>,
+    ) -> PyResult<String> {
+        let checked = sized(width, height, None)?;
+        let mut guard = lock(py, &self.state);
+        let state: &mut State = &mut guard;
+        update_view(py, state, &checked)?;
+        let world = state.session.world();
+        let view = lumen_render::view(world)
+            .ok_or_else(|| PyRuntimeError::new_err("lumen: internal error: no render data"))?;
+        let (w, h) = (view.camera.camera.width(), view.camera.camera.height());
+        let inside = |v: i64, n: u32| u32::try_from(v).ok().filter(|v| *v < n);
+        let (Some(i), Some(j)) = (inside(x, w), inside(y, h)) else {
+            let message = format!("pixel {x},{y} is outside the {w}x{h} image");
+            return Err(PyValueError::new_err(message));
+        };
+        let probe = lumen_render::probe(&view, i, j);
+        Ok(lumen_render::probe::json::probe_json(
+            world,
+            view.lights,
+            &probe,
+        ))
+    }
+
+    /// The PNG (or, with `format="exr"`, EXR) bytes `lumen render` writes.
+    #[pyo3(signature = (format="png", *, width=None, height=None, threads=None))]
+    fn encode<'py>(
+        &self,
+        py: Python<'py>,
+        format: &str,
+        width: Option<i64>,
+        height: Option<i64>,
+        threads: Option<i64>,
+    ) -> PyResult<Bound<'py, PyBytes>> {
+        let format = match format {
+            "png" => OutputFormat::Png,
+            "exr" => OutputFormat::Exr,
+            other => {
+                let message = format!("{other:?} is not an image format: use \"png\" or \"exr\"");
+                return Err(PyValueError::new_err(message));
+            }
+        };
+        let checked = sized(width, height, threads)?;
+        let mut guard = lock(py, &self.state);
+        let frame = render_state(py, &mut guard, &checked)?.frame;
+        drop(guard);
+        let bytes =
+            crate::py::run::detached(py, checked.threads, || output::encode(&frame, format))?
+                .map_err(|e| PyRuntimeError::new_err(format!("cannot encode the image: {e}")))?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    /// Sets one field of a material (`emission`, `ambient`, `diffuse`, `specular`, `k_spec`,
+    /// `k_trans`); checked as a file is.
+    fn edit_material(
+        &self,
+        py: Python<'_>,
+        name: String,
+        field: &str,
+        value: PyValue,
+    ) -> PyResult<()> {
+        edits::material(py, self, name, field, value)
+    }
+
+    /// Sets one field of a light (`color`, `position`, `direction`, `attenuation`, `cutoff`,
+    /// `drop_off`), by index or name.
+    fn edit_light(
+        &self,
+        py: Python<'_>,
+        light: PyLightRef,
+        field: &str,
+        value: PyValue,
+    ) -> PyResult<()> {
+        edits::light(py, self, light, field, value)
+    }
+
+    /// Sets one field of the camera (`eye`, `look_at`, `up`, `fov_y`).
+    fn edit_camera(&self, py: Python<'_>, field: &str, value: PyValue) -> PyResult<()> {
+        edits::camera(py, self, field, value)
+    }
+
+    /// Mutes (colour zero) or unmutes a light.
+    fn mute(&self, py: Python<'_>, light: PyLightRef, muted: bool) -> PyResult<()> {
+        let light = light.into();
+        edits::apply(py, self, Edit::Mute { light, muted })
+    }
+
+    /// Lights only this light, or (None) every unmuted light again.
+    #[pyo3(signature = (light=None))]
+    fn solo(&self, py: Python<'_>, light: Option<PyLightRef>) -> PyResult<()> {
+        edits::apply(py, self, Edit::Solo(light.map(Into::into)))
+    }
+
+    /// Drops every edit: the scene as loaded.
+    fn reset(&self, py: Python<'_>) -> PyResult<()> {
+        edits::apply(py, self, Edit::Reset)
+    }
+
+    /// Adds a mesh held in memory: vertices (N, 3) float64, faces (M, 3) int64, normals
+    /// (N, 3) or None.
+    #[pyo3(signature = (vertices, faces, material, normals=None, name=None))]
+    fn add_mesh(
+        &self,
+        py: Python<'_>,
+        vertices: PyReadonlyArray2<'_, f64>,
+        faces: PyReadonlyArray2<'_, i64>,
+        material: String,
+        normals: Option<PyReadonlyArray2<'_, f64>>,
+        name: Option<String>,
+    ) -> PyResult<()> {
+        edits::add_mesh(py, self, vertices, faces, material, normals, name)
+    }
+
+    /// The material names, in file order.
+    fn material_names(&self, py: Python<'_>) -> Vec<String> {
+        edits::material_names(py, self)
+    }
+
+    /// Every field of a material, as edited.
+    fn material<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyDict>> {
+        edits::material_values(py, self, name)
+    }
+
+    /// Every light's fields, as edited, with `kind`, `name`, `muted` and `soloed`.
+    fn lights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        edits::lights(py, self)
+    }
+
+    /// The camera's fields, as edited.
+    fn camera<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        edits::camera_values(py, self)
+    }
+
+    /// The scene as rendered now, as a dict mirroring the RON format.
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        edits::to_dict(py, self)
+    }
+
+    /// Writes the scene as rendered now as a RON file.
+    fn save(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
+        edits::save(py, self, &path)
+    }
+
+    /// The image size now: (width, height).
+    #[getter]
+    fn size(&self, py: Python<'_>) -> (u32, u32) {
+        lock(py, &self.state).image_size()
+    }
+
+    /// Sets the image size of later renders (`None`: the camera's); only the camera is rebuilt.
+    #[pyo3(signature = (width=None, height=None))]
+    fn set_size(&self, py: Python<'_>, width: Option<i64>, height: Option<i64>) -> PyResult<()> {
+        let checked = sized(width, height, None)?;
+        let mut guard = lock(py, &self.state);
+        guard.size = checked.size;
+        guard.session.set_size(checked.size);
+        Ok(())
+    }
+
+    /// How many times each piece of render data was built: geometry (the BVH), materials,
+    /// lights, camera.
+    #[getter]
+    fn rebuilds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let counts = lock(py, &self.state)
+            .session
+            .world()
+            .get_resource::<lumen_render::RebuildCounts>()
+            .copied()
+            .unwrap_or_default();
+        let d = PyDict::new(py);
+        d.set_item("geometry", counts.geometry)?;
+        d.set_item("materials", counts.materials)?;
+        d.set_item("lights", counts.lights)?;
+        d.set_item("camera", counts.camera)?;
+        Ok(d)
+    }
+
+    /// The steps of the last render and their milliseconds (`sync`, `geometry`, ..., `render`).
+    #[getter]
+    fn timings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        for (step, ms) in &lock(py, &self.state).timings {
+            d.set_item(*step, *ms)?;
+        }
+        Ok(d)
+    }
+
+    /// What the reader approximated or skipped.
+    #[getter]
+    fn warnings(&self, py: Python<'_>) -> Vec<String> {
+        lock(py, &self.state).warnings.clone()
+    }
+
+    /// The scene file, or None for a scene made from a dict.
+    #[getter]
+    fn path(&self, py: Python<'_>) -> Option<PathBuf> {
+        lock(py, &self.state).origin.clone()
+    }
+}
+
+/// Writes a float32 (H, W, 3) array as `lumen render` writes a frame: PNG or EXR by the
+/// extension, atomically.
+#[pyfunction]
+pub fn write_image(
+    py: Python<'_>,
+    path: PathBuf,
+    image: numpy::PyReadonlyArray3<'_, f32>,
+) -> PyResult<()> {
+    let view = image.as_array();
+    let (h, w, c) = view.dim();
+    if c != 3 || w == 0 || h == 0 {
+        let message =
+            format!("the image must have shape (H, W, 3) with H, W >= 1, got ({h}, {w}, {c})");
+        return Err(PyValueError::new_err(message));
+    }
+    let (Ok(width), Ok(height)) = (u32::try_from(w), u32::try_from(h)) else {
+        return Err(PyValueError::new_err("the image is too large"));
+    };
+    let pixels = view
+        .rows()
+        .into_iter()
+        .map(|p| glam::Vec3::new(p[0], p[1], p[2]))
+        .collect();
+    let frame = Frame {
+        width,
+        height,
+        pixels,
+    };
+    write_frame(py, &frame, &path)
+}
+
+fn write_frame(py: Python<'_>, frame: &Frame, path: &Path) -> PyResult<()> {
+    crate::py::run::detached(py, None, || output::write(frame, path))?.map_err(|e| match e {
+        output::OutputError::UnknownFormat(_) => PyValueError::new_err(e.to_string()),
+        _ => pyo3::exceptions::PyOSError::new_err(e.to_string()),
+    })
+}
