@@ -62,7 +62,7 @@ impl RenderStats {
 pub struct Progress {
     /// Rows done so far.
     pub rows_done: Arc<AtomicU64>,
-    /// Set by another thread to abandon the render: bands not yet started are skipped and the
+    /// Set by another thread to abandon the render: tiles not yet started are skipped and the
     /// render system keeps no frame (the next run renders again).
     pub cancel: Arc<AtomicBool>,
 }
@@ -100,7 +100,7 @@ const TILE_WIDTH: usize = 8;
 /// Bands of rows are independent work items and every pixel is computed from its own ray
 /// only, so the result is the same bit for bit whatever the number of threads.
 /// `progress.rows_done` is incremented by each band's rows when it is done, for progress
-/// display; once `progress.cancel` is set, the bands not yet started are left at
+/// display; once `progress.cancel` is set, the tiles not yet started are left at
 /// `T::default()` (the result is then to be thrown away).
 pub fn run_pass<T, F>(
     width: u32,
@@ -177,6 +177,10 @@ where
         // Tile by tile across the band: neighbouring rays in both directions run one
         // after another, so the BVH nodes and triangles they visit stay in cache.
         for x0 in (0..w).step_by(TILE_WIDTH) {
+            // Per tile, not only per band (see `run_pass_tiles`).
+            if progress.is_some_and(Progress::cancelled) {
+                return;
+            }
             for r in 0..rows {
                 let j = row_of(r0 + r);
                 let row = &mut band[r * w..(r + 1) * w];
@@ -218,6 +222,11 @@ where
             .take(TILE_PIXELS)
             .collect();
         for x0 in (0..w).step_by(TILE_WIDTH) {
+            // Checked per tile, not only per band: at many rays per pixel a band of 8 rows
+            // takes seconds, and Ctrl-C in Python or a newer scene in `serve` should not wait.
+            if progress.is_some_and(Progress::cancelled) {
+                return;
+            }
             let x1 = (x0 + TILE_WIDTH).min(w);
             (tile.x0, tile.x1) = (x0 as u32, x1 as u32);
             let tw = x1 - x0;

@@ -4,7 +4,7 @@
 //! Python runs signal handlers only on the main thread and only when that thread asks, so a
 //! render runs on a worker thread while the calling thread waits without the GIL, waking
 //! every [`POLL`] to ask (`check_signals`). On KeyboardInterrupt it sets the render's cancel
-//! flag: the bands not yet started are skipped, the ones in flight (8 rows each) finish, the
+//! flag: the tiles not yet started (8x8 pixels) are skipped, those in flight finish, the
 //! session keeps no frame and renders that state again next time.
 
 use std::sync::atomic::Ordering;
