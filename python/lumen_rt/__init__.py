@@ -99,8 +99,8 @@ def _number(field: str, value: Any) -> float:
 
 
 def _triple(field: str, value: Any) -> Triple:
-    if isinstance(value, (str, bytes)):
-        raise TypeError(f"{field} needs three numbers, got a string")
+    if value is None or isinstance(value, (str, bytes)):
+        raise TypeError(f"{field} needs three numbers, got {type(value).__name__}")
     try:
         items = [float(x) for x in np.asarray(value, dtype=np.float64).reshape(-1)]
     except (TypeError, ValueError) as e:
@@ -290,7 +290,10 @@ def _int_or_none(name: str, value: Any) -> Optional[int]:
         return None
     if isinstance(value, bool) or not isinstance(value, (numbers.Integral, np.integer)):
         raise TypeError(f"{name} must be a whole number, got {value!r}")
-    return int(value)
+    value = int(value)
+    if not -(2**63) <= value < 2**63:
+        raise ValueError(f"{name}: {value} is out of range")
+    return value
 
 
 class Scene:
@@ -451,6 +454,9 @@ class Scene:
             raise TypeError(f"faces must be integers, got {f.dtype}")
         if f.ndim != 2 or f.shape[1] != 3:
             raise ValueError(f"faces must have shape (M, 3), got {f.shape}")
+        if len(f) == 0:
+            # As an OBJ file with no faces is refused.
+            raise ValueError("faces: the mesh has no faces")
         if f.size and (f.min() < 0 or f.max() >= 2**32):
             raise ValueError(f"faces: indices must be in 0..{len(v)}")
         n = None if normals is None else _array("normals", normals)
