@@ -183,8 +183,8 @@ def test_loading_and_dropping_a_scene_100_times_does_not_grow_the_process():
     def cycle():
         scene = lumen.load(SHOWCASE)
         scene.materials["red"].diffuse = (0.2, 0.3, 0.4)
-        img = scene.render()
-        scene.render_aovs(["diffuse"])
+        img = scene.render(width=160, height=90)
+        scene.render_aovs(["diffuse"], width=160, height=90)
         del scene, img
 
     for _ in range(10):
@@ -196,7 +196,8 @@ def test_loading_and_dropping_a_scene_100_times_does_not_grow_the_process():
     gc.collect()
     grown = rss_bytes() - base
     print(f"RSS {base / 2**20:.1f} MiB after 10 warm-up cycles, {grown / 2**20:+.1f} MiB after 100 more")
-    # One leaked scene with its image would be about 3 MiB (640x360x12 bytes): 100 of them 300.
+    # A leaked world would hold its BVH (the 6000-triangle blob) and images: 100 of them, more
+    # than 8 MiB (the image and one AOV alone are 2 x 160 x 90 x 12 bytes, 34 MiB for 100).
     assert grown < 8 * 2**20
 
 
