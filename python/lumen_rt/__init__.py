@@ -8,7 +8,7 @@ the same libraries as the ``lumen`` command line and ``lumen serve``:
 >>> scene = lumen.load("scenes/showcase.ron")
 >>> img = scene.render()                     # numpy float32 (H, W, 3), linear, row 0 on top
 >>> scene.lights["lamp"].color = (1.0, 0.9, 0.8)
->>> scene.probe(200, 170)["terms"]["value"]  # what ``lumen probe --json`` says of that pixel
+>>> scene.probe(200, 170)["value"]            # what ``lumen probe --json`` says of that pixel
 
 Images are the values of the EXR ``lumen render`` writes, bit for bit. The GIL is released while
 lumen works, Ctrl-C stops a render within a second, and a process forked after a render can
