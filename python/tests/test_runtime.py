@@ -263,3 +263,36 @@ def test_jupyter_kernel_interrupt_stops_a_render_and_shows_the_scene(tmp_path):
     finally:
         kc.stop_channels()
         km.shutdown_kernel(now=True)
+
+
+PEAK_CHILD = """
+import resource, sys
+import lumen_rt as lumen
+scene = lumen.Scene.from_dict({
+    "camera": {"eye": (0, 0, 5), "look_at": (0, 0, 0), "fov_y": 40, "width": 8, "height": 8},
+    "materials": {"m": {"ambient": (1, 1, 1)}},
+    "ambient": (0.5, 0.5, 0.5),
+    "objects": [{"Sphere": {"center": (0, 0, 0), "radius": 1, "material": "m"}}],
+})
+scene.render()
+side = int(sys.argv[1])
+before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+img = scene.render(width=side, height=side)
+after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+base = img
+while isinstance(base.base, type(img)):
+    base = base.base
+print(after - before, img.nbytes // 1024, type(base.base).__name__, img.flags["OWNDATA"], img.flags["C_CONTIGUOUS"])
+"""
+
+
+def test_the_image_reaches_numpy_without_a_second_copy(python):
+    # The frame is 3000 x 3000 x 12 bytes, about 103 MiB: had it been copied into the array,
+    # the process's peak would have grown by twice that.
+    out = subprocess.run([python, "-c", PEAK_CHILD, "3000"], capture_output=True, text=True, check=True)
+    grown_kib, frame_kib, owner, owndata, contiguous = out.stdout.split()
+    print(f"peak grew by {int(grown_kib) / 1024:.0f} MiB for a {int(frame_kib) / 1024:.0f} MiB image")
+    assert int(frame_kib) == 3000 * 3000 * 12 // 1024
+    assert int(grown_kib) < 1.5 * int(frame_kib)
+    # The array's memory belongs to the Rust buffer it was given (rust-numpy's container).
+    assert owner == "PySliceContainer" and owndata == "False" and contiguous == "True"

@@ -66,3 +66,74 @@ fn an_abandoned_render_keeps_no_frame_and_the_next_one_renders_the_state() {
     let fresh = session(&edited).render(&Progress::default()).unwrap().frame;
     assert!(second.frame == fresh, "not the image of the edited scene");
 }
+
+fn counts(s: &Session) -> (u32, u32, u32, u32) {
+    let c = *s.world().resource::<RebuildCounts>();
+    (c.geometry, c.materials, c.lights, c.camera)
+}
+
+#[test]
+fn size_and_options_rebuild_only_the_camera_or_nothing() {
+    let mut s = session(SCENE);
+    s.render(&Progress::default()).unwrap();
+    assert_eq!(counts(&s), (1, 1, 1, 1));
+    s.set_size((Some(40), None));
+    assert_eq!(s.desc().camera.width, 40);
+    let small = s.render(&Progress::default()).unwrap().frame;
+    assert_eq!((small.width, small.height), (40, 64));
+    assert_eq!(counts(&s), (1, 1, 1, 2));
+    // The same size and options again: nothing is stale, nothing rebuilt.
+    s.set_size((Some(40), None));
+    s.set_options(RenderOptions::default());
+    assert!(!s.is_stale());
+    s.set_options(RenderOptions {
+        sampling: lumen_render::sampling::Sampling::Stratified(4),
+        ..RenderOptions::default()
+    });
+    assert!(s.is_stale());
+    s.render(&Progress::default()).unwrap();
+    assert_eq!(counts(&s), (1, 1, 1, 2));
+    s.set_size((None, None));
+    assert_eq!(s.desc().camera.width, 96);
+}
+
+#[test]
+fn try_edit_types_its_refusals_and_values_keep_a_muted_lights_colour() {
+    use lumen_session::edit::{Edit, MaterialField};
+    use lumen_session::EditError;
+    let mut s = session(SCENE);
+    let bad = Edit::Material {
+        name: "m".into(),
+        field: MaterialField::KTrans(2.0),
+    };
+    match s.try_edit(&bad) {
+        Err(EditError::Invalid(e)) => {
+            assert_eq!(e.file, Path::new("scene.ron"));
+            assert_eq!(
+                e.message,
+                "materials[\"m\"]: k_trans must be in 0..=1, got 2"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+    let unknown = Edit::Material {
+        name: "nope".into(),
+        field: MaterialField::KTrans(0.5),
+    };
+    assert_eq!(
+        s.try_edit(&unknown).unwrap_err(),
+        EditError::Refused("there is no material \"nope\"".into())
+    );
+    assert!(s.edits().is_empty(), "a refused edit was kept");
+    s.try_edit(&Edit::Mute {
+        light: 0.into(),
+        muted: true,
+    })
+    .unwrap();
+    let colour = |scene: &lumen_scene::format::Scene| match &scene.lights[0] {
+        lumen_scene::format::Light::Point { color, .. } => *color,
+        _ => unreachable!(),
+    };
+    assert_eq!(colour(&s.edited_scene()), (0.0, 0.0, 0.0));
+    assert_eq!(colour(&s.edited_values()), (1.0, 1.0, 1.0));
+}
