@@ -8,6 +8,7 @@ from __future__ import annotations
 import _thread
 import base64
 import gc
+import json
 import multiprocessing
 import os
 import signal
@@ -231,8 +232,15 @@ def test_jupyter_kernel_interrupt_stops_a_render_and_shows_the_scene(tmp_path):
     if os.environ.get("CI") != "true":
         pytest.importorskip("ipykernel")
     from jupyter_client import KernelManager
+    from jupyter_client.kernelspec import KernelSpecManager
 
-    km = KernelManager(kernel_name="python3")
+    # A kernel spec of this very interpreter (a machine's own "python3" spec may name another).
+    spec = tmp_path / "kernels" / "lumen-test"
+    spec.mkdir(parents=True)
+    argv = [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"]
+    (spec / "kernel.json").write_text(json.dumps({"argv": argv, "display_name": "lumen test", "language": "python"}))
+    specs = KernelSpecManager(kernel_dirs=[str(spec.parent)])
+    km = KernelManager(kernel_name="lumen-test", kernel_spec_manager=specs)
     km.start_kernel(cwd=str(ROOT))
     kc = km.client()
     kc.start_channels()

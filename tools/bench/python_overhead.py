@@ -98,14 +98,18 @@ def main() -> int:
     load = open("/proc/loadavg").read().split()[0] if os.path.exists("/proc/loadavg") else "?"
     print(f"`python tools/bench/python_overhead.py --runs {args.runs} --width {args.width} --height {args.height}` "
           f"({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, load average {load} at the end):\n")
-    print("| | render phase of `lumen render` (s) | `scene.render()` (s) | of which the render system (s) | ratio |")
-    print("|---|---|---|---|---|")
+    print("| | render phase of `lumen render` (s) | `scene.render()` (s) | of which the render system (s) | the rest (ms) | ratio |")
+    print("|---|---|---|---|---|---|")
     for i, (c, p, s) in enumerate(pairs, 1):
-        print(f"| run {i} | {c:.3f} | {p:.3f} | {s:.3f} | {p / c:.3f} |")
-    print(f"| **median** | **{cli:.3f}** | **{call:.3f}** | {step:.3f} | **{statistics.median(ratios):.3f}** (of the medians: {call / cli:.3f}) |")
+        print(f"| run {i} | {c:.3f} | {p:.3f} | {s:.3f} | {1e3 * (p - s):.1f} | {p / c:.3f} |")
+    rest = statistics.median(1e3 * (p[1] - p[2]) for p in pairs)
+    print(f"| **median** | **{cli:.3f}** | **{call:.3f}** | {step:.3f} | {rest:.1f} | "
+          f"**{statistics.median(ratios):.3f}** (of the medians: {call / cli:.3f}) |")
     overhead = 100 * (statistics.median(ratios) - 1)
     print(f"\nscene.render() takes {overhead:+.1f} % against the render phase of `lumen render` "
-          f"(median of the {args.runs} pairwise ratios; target: at most +5 %).")
+          f"(median of the {args.runs} pairwise ratios; target: at most +5 %); what the call adds around "
+          f"the render system (sync, worker thread, numpy array) is {rest:.1f} ms, "
+          f"{100 * rest / 1e3 / step:.2f} % of it.")
     return 0
 
 
