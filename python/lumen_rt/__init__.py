@@ -344,12 +344,13 @@ class Scene:
 
     @property
     def width(self) -> int:
-        """Image width in pixels (the camera's unless set)."""
+        """Image width of later renders in pixels: the camera's unless set (None: the
+        camera's again). A render's own ``width=`` applies to that render only."""
         return self._native.size[0]
 
     @width.setter
     def width(self, value: Optional[int]) -> None:
-        self._native.set_size(_int_or_none("width", value), self._set_size()[1])
+        self._native.set_size(_int_or_none("width", value), self._native.size_override[1])
 
     @property
     def height(self) -> int:
@@ -358,12 +359,7 @@ class Scene:
 
     @height.setter
     def height(self, value: Optional[int]) -> None:
-        self._native.set_size(self._set_size()[0], _int_or_none("height", value))
-
-    def _set_size(self) -> Tuple[Optional[int], Optional[int]]:
-        camera = self._native.camera()
-        w, h = self._native.size
-        return (None if w == camera["width"] else w, None if h == camera["height"] else h)
+        self._native.set_size(self._native.size_override[0], _int_or_none("height", value))
 
     def render(
         self,

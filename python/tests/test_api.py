@@ -65,8 +65,13 @@ def test_width_and_height_set_the_size_of_later_renders(tmp_path):
     scene.width, scene.height = 160, 90
     assert (scene.width, scene.height) == (160, 90)
     assert same_bits(scene.render(), cli_exr(tmp_path, SHOWCASE, "--width", 160, "--height", 90))
+    # A render's own size is for that render only.
+    assert scene.render(width=320).shape == (90, 320, 3)
+    assert (scene.width, scene.height) == (160, 90)
+    assert scene.render().shape == (90, 160, 3)
     scene.width = None
     assert (scene.width, scene.height) == (640, 90)
+    assert scene.render().shape == (90, 640, 3)
 
 
 def test_repr_png_is_the_png_lumen_render_writes(tmp_path):

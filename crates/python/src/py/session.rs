@@ -41,6 +41,8 @@ pub struct State {
     pub warnings: Vec<String>,
     /// The size set with `scene.width` / `scene.height`; a render's own arguments win.
     pub size: (Option<u32>, Option<u32>),
+    /// The camera's size as the scene gives it.
+    pub camera_size: (u32, u32),
     /// The steps of the last render and what each took, in milliseconds.
     pub timings: Vec<(&'static str, f64)>,
 }
@@ -56,10 +58,12 @@ impl State {
         (size.0.or(self.size.0), size.1.or(self.size.1))
     }
 
-    /// The image size now: the overrides or the camera's.
+    /// The size of a render without size arguments: the overrides, or the camera's.
     pub fn image_size(&self) -> (u32, u32) {
-        let camera = self.session.desc().camera;
-        (camera.width, camera.height)
+        (
+            self.size.0.unwrap_or(self.camera_size.0),
+            self.size.1.unwrap_or(self.camera_size.1),
+        )
     }
 }
 
@@ -70,8 +74,10 @@ impl Session {
         origin: Option<PathBuf>,
         warnings: Vec<String>,
     ) -> Session {
+        let camera = session.desc().camera;
         Session {
             state: Mutex::new(State {
+                camera_size: (camera.width, camera.height),
                 session,
                 origin,
                 warnings,
@@ -362,10 +368,16 @@ impl Session {
         edits::save(py, self, &path)
     }
 
-    /// The image size now: (width, height).
+    /// The size of a render without size arguments: (width, height).
     #[getter]
     fn size(&self, py: Python<'_>) -> (u32, u32) {
         lock(py, &self.state).image_size()
+    }
+
+    /// The size set by `set_size`: (width or None, height or None).
+    #[getter]
+    fn size_override(&self, py: Python<'_>) -> (Option<u32>, Option<u32>) {
+        lock(py, &self.state).size
     }
 
     /// Sets the image size of later renders (`None`: the camera's); only the camera is rebuilt.
