@@ -493,6 +493,11 @@ class Scene:
         """The PNG ``lumen render`` writes: how Jupyter shows a scene."""
         return self._native.encode("png")
 
+    def __reduce__(self):
+        # Pickled as its dict (edits applied, mesh paths absolute): a scene can go to another
+        # process (multiprocessing with spawn, concurrent.futures) and render the same image.
+        return (Scene.from_dict, (self.to_dict(),))
+
     def __repr__(self) -> str:
         w, h = self._native.size
         where = self.path if self.path is not None else "from a dict"

@@ -251,3 +251,14 @@ def test_save_writes_ron_that_lumen_render_renders_to_the_same_image(tmp_path):
     assert same_bits(lumen.load(tmp_path / "back.ron").render(), img)
     check = run_lumen("check", tmp_path / "back.ron")
     assert "ok: 8 objects, 3 lights, 6 materials" in check.stdout
+
+
+def test_a_scene_pickles_as_its_dict_and_renders_the_same_image():
+    import pickle
+
+    scene = lumen.load(SHOWCASE)
+    scene.materials["red"].diffuse = (0.1, 0.8, 0.1)
+    scene.add_mesh([[-3.0, 0.01, -3.0], [-1.0, 0.01, -3.0], [-2.0, 1.5, -3.0]], [[0, 1, 2]], material="gold")
+    again = pickle.loads(pickle.dumps(scene))
+    assert again.path is None
+    assert same_bits(again.render(), scene.render())

@@ -101,7 +101,17 @@ fn render_state(py: Python<'_>, state: &mut State, checked: &Checked) -> PyResul
             state.timings = r.timings.clone();
             Ok(r)
         }
-        Err(RenderFailure::Scene(message)) => Err(errors::refused(py, message)),
+        Err(RenderFailure::Scene(message)) => {
+            let file = state.origin.as_deref();
+            let message = match file {
+                Some(_) => message,
+                None => message
+                    .trim_start_matches(DICT)
+                    .trim_start_matches(": ")
+                    .to_string(),
+            };
+            Err(errors::scene_error(py, message, file, None, None))
+        }
         // Only an interrupt cancels, and that returned above.
         Err(RenderFailure::Cancelled) => Err(PyRuntimeError::new_err("the render was abandoned")),
     }
