@@ -274,8 +274,15 @@ def test_jupyter_kernel_interrupt_stops_a_render_and_shows_the_scene(tmp_path):
 
 
 PEAK_CHILD = """
-import resource, sys
+import sys
 import lumen_rt as lumen
+
+def peak_kib():
+    # VmHWM: this process's own peak (ru_maxrss would carry the parent's across exec).
+    for line in open("/proc/self/status"):
+        if line.startswith("VmHWM:"):
+            return int(line.split()[1])
+
 scene = lumen.Scene.from_dict({
     "camera": {"eye": (0, 0, 5), "look_at": (0, 0, 0), "fov_y": 40, "width": 8, "height": 8},
     "materials": {"m": {"ambient": (1, 1, 1)}},
@@ -284,9 +291,9 @@ scene = lumen.Scene.from_dict({
 })
 scene.render()
 side = int(sys.argv[1])
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+before = peak_kib()
 img = scene.render(width=side, height=side)
-after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+after = peak_kib()
 base = img
 while isinstance(base.base, type(img)):
     base = base.base
@@ -301,6 +308,7 @@ def test_the_image_reaches_numpy_without_a_second_copy(python):
     grown_kib, frame_kib, owner, owndata, contiguous = out.stdout.split()
     print(f"peak grew by {int(grown_kib) / 1024:.0f} MiB for a {int(frame_kib) / 1024:.0f} MiB image")
     assert int(frame_kib) == 3000 * 3000 * 12 // 1024
-    assert int(grown_kib) < 1.5 * int(frame_kib)
+    # At least the frame (the measure works), less than two frames (no copy).
+    assert 0.9 * int(frame_kib) < int(grown_kib) < 1.5 * int(frame_kib)
     # The array's memory belongs to the Rust buffer it was given (rust-numpy's container).
     assert owner == "PySliceContainer" and owndata == "False" and contiguous == "True"
