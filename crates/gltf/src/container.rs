@@ -30,10 +30,16 @@ pub(crate) fn split<'a>(bytes: &'a [u8], file: &Path) -> Result<Container<'a>, G
         let json = if bom { &bytes[3..] } else { bytes };
         return Ok(Container { json, bin: None });
     }
-    let head: Vec<String> = bytes.iter().take(4).map(|b| format!("{b:02x}")).collect();
+    let head: String = bytes
+        .iter()
+        .take(4)
+        .map(|&b| match b {
+            b' '..=b'~' => (b as char).to_string(),
+            _ => format!("\\x{b:02x}"),
+        })
+        .collect();
     Err(fail(format!(
-        "neither a GLB file (magic `glTF`) nor glTF JSON (first bytes {})",
-        head.join(" ")
+        "neither a GLB file (it starts with `{head}`, not GLB's magic `glTF`) nor glTF JSON"
     )))
 }
 
@@ -295,6 +301,6 @@ mod tests {
             .err()
             .unwrap()
             .to_string();
-        assert!(e.contains("first bytes 50 4b 03 04"), "{e}");
+        assert!(e.contains("starts with `PK\\x03\\x04`"), "{e}");
     }
 }

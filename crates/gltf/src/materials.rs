@@ -131,9 +131,12 @@ fn outside_model(m: &gltf::Material) -> Vec<String> {
     }
     match m.alpha_mode() {
         gltf::material::AlphaMode::Opaque => {}
-        mode => skipped.push(format!(
-            "alphaMode {mode:?} is outside lumen's model (the surface is opaque)"
-        )),
+        mode => {
+            let name = format!("{mode:?}").to_ascii_uppercase();
+            skipped.push(format!(
+                "alphaMode {name} is outside lumen's model (the surface is opaque)"
+            ))
+        }
     }
     if !m.double_sided() {
         skipped.push("doubleSided: false is outside lumen's model (both sides are seen)".into());

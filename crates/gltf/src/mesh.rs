@@ -91,10 +91,8 @@ pub(crate) fn primitive(
 
 fn take(left: &mut usize, n: usize, who: &str, what: &str) -> Result<(), String> {
     *left = left.checked_sub(n).ok_or_else(|| {
-        format!(
-            "{who}: {n} {what} would exceed the limit of {} triangles for a scene",
-            lumen_scene::MAX_TRIANGLES
-        )
+        format!("{who}: {n} {what} would exceed what a scene may hold (at most {} triangles, {} vertices and indices in all)",
+            lumen_scene::MAX_TRIANGLES, 3 * lumen_scene::MAX_TRIANGLES)
     })?;
     Ok(())
 }
@@ -226,6 +224,6 @@ mod tests {
             "p",
         )
         .unwrap_err();
-        assert!(e.contains("exceed the limit"), "{e}");
+        assert!(e.contains("would exceed"), "{e}");
     }
 }

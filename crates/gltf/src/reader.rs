@@ -384,7 +384,7 @@ impl Reader<'_> {
                 None
             }
             Err(m) => {
-                let kind = if m.contains("exceed the limit") {
+                let kind = if m.contains("would exceed") {
                     ErrorKind::TooLarge
                 } else {
                     ErrorKind::Data
