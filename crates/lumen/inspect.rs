@@ -8,30 +8,15 @@ use bevy_ecs::world::World;
 use lumen_render::aov::{render_aovs, Aov};
 use lumen_render::output::{self, OutputFormat};
 use lumen_render::overlay::{draw_overlay, OverlayOptions};
-use lumen_render::{
-    Frame, Probe, RenderCamera, RenderGeometry, RenderLights, RenderMaterials, RenderOptions,
-    SceneView,
-};
-use lumen_serve::probe::{light_name, object_name};
+use lumen_render::probe::json::{light_name, object_name};
+use lumen_render::{Frame, Probe, RenderLights, RenderOptions, SceneView};
 use lumen_shading::Light;
 
 use crate::CliError;
 
 /// The render data of a world the schedule has run on.
 pub fn view(world: &World) -> Result<SceneView<'_>, CliError> {
-    let missing = || CliError::Render("the scene has no render data".into());
-    Ok(SceneView {
-        geometry: world.get_resource::<RenderGeometry>().ok_or_else(missing)?,
-        materials: &world
-            .get_resource::<RenderMaterials>()
-            .ok_or_else(missing)?
-            .materials,
-        lights: &world
-            .get_resource::<RenderLights>()
-            .ok_or_else(missing)?
-            .lights,
-        camera: world.get_resource::<RenderCamera>().ok_or_else(missing)?,
-    })
+    lumen_render::view(world).ok_or_else(|| CliError::Render("the scene has no render data".into()))
 }
 
 /// Parses `X,Y` into a pixel.
@@ -173,7 +158,7 @@ pub fn probe_text(world: &World, lights: &[Light], p: &Probe) -> String {
             "light {} ({}, {})",
             e.light,
             light_name(world, e.light),
-            lumen_serve::probe::light_kind(&lights[e.light])
+            lumen_render::probe::json::light_kind(&lights[e.light])
         );
         let Some(smp) = e.sample else {
             let _ = writeln!(s, ": exactly at P, contributes nothing");
@@ -182,11 +167,14 @@ pub fn probe_text(world: &World, lights: &[Light], p: &Probe) -> String {
         let status = match (e.shadow_ray, e.occluded) {
             (false, _) => "cannot contribute here: no shadow ray".to_string(),
             (true, false) => "visible".to_string(),
-            (true, true) => format!(
-                "occluded by {}",
-                l.occluder
-                    .map_or("an object".into(), |o| object_name(world, o))
-            ),
+            (true, true) => match l.occluder {
+                Some(o) => format!(
+                    "occluded by {} at {}",
+                    object_name(world, o.object),
+                    o.point
+                ),
+                None => "occluded by an object".to_string(),
+            },
         };
         let _ = writeln!(s, ": {status}");
         let _ = writeln!(

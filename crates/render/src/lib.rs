@@ -21,7 +21,7 @@ pub mod output;
 pub mod overlay;
 mod pass;
 pub mod preview;
-mod probe;
+pub mod probe;
 pub mod sampling;
 pub mod shard;
 // Hidden: its items are re-exported at the crate root, which is the stable path; the module
@@ -33,12 +33,12 @@ pub mod systems;
 pub use frame::{Frame, RowFrame};
 pub use materials::{RenderLights, RenderMaterials};
 pub use pass::{run_pass, run_pass_rows, set_packet_tiles, Precision, RenderOptions, RenderStats};
-pub use probe::{probe, LightProbe, Probe};
+pub use probe::{probe, LightProbe, Occluder, Probe};
 pub use single::{
     render_frame, render_pass, render_rows, shade_pixel, trace, trace_observed, LightEval,
     PixelTrace, RenderCamera, RenderGeometry, SceneView,
 };
 pub use systems::{
-    run, schedule, Progress, RebuildCounts, RenderError, RenderRows, RenderSchedule,
+    run, schedule, view, Progress, RebuildCounts, RenderError, RenderRows, RenderSchedule,
     RenderSettings, StepTimes,
 };

@@ -6,20 +6,13 @@ use lumen_render::aov::{Aov, AovSet};
 use lumen_render::output::{encode, OutputFormat};
 use lumen_render::Frame;
 
-use crate::edit::Edit;
 use crate::live::{lock, Shared};
-use crate::probe::probe_json;
 use crate::view;
 use crate::wire::Request;
+use lumen_render::probe::json::probe_json;
 
 /// Largest request body accepted (an edit is a few dozen bytes).
 pub const MAX_BODY: usize = 64 << 10;
-
-const INDEX_HTML: &str = include_str!("../assets/index.html");
-const APP_JS: &str = include_str!("../assets/app.js");
-const VIEW_JS: &str = include_str!("../assets/view.js");
-const PANEL_JS: &str = include_str!("../assets/panel.js");
-const APP_CSS: &str = include_str!("../assets/app.css");
 
 /// A finished answer.
 pub struct Answer {
@@ -133,19 +126,17 @@ fn post_edit(shared: &Shared, body: &[u8]) -> Answer {
         Ok(v) => v,
         Err(e) => return Answer::text(400, format!("the body is not JSON: {e}")),
     };
-    match Edit::from_json(&value).and_then(|edit| shared.edit(&edit)) {
+    match crate::edit_json::edit(&value).and_then(|edit| shared.edit(&edit)) {
         Ok(state) => Answer::json(202, state),
         Err(e) => Answer::text(400, e),
     }
 }
 
 fn get(shared: &Shared, path: &str, query: &str) -> Result<Answer, Answer> {
+    if let Some((content_type, bytes)) = crate::assets::get(path) {
+        return Ok(Answer::new(200, content_type, bytes));
+    }
     Ok(match path {
-        "/" | "/index.html" => Answer::new(200, "text/html; charset=utf-8", INDEX_HTML),
-        "/app.js" => Answer::new(200, "text/javascript; charset=utf-8", APP_JS),
-        "/view.js" => Answer::new(200, "text/javascript; charset=utf-8", VIEW_JS),
-        "/panel.js" => Answer::new(200, "text/javascript; charset=utf-8", PANEL_JS),
-        "/app.css" => Answer::new(200, "text/css; charset=utf-8", APP_CSS),
         "/api/state" => Answer::json(200, shared.state_line()),
         "/api/probe" => probe(shared, query)?,
         "/api/arrows" => arrows(shared, query)?,
