@@ -1,6 +1,7 @@
-//! `lumen convert IN -o OUT.ron`: any scene (.ray, .rhai or .ron) as a RON scene file.
+//! `lumen convert IN -o OUT`: any scene (.ray, .rhai, .ron, .glb, .gltf) as a RON scene file,
+//! or, for `OUT.glb` / `OUT.gltf`, as glTF 2.0.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::load::{load_format, InputArgs};
 use crate::CliError;
@@ -8,9 +9,10 @@ use crate::CliError;
 /// Arguments of `lumen convert`.
 #[derive(clap::Args)]
 pub struct ConvertArgs {
-    /// The scene to convert (.ron, .rhai or .ray).
+    /// The scene to convert (.ron, .rhai, .ray, .glb or .gltf).
     scene: PathBuf,
-    /// The RON file to write.
+    /// The file to write: .glb or .gltf for glTF 2.0 (a .gltf holds its buffer as a data:
+    /// URI), anything else RON.
     #[arg(short, long)]
     output: PathBuf,
     /// Frame number for a script's `frame` constant.
@@ -26,13 +28,39 @@ pub struct ConvertArgs {
     input: InputArgs,
 }
 
-/// Reads, checks and writes the scene; mesh paths are kept as they are.
+/// Reads, checks and writes the scene; a RON file keeps mesh paths as they are.
 pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
     let mut scene = load_format(&args.scene, &args.input, args.frame)?;
     scene.camera.width = args.width.unwrap_or(scene.camera.width);
     scene.camera.height = args.height.unwrap_or(scene.camera.height);
     // Refuse to write a scene lumen would not load.
-    lumen_scene::check(&scene, &args.scene)?;
-    lumen_scene::save(&scene, &args.output).map_err(|e| CliError::Render(e.to_string()))?;
-    Ok(())
+    let desc = lumen_scene::check(&scene, &args.scene)?;
+    match lumen_gltf::WriteFormat::from_path(&args.output) {
+        Some(format) => {
+            let bytes = lumen_gltf::write(&desc, format)
+                .map_err(|e| CliError::Render(format!("{}: {e}", args.output.display())))?;
+            write_atomically(&args.output, &bytes)
+        }
+        None => {
+            lumen_scene::save(&scene, &args.output).map_err(|e| CliError::Render(e.to_string()))
+        }
+    }
+}
+
+/// Writes `bytes` to a temporary file beside `path`, then renames it: the file appears whole
+/// or not at all.
+fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+    let fail = |e: std::io::Error| {
+        CliError::Render(format!("{}: cannot write the file: {e}", path.display()))
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    std::fs::write(&tmp, bytes).map_err(fail)?;
+    std::fs::rename(&tmp, path).map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        fail(e)
+    })
 }

@@ -14,9 +14,17 @@ pub struct InputArgs {
     /// Script parameter, `-D name=value` (repeatable): a constant in a .rhai script.
     #[arg(short = 'D', value_name = "NAME=VALUE")]
     pub defines: Vec<String>,
-    /// Refuse .ray features outside lumen's model instead of reporting and skipping them.
+    /// Refuse .ray and glTF features outside lumen's model instead of reporting them.
     #[arg(long)]
     pub strict: bool,
+    /// A glTF scene's camera, by name (of the camera or its node) or index into `cameras`;
+    /// default the first in node order.
+    #[arg(long, value_name = "NAME|INDEX")]
+    pub camera: Option<String>,
+    /// Multiplies a glTF scene's light scale 1/π (π/683 = 0.0046 gives Blender's files back
+    /// their watts: it writes candela = W x 683/4π, lux = W/m² x 683).
+    #[arg(long, value_name = "F")]
+    pub light_scale: Option<f64>,
     /// Do not print warnings (set from the subcommand's --quiet).
     #[arg(skip)]
     pub quiet: bool,
@@ -37,6 +45,8 @@ impl InputArgs {
             defines: self.defines.clone(),
             frame,
             strict: self.strict,
+            camera: self.camera.clone(),
+            light_scale: self.light_scale,
         }
     }
 

@@ -44,7 +44,7 @@ def place(obj, mat):
 
 ground = material("Ground", (0.6, 0.6, 0.6), roughness=0.9)
 red = material("Red", (0.8, 0.1, 0.1), roughness=0.3)
-gold = material("Gold", (0.9, 0.6, 0.2), metallic=1.0, roughness=0.4)
+gold = material("Gold", (0.9, 0.6, 0.2), metallic=0.7, roughness=0.4)
 glow = material("Glow", (0.1, 0.1, 0.1), emission=(0.2, 0.8, 1.0))
 
 bpy.ops.mesh.primitive_plane_add(size=10.0, location=(0, 0, 0))
@@ -75,20 +75,20 @@ for k, x in enumerate((-1.0, 1.0)):
     scene.collection.objects.link(twin)
 
 sun = bpy.data.lights.new("Sun", "SUN")
-sun.energy = 2.0
+sun.energy = 0.8
 sun_obj = bpy.data.objects.new("Sun", sun)
 sun_obj.rotation_euler = (math.radians(40), 0.0, math.radians(30))
 scene.collection.objects.link(sun_obj)
 
 lamp = bpy.data.lights.new("Lamp", "POINT")
-lamp.energy = 200.0
+lamp.energy = 150.0
 lamp.color = (1.0, 0.9, 0.8)
 lamp_obj = bpy.data.objects.new("Lamp", lamp)
 lamp_obj.location = (2.0, -2.0, 3.0)
 scene.collection.objects.link(lamp_obj)
 
 spot = bpy.data.lights.new("Spot", "SPOT")
-spot.energy = 300.0
+spot.energy = 250.0
 spot.spot_size = math.radians(50)
 spot.spot_blend = 0.3
 spot_obj = bpy.data.objects.new("Spot", spot)

@@ -147,7 +147,11 @@ function sceneDocument() {
   const sun = lights.createLight('Sun').setType(Light.Type.DIRECTIONAL).setIntensity(2).setColor([1, 0.95, 0.9]);
   scene.addChild(doc.createNode('SunNode').setRotation(aim([-0.4, -1, -0.6])).setExtension('KHR_lights_punctual', sun));
   const bulb = lights.createLight('Bulb').setType(Light.Type.POINT).setIntensity(20).setColor([1, 0.8, 0.6]).setRange(10);
-  scene.addChild(doc.createNode('BulbNode').setTranslation([0, 3, 1]).setMesh(bulbMesh).setExtension('KHR_lights_punctual', bulb));
+  // The bulb's mesh hangs on a child node above the light (a light inside or on a surface is
+  // shadowed by it).
+  const bulbNode = doc.createNode('BulbNode').setTranslation([0, 3, 1]).setExtension('KHR_lights_punctual', bulb);
+  bulbNode.addChild(doc.createNode('BulbShade').setTranslation([0, 0.2, 0]).setMesh(bulbMesh));
+  scene.addChild(bulbNode);
   const spot = lights.createLight('Spot').setType(Light.Type.SPOT).setIntensity(40).setColor([0.6, 0.8, 1])
     .setInnerConeAngle(deg(20)).setOuterConeAngle(deg(30));
   scene.addChild(doc.createNode('SpotNode').setTranslation([2, 4, 2]).setRotation(aim([-0.4, -1, -0.4])).setExtension('KHR_lights_punctual', spot));

@@ -15,6 +15,9 @@ pub enum LoadError {
     /// A `.ray` file could not be read.
     #[error(transparent)]
     Ray(#[from] lumen_rayfile::RayError),
+    /// A glTF file could not be read.
+    #[error(transparent)]
+    Gltf(#[from] lumen_gltf::GltfError),
     /// A file could not be read.
     #[error("{}: cannot read the file: {why}", file.display())]
     Read {
@@ -29,6 +32,12 @@ pub enum LoadError {
     /// `-D` was given for a scene that is not a script.
     #[error("{}: -D parameters are for .rhai scripts only", .0.display())]
     NotAScript(PathBuf),
+    /// `--camera` or `--light-scale` was given for a scene that is not glTF.
+    #[error("{}: --camera and --light-scale are for glTF scenes (.glb, .gltf) only", .0.display())]
+    NotGltf(PathBuf),
+    /// `--light-scale` is negative or not finite.
+    #[error("--light-scale must be a finite number >= 0, got {0}")]
+    LightScale(f64),
     /// A file that validated did not parse the second time (it changed in between).
     #[error("{0}")]
     Syntax(String),
@@ -41,8 +50,11 @@ impl LoadError {
             LoadError::Scene(e) => Some(&e.file),
             LoadError::Script(e) => Some(&e.file),
             LoadError::Ray(e) => Some(&e.file),
-            LoadError::Read { file: path, .. } | LoadError::NotAScript(path) => Some(path),
-            LoadError::Param(_) | LoadError::Syntax(_) => None,
+            LoadError::Gltf(e) => Some(&e.file),
+            LoadError::Read { file: path, .. }
+            | LoadError::NotAScript(path)
+            | LoadError::NotGltf(path) => Some(path),
+            LoadError::Param(_) | LoadError::Syntax(_) | LoadError::LightScale(_) => None,
         }
     }
 

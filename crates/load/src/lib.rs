@@ -30,6 +30,12 @@ pub struct LoadOptions {
     pub frame: i64,
     /// Refuse features a reader would approximate or skip, instead of warning.
     pub strict: bool,
+    /// The camera of a glTF scene, `NAME` or `INDEX` (`--camera`); default the first in node
+    /// order. Refused for other kinds.
+    pub camera: Option<String>,
+    /// Multiplies a glTF scene's light scale `1/π` (`--light-scale`); default 1. Refused for
+    /// other kinds.
+    pub light_scale: Option<f64>,
 }
 
 /// The kinds of scene file, by extension.
@@ -41,6 +47,8 @@ pub enum Kind {
     Rhai,
     /// The course's `.ray` format.
     Ray,
+    /// glTF 2.0: `.glb`, or `.gltf` with `.bin` files or `data:` URIs.
+    Gltf,
 }
 
 impl Kind {
@@ -53,6 +61,7 @@ impl Kind {
         match ext.as_deref() {
             Some("rhai") => Kind::Rhai,
             Some("ray") => Kind::Ray,
+            Some("glb" | "gltf") => Kind::Gltf,
             _ => Kind::Ron,
         }
     }
@@ -160,6 +169,22 @@ fn read_format(path: &Path, options: &LoadOptions) -> Result<FormatScene, LoadEr
                 warnings: Vec::new(),
             })
         }
+        Kind::Gltf => {
+            let gltf_options = lumen_gltf::Options {
+                camera: options
+                    .camera
+                    .as_deref()
+                    .map(lumen_gltf::CameraChoice::parse),
+                light_scale: options.light_scale.unwrap_or(1.0),
+                strict: options.strict,
+            };
+            let gltf = lumen_gltf::load(path, &gltf_options)?;
+            Ok(FormatScene {
+                scene: gltf.scene,
+                files: gltf.files,
+                warnings: gltf.reports.iter().map(|r| r.to_string()).collect(),
+            })
+        }
         Kind::Ray => {
             let ray = lumen_rayfile::load(
                 path,
@@ -197,10 +222,19 @@ fn read_text(path: &Path) -> Result<String, LoadError> {
     }
 }
 
-/// `-D` only means something to scripts: refuse it for any other file.
+/// `-D` only means something to scripts, `--camera` and `--light-scale` to glTF files:
+/// refuse them for any other file.
 fn refuse_defines(path: &Path, options: &LoadOptions, kind: Kind) -> Result<(), LoadError> {
     if kind != Kind::Rhai && !options.defines.is_empty() {
         return Err(LoadError::NotAScript(path.to_path_buf()));
+    }
+    if kind != Kind::Gltf && (options.camera.is_some() || options.light_scale.is_some()) {
+        return Err(LoadError::NotGltf(path.to_path_buf()));
+    }
+    if let Some(scale) = options.light_scale {
+        if !(scale.is_finite() && scale >= 0.0) {
+            return Err(LoadError::LightScale(scale));
+        }
     }
     Ok(())
 }
