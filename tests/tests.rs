@@ -7,6 +7,7 @@ mod cli;
 mod debug;
 mod ecs;
 mod far;
+mod gltf;
 mod hard;
 mod precision;
 mod rayfile;
