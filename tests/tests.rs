@@ -8,6 +8,7 @@ mod debug;
 mod ecs;
 mod far;
 mod gltf;
+mod gltf_cli;
 mod hard;
 mod precision;
 mod rayfile;

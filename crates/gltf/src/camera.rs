@@ -46,15 +46,15 @@ pub(crate) fn choose(
             if hit.is_none() {
                 let names: Vec<String> = placed.iter().map(|p| describe(&p.camera)).collect();
                 let wanted = match c {
-                    CameraChoice::Index(i) => format!("cameras[{i}]"),
-                    CameraChoice::Name(n) => format!("a camera named {n:?}"),
+                    CameraChoice::Index(i) => format!("cameras[{i}] in the default scene"),
+                    CameraChoice::Name(n) => format!("camera named {n:?}"),
                 };
                 let have = if names.is_empty() {
-                    "the default scene places no camera".to_string()
+                    "it places no camera".to_string()
                 } else {
-                    format!("the default scene places {}", names.join(", "))
+                    format!("it places {}", names.join(", "))
                 };
-                let message = format!("--camera: there is no {wanted}: {have}");
+                let message = format!("--camera: no {wanted} ({have})");
                 return Err(GltfError::new(ErrorKind::Unsupported, file, message));
             }
             hit
@@ -101,8 +101,9 @@ pub(crate) fn choose(
     }))
 }
 
-/// A camera looking along −Z at the centre of `bounds` from far enough away to see all of
-/// it (its bounding sphere fits the vertical field of view), 640x480.
+/// A camera looking at the centre of `bounds` from 30° above the +Z side (glTF viewers look
+/// along −Z), far enough away to see all of it (its bounding sphere fits the vertical field
+/// of view), 640x480.
 pub(crate) fn framing(bounds: Option<(DVec3, DVec3)>) -> Camera {
     let (lo, hi) = bounds.unwrap_or((DVec3::splat(-1.0), DVec3::splat(1.0)));
     let centre = (lo + hi) * 0.5;
@@ -111,7 +112,7 @@ pub(crate) fn framing(bounds: Option<(DVec3, DVec3)>) -> Camera {
         .max(1e-6);
     let distance = radius / (FRAMING_FOV.to_radians() * 0.5).sin() * 1.05;
     Camera {
-        eye: (centre + DVec3::Z * distance).into(),
+        eye: (centre + DVec3::new(0.0, 0.5, 0.75_f64.sqrt()) * distance).into(),
         look_at: centre.into(),
         up: (0.0, 1.0, 0.0),
         fov_y: FRAMING_FOV,
