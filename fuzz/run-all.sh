@@ -4,12 +4,13 @@
 set -u
 cd "$(dirname "$0")"
 secs=${1:-620}
-for t in ron_scene obj render_tiny ray; do
+for t in ron_scene obj render_tiny ray gltf; do
     echo "== $t $(date -u +%T)"
     # The corpus to grow, then read-only seeds: the shipped scenes and the bad-input corpus.
     case $t in
         obj) seeds="../tests/bad/meshes" ;;
         ray) seeds="" ;;
+        gltf) seeds="../tests/gltf ../tests/gltf/bad" ;;
         *) seeds="../scenes ../tests/bad" ;;
     esac
     RAYON_NUM_THREADS=1 nice -n 10 cargo +nightly fuzz run "$t" "corpus/$t" $seeds -- \

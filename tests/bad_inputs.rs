@@ -396,6 +396,32 @@ fn the_fuzz_corpora_replay_without_a_panic() {
             }
         }
     }
+    for (path, bytes) in fuzz_corpus("gltf") {
+        let name = path.display();
+        let origin = Path::new("fuzz.glb");
+        for strict in [false, true] {
+            let options = lumen_gltf::Options {
+                strict,
+                ..lumen_gltf::Options::default()
+            };
+            let read =
+                std::panic::catch_unwind(|| lumen_gltf::from_slice(&bytes, origin, &options));
+            let Ok(Ok(gltf)) = read else {
+                assert!(read.is_ok(), "{name}: the reader panics");
+                continue;
+            };
+            let Ok(desc) = lumen_scene::check(&gltf.scene, origin) else {
+                continue;
+            };
+            // What lumen writes of it reads back.
+            let glb = lumen_gltf::write(&desc, lumen_gltf::WriteFormat::Glb).unwrap();
+            let back = lumen_gltf::from_slice(&glb, origin, &lumen_gltf::Options::default());
+            assert!(
+                back.is_ok(),
+                "{name}: lumen's own file does not read back: {back:?}"
+            );
+        }
+    }
     for (path, bytes) in fuzz_corpus("render_tiny") {
         let Some(desc) = std::str::from_utf8(&bytes).ok().and_then(parse_fuzzed) else {
             continue;
