@@ -5,7 +5,7 @@
 use gltf::accessor::{DataType, Dimensions};
 
 /// Every buffer's bytes, by buffer index.
-pub(crate) type Buffers<'a> = [std::borrow::Cow<'a, [u8]>];
+pub(crate) type Buffers<'a> = [crate::container::Bytes<'a>];
 
 /// The bytes an accessor reads: `count` elements of `size` bytes, `stride` apart.
 struct Layout<'b> {
@@ -88,6 +88,24 @@ fn layout<'b>(a: &gltf::Accessor, buffers: &'b Buffers) -> Result<Layout<'b>, St
     }
 }
 
+/// An empty `Vec` for `len` elements of a mesh's data.
+///
+/// A large one gets a capacity past 32 MiB. glibc raises its mmap threshold to the size of
+/// any mapped block of at most 32 MiB that is freed; the mesh's buffers are freed once the
+/// scene is checked, just before the BVH build, whose buffers below the raised threshold then
+/// come from the heap and stay resident (+6 MB at 1M triangles, measured). Larger blocks leave
+/// the threshold alone, and the capacity past `len` is never touched: address space, not
+/// memory.
+pub(crate) fn mesh_vec<T>(len: usize) -> Vec<T> {
+    const LARGE: usize = 4 << 20;
+    const PAST_THRESHOLD: usize = (32 << 20) + (64 << 10);
+    let size = std::mem::size_of::<T>().max(1);
+    if len.saturating_mul(size) < LARGE {
+        return Vec::with_capacity(len);
+    }
+    Vec::with_capacity(len.max(PAST_THRESHOLD / size))
+}
+
 /// A `VEC3` of `FLOAT`s per element (positions and normals), in f64.
 pub(crate) fn read_vec3(
     a: &gltf::Accessor,
@@ -103,7 +121,7 @@ pub(crate) fn read_vec3(
     }
     let l = layout(a, buffers)?;
     let f = |b: &[u8], at: usize| f32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]]);
-    let mut out = Vec::with_capacity(l.count);
+    let mut out = mesh_vec(l.count);
     // The layout's length was checked: element k's 12 bytes start at k * stride.
     out.extend((0..l.count).map(|k| {
         let at = k * l.stride;
@@ -116,8 +134,48 @@ pub(crate) fn read_vec3(
     Ok(out)
 }
 
+/// An index accessor's elements, read in place (not copied: a copy freed after the faces are
+/// built would leave glibc's heap grown, see `container::MAP_BYTES`).
+pub(crate) struct Indices<'b> {
+    bytes: &'b [u8],
+    stride: usize,
+    size: usize,
+    count: usize,
+}
+
+impl<'b> Indices<'b> {
+    /// Byte indices packed in `bytes`, for unit tests.
+    #[cfg(test)]
+    pub fn for_test(bytes: &'b [u8]) -> Indices<'b> {
+        Indices {
+            bytes,
+            stride: 1,
+            size: 1,
+            count: bytes.len(),
+        }
+    }
+
+    /// How many indices.
+    pub fn len(&self) -> usize {
+        self.count
+    }
+
+    /// Index `k` (`k < len()`: its bytes were bounds-checked with the accessor).
+    pub fn at(&self, k: usize) -> u32 {
+        let b = &self.bytes[k * self.stride..];
+        match self.size {
+            1 => b[0] as u32,
+            2 => u16::from_le_bytes([b[0], b[1]]) as u32,
+            _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+        }
+    }
+}
+
 /// Indices: a `SCALAR` of unsigned bytes, shorts or ints per element.
-pub(crate) fn read_indices(a: &gltf::Accessor, buffers: &Buffers) -> Result<Vec<u32>, String> {
+pub(crate) fn read_indices<'b>(
+    a: &gltf::Accessor,
+    buffers: &'b Buffers,
+) -> Result<Indices<'b>, String> {
     if a.dimensions() != Dimensions::Scalar
         || !matches!(a.data_type(), DataType::U8 | DataType::U16 | DataType::U32)
     {
@@ -129,18 +187,10 @@ pub(crate) fn read_indices(a: &gltf::Accessor, buffers: &Buffers) -> Result<Vec<
         ));
     }
     let l = layout(a, buffers)?;
-    let b = l.bytes;
-    let mut out = Vec::with_capacity(l.count);
-    let at = |k: usize| k * l.stride;
-    match a.data_type() {
-        DataType::U8 => out.extend((0..l.count).map(|k| b[at(k)] as u32)),
-        DataType::U16 => {
-            out.extend((0..l.count).map(|k| u16::from_le_bytes([b[at(k)], b[at(k) + 1]]) as u32))
-        }
-        _ => out.extend((0..l.count).map(|k| {
-            let i = at(k);
-            u32::from_le_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]])
-        })),
-    }
-    Ok(out)
+    Ok(Indices {
+        bytes: l.bytes,
+        stride: l.stride,
+        size: component_size(a.data_type()),
+        count: l.count,
+    })
 }

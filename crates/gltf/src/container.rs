@@ -107,8 +107,36 @@ fn split_glb<'a>(
     Ok(Container { json, bin })
 }
 
-/// Reads a whole regular file of at most [`MAX_GLTF_BYTES`] bytes.
-pub(crate) fn read_file(path: &Path, referrer: &Path) -> Result<Vec<u8>, GltfError> {
+/// A file's or a buffer's bytes: borrowed from the GLB's BIN chunk, mapped from the page
+/// cache, or in memory.
+pub(crate) enum Bytes<'a> {
+    /// A part of the asset's own bytes.
+    Borrowed(&'a [u8]),
+    /// A large file, mapped read-only (see [`lumen_pages::MappedFile`] for what that assumes).
+    Mapped(lumen_pages::MappedFile),
+    /// Read or decoded.
+    Owned(Vec<u8>),
+}
+
+impl std::ops::Deref for Bytes<'_> {
+    type Target = [u8];
+
+    fn deref(&self) -> &[u8] {
+        match self {
+            Bytes::Borrowed(b) => b,
+            Bytes::Mapped(m) => m,
+            Bytes::Owned(v) => v,
+        }
+    }
+}
+
+/// Files of at least this many bytes are mapped rather than read: a large `.glb` copied into
+/// the heap and freed before the scene is built leaves glibc's heap grown (its mmap threshold
+/// rises to that size), which raised a 1M-triangle render's peak by 26 MB.
+const MAP_BYTES: u64 = 1 << 20;
+
+/// Reads a whole regular file of at most [`MAX_GLTF_BYTES`] bytes (mapping large ones).
+pub(crate) fn read_file(path: &Path, referrer: &Path) -> Result<Bytes<'static>, GltfError> {
     let shown = path.display();
     let fail = |message: String| GltfError::new(ErrorKind::Io, referrer, message);
     // Look before opening: opening a FIFO blocks, and a device never ends.
@@ -124,6 +152,11 @@ pub(crate) fn read_file(path: &Path, referrer: &Path) -> Result<Vec<u8>, GltfErr
         return Err(GltfError::new(ErrorKind::TooLarge, referrer, message));
     }
     let file = std::fs::File::open(path).map_err(|e| fail(format!("cannot read {shown}: {e}")))?;
+    if meta.len() >= MAP_BYTES {
+        if let Ok(map) = lumen_pages::MappedFile::new(&file, meta.len() as usize) {
+            return Ok(Bytes::Mapped(map));
+        }
+    }
     let mut bytes = Vec::with_capacity(meta.len() as usize);
     file.take(MAX_GLTF_BYTES + 1)
         .read_to_end(&mut bytes)
@@ -132,7 +165,7 @@ pub(crate) fn read_file(path: &Path, referrer: &Path) -> Result<Vec<u8>, GltfErr
         let message = format!("{shown} grew past the limit of {MAX_GLTF_BYTES} bytes");
         return Err(GltfError::new(ErrorKind::TooLarge, referrer, message));
     }
-    Ok(bytes)
+    Ok(Bytes::Owned(bytes))
 }
 
 /// Where a buffer's bytes come from.

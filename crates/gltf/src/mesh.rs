@@ -6,7 +6,7 @@ use std::sync::Arc;
 use gltf::mesh::Mode;
 use lumen_scene::format::{MeshData, Triple};
 
-use crate::accessor::{read_indices, read_vec3, Buffers};
+use crate::accessor::{read_indices, read_vec3, Buffers, Indices};
 
 /// How many vertices and triangles may still be read: a file whose primitives all name one
 /// huge accessor must not read it a thousand times.
@@ -63,23 +63,28 @@ pub(crate) fn primitive(
             position.index()
         ));
     }
-    let corners = match p.indices() {
+    let indices = match p.indices() {
         Some(a) => {
             take(&mut budget.vertices, a.count(), who, "indices")?;
             let indices = read_indices(&a, buffers).map_err(|e| format!("{who}: indices {e}"))?;
-            if let Some(k) = indices.iter().position(|&i| i as usize >= positions.len()) {
+            Some((a.index(), indices))
+        }
+        None => None,
+    };
+    let faces = match &indices {
+        Some((index, view)) => {
+            let faces = triangles(mode, &Corners::Indexed(view), budget, who)?;
+            let n = positions.len() as u32;
+            if let Some(k) = (0..view.len()).find(|&k| view.at(k) >= n) {
                 return Err(format!(
-                    "{who}: indices accessors[{}] element {k} is {} but there are {} vertices",
-                    a.index(),
-                    indices[k],
-                    positions.len()
+                    "{who}: indices accessors[{index}] element {k} is {} but there are {n} vertices",
+                    view.at(k)
                 ));
             }
-            Corners::Indexed(indices)
+            faces
         }
-        None => Corners::Sequential(positions.len()),
+        None => triangles(mode, &Corners::Sequential(positions.len()), budget, who)?,
     };
-    let faces = triangles(mode, &corners, budget, who)?;
     let (normals, note) = normals(p, buffers, positions.len(), who)?;
     let data = MeshData {
         positions,
@@ -98,12 +103,12 @@ fn take(left: &mut usize, n: usize, who: &str, what: &str) -> Result<(), String>
 }
 
 /// The vertex of each corner: an index list, or `0..n` for a primitive without indices.
-enum Corners {
-    Indexed(Vec<u32>),
+enum Corners<'v, 'b> {
+    Indexed(&'v Indices<'b>),
     Sequential(usize),
 }
 
-impl Corners {
+impl Corners<'_, '_> {
     fn len(&self) -> usize {
         match self {
             Corners::Indexed(i) => i.len(),
@@ -113,7 +118,7 @@ impl Corners {
 
     fn at(&self, k: usize) -> u32 {
         match self {
-            Corners::Indexed(i) => i[k],
+            Corners::Indexed(i) => i.at(k),
             // A vertex count fits u32: it was bounded by the triangle budget.
             Corners::Sequential(_) => k as u32,
         }
@@ -134,7 +139,7 @@ fn triangles(
         _ => n.saturating_sub(2),
     };
     take(&mut budget.triangles, count, who, "triangles")?;
-    let mut faces = Vec::with_capacity(count);
+    let mut faces = crate::accessor::mesh_vec(count);
     match mode {
         Mode::Triangles => {
             faces.extend((0..count).map(|t| (c.at(3 * t), c.at(3 * t + 1), c.at(3 * t + 2))))
@@ -200,8 +205,10 @@ mod tests {
             [(0, 1, 2), (1, 3, 2), (2, 3, 4)]
         );
         // Fan triangle i is (p_{i+1}, p_{i+2}, p_0).
+        let bytes = [7u8, 8, 9, 10];
+        let fan = Indices::for_test(&bytes);
         assert_eq!(
-            faces(Mode::TriangleFan, Corners::Indexed(vec![7, 8, 9, 10])),
+            faces(Mode::TriangleFan, Corners::Indexed(&fan)),
             [(8, 9, 7), (9, 10, 7)]
         );
         assert_eq!(

@@ -1,7 +1,6 @@
 //! The reader: the asset's JSON and buffers, then the default scene's node tree, depth
 //! first, into lumen's scene format.
 
-use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -10,7 +9,7 @@ use glam::{DAffine3, DMat3, DQuat, DVec3};
 use lumen_scene::format::{Material, Materials, Matrix, MeshData, Object, Scene, Transform};
 
 use crate::camera::{self, Placed};
-use crate::container::{self, Source};
+use crate::container::{self, Bytes, Source};
 use crate::mesh::{self, Budget, Primitive};
 use crate::{extras, lights, materials};
 use crate::{ErrorKind, Gltf, GltfError, Options, Report, MAX_GLTF_BYTES, MAX_JSON_BYTES};
@@ -110,7 +109,7 @@ fn load_buffers<'a>(
     base: Option<&Path>,
     file: &Path,
     files: &mut Vec<PathBuf>,
-) -> Result<Vec<Cow<'a, [u8]>>, GltfError> {
+) -> Result<Vec<Bytes<'a>>, GltfError> {
     let mut out = Vec::new();
     let mut total = 0u64;
     for buffer in doc.buffers() {
@@ -119,8 +118,8 @@ fn load_buffers<'a>(
             None => format!("buffers[{}]", buffer.index()),
         };
         let fail = |kind, m: String| GltfError::new(kind, file, format!("{who}: {m}"));
-        let data: Cow<[u8]> = match buffer.source() {
-            gltf::buffer::Source::Bin => Cow::Borrowed(bin.ok_or_else(|| {
+        let data: Bytes = match buffer.source() {
+            gltf::buffer::Source::Bin => Bytes::Borrowed(bin.ok_or_else(|| {
                 fail(
                     ErrorKind::Container,
                     "has no uri and the file has no GLB BIN chunk".into(),
@@ -128,14 +127,14 @@ fn load_buffers<'a>(
             })?),
             gltf::buffer::Source::Uri(uri) => {
                 match container::resolve(uri, base).map_err(|m| fail(ErrorKind::Container, m))? {
-                    Source::Data(bytes) => Cow::Owned(bytes),
+                    Source::Data(bytes) => Bytes::Owned(bytes),
                     Source::File(path) => {
                         let bytes = container::read_file(&path, file)
                             .map_err(|e| fail(e.kind, e.message))?;
                         if !files.contains(&path) {
                             files.push(path);
                         }
-                        Cow::Owned(bytes)
+                        bytes
                     }
                 }
             }
@@ -195,7 +194,7 @@ impl Reader<'_> {
         GltfError::new(kind, self.file, message)
     }
 
-    fn scene(&mut self, doc: &gltf::Document, buffers: &[Cow<[u8]>]) -> Result<Scene, GltfError> {
+    fn scene(&mut self, doc: &gltf::Document, buffers: &[Bytes]) -> Result<Scene, GltfError> {
         let roots: Vec<gltf::Node> = match doc.default_scene().or_else(|| doc.scenes().next()) {
             Some(scene) => scene.nodes().collect(),
             None => {
@@ -309,7 +308,7 @@ impl Reader<'_> {
         node: &gltf::Node,
         mesh: &gltf::Mesh,
         world: &DAffine3,
-        buffers: &[Cow<[u8]>],
+        buffers: &[Bytes],
         objects: &mut Vec<Object>,
     ) -> Result<(), GltfError> {
         if node.skin().is_some() {
@@ -354,7 +353,7 @@ impl Reader<'_> {
         &mut self,
         mesh: &gltf::Mesh,
         p: &gltf::Primitive,
-        buffers: &[Cow<[u8]>],
+        buffers: &[Bytes],
     ) -> Result<Option<Arc<MeshData>>, GltfError> {
         let key = (mesh.index(), p.index());
         if let Some(done) = self.primitives.get(&key) {

@@ -38,8 +38,10 @@ pub(crate) fn load(path: &Path, max_triangles: usize) -> Result<(TriangleMesh, D
 /// the same rule), its vertices are stored relative to the centre of its box, which is
 /// returned (zero otherwise, and the values are then the f64 ones rounded once).
 pub(crate) fn inline(data: &crate::format::MeshData) -> (TriangleMesh, DVec3) {
-    let exact: Vec<DVec3> = data.positions.iter().map(|&p| DVec3::from(p)).collect();
-    let origin = match bounds_f64(&exact) {
+    // No f64 copy of the positions: a large one freed here would leave glibc's heap grown
+    // (its mmap threshold rises to that size) for the rest of the run.
+    let exact = || data.positions.iter().map(|&p| DVec3::from(p));
+    let origin = match bounds_f64(exact()) {
         Some((lo, hi))
             if lo.abs().max(hi.abs()).max_element() > FAR as f64 * (hi - lo).max_element() =>
         {
@@ -47,7 +49,7 @@ pub(crate) fn inline(data: &crate::format::MeshData) -> (TriangleMesh, DVec3) {
         }
         _ => DVec3::ZERO,
     };
-    let positions = exact.iter().map(|p| (*p - origin).as_vec3()).collect();
+    let positions = exact().map(|p| (p - origin).as_vec3()).collect();
     let normals = (!data.normals.is_empty()).then(|| {
         data.normals
             .iter()
@@ -63,13 +65,9 @@ pub(crate) fn inline(data: &crate::format::MeshData) -> (TriangleMesh, DVec3) {
     (mesh, origin)
 }
 
-fn bounds_f64(positions: &[DVec3]) -> Option<(DVec3, DVec3)> {
-    let first = *positions.first()?;
-    Some(
-        positions
-            .iter()
-            .fold((first, first), |(lo, hi), p| (lo.min(*p), hi.max(*p))),
-    )
+fn bounds_f64(mut positions: impl Iterator<Item = DVec3>) -> Option<(DVec3, DVec3)> {
+    let first = positions.next()?;
+    Some(positions.fold((first, first), |(lo, hi), p| (lo.min(p), hi.max(p))))
 }
 
 /// True when the mesh lies further from its own origin than [`FAR`] times its size.

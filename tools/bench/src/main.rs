@@ -56,9 +56,18 @@ const ALL: [&str; 7] = [
 /// 1, 2, 4 or 8 rows, so the camera, floor and spheres (framed by the grid's width) stay the same.
 const SWEEP: [&str; 3] = ["lights_8", "lights_16", "lights_32"];
 
+/// Scenes run only when named: the blob scenes written as `.glb` by lumen's glTF writer (the
+/// same meshes, normals and camera), loaded by lumen-gltf instead of the OBJ reader.
+const GLB: [&str; 4] = [
+    "blob_10k_glb",
+    "blob_100k_glb",
+    "blob_1m_glb",
+    "blob_4m_glb",
+];
+
 const USAGE: &str = "usage: lumen-bench [--runs N] [--dir DIR] [--md FILE] [--json FILE] \
 [--threads N] [--scenes a,b,...] [--peers PEERS.md]   (scenes: blob_10k blob_100k blob_1m blob_4m spheres_10k ellipsoids_10k lights_64; \
-also lights_8 lights_16 lights_32)";
+also lights_8 lights_16 lights_32, and blob_*_glb: the blob scenes as .glb)";
 
 fn parse_args() -> Result<Args, String> {
     let mut a = Args {
@@ -92,7 +101,7 @@ fn parse_args() -> Result<Args, String> {
     if a.runs == 0 {
         return Err("--runs must be at least 1".into());
     }
-    let known = |s: &str| ALL.contains(&s) || SWEEP.contains(&s);
+    let known = |s: &str| ALL.contains(&s) || SWEEP.contains(&s) || GLB.contains(&s);
     if let Some(bad) = a.scenes.iter().find(|s| !known(s)) {
         return Err(format!("unknown scene {bad}\n{USAGE}"));
     }
@@ -120,8 +129,18 @@ fn main() -> ExitCode {
     }
 }
 
-/// Writes scene `name` (and its mesh) into `dir` unless already there; returns the RON path.
+/// Writes scene `name` (and its mesh) into `dir` unless already there; returns its path (RON,
+/// or for `blob_*_glb` the blob scene's `.glb`).
 fn generate(name: &str, dir: &Path) -> Result<PathBuf, String> {
+    if let Some(base) = name.strip_suffix("_glb") {
+        let ron = generate(base, dir)?;
+        let glb = dir.join(format!("{name}.glb"));
+        let desc = lumen_scene::load(&ron).map_err(|e| e.to_string())?;
+        let bytes =
+            lumen_gltf::write(&desc, lumen_gltf::WriteFormat::Glb).map_err(|e| e.to_string())?;
+        std::fs::write(&glb, bytes).map_err(|e| format!("{}: {e}", glb.display()))?;
+        return Ok(glb);
+    }
     std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let write = |file: &str, text: &str| {
         let p = dir.join(file);
@@ -351,7 +370,16 @@ fn child(scene: &Path, args: &Args) -> Result<String, String> {
     );
     for _ in 0..args.runs {
         let t0 = Instant::now();
-        let desc = lumen_scene::load(scene).map_err(|e| e.to_string())?;
+        // A .glb goes through the loader the command line uses (lumen-gltf, then the checks);
+        // RON through lumen_scene::load, which reads the OBJ files.
+        let desc = match lumen_load::Kind::of(scene) {
+            lumen_load::Kind::Gltf => {
+                lumen_load::load_desc(scene, &lumen_load::LoadOptions::default())
+                    .map_err(|e| e.to_string())?
+                    .0
+            }
+            _ => lumen_scene::load(scene).map_err(|e| e.to_string())?,
+        };
         let mut world = desc.to_world();
         drop(desc);
         let camera = *world.resource::<Camera>();
