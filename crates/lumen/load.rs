@@ -60,11 +60,6 @@ impl InputArgs {
     }
 }
 
-/// Loads the scene at `path` with no parameters, frame 0.
-pub fn load_scene(path: &Path) -> Result<SceneDesc, CliError> {
-    load_scene_with(path, &InputArgs::default(), 0)
-}
-
 /// Loads the scene at `path`; `frame` is the script's `frame` constant.
 pub fn load_scene_with(path: &Path, input: &InputArgs, frame: i64) -> Result<SceneDesc, CliError> {
     let (desc, warnings) = lumen_load::load_desc(path, &input.options(frame))?;

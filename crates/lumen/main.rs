@@ -20,7 +20,6 @@ mod signals;
 
 use bevy_ecs::world::World;
 use clap::{Parser, Subcommand};
-use load::load_scene;
 use lumen_render::output::{self, OutputFormat};
 use lumen_render::sampling::Sampling;
 use lumen_render::Precision;
@@ -53,13 +52,14 @@ enum Command {
     Probe(ProbeArgs),
     /// Join the shards of `render --shard` into the whole image (.png or .exr).
     Merge(shard::MergeArgs),
-    /// Write any scene (.ron, .rhai or .ray) as a RON scene file.
+    /// Write any scene (.ron, .rhai, .ray, .glb or .gltf) as a RON scene file, or as glTF 2.0
+    /// (-o OUT.glb / OUT.gltf).
     Convert(convert::ConvertArgs),
     /// Serve the live lighting debugger: a local page that re-renders on every save.
     Serve(live::ServeArgs),
     /// Validate a scene and say what is wrong with it, without rendering.
     Check {
-        /// The scene file (.ron, .rhai or .ray).
+        /// The scene file (.ron, .rhai, .ray, .glb or .gltf).
         scene: PathBuf,
         #[command(flatten)]
         input: load::InputArgs,
@@ -68,7 +68,7 @@ enum Command {
 
 #[derive(clap::Args)]
 struct RenderArgs {
-    /// The scene file (.ron, .rhai or .ray).
+    /// The scene file (.ron, .rhai, .ray, .glb or .gltf).
     scene: PathBuf,
     /// Output image; the extension (.png or .exr) chooses the format.
     #[arg(short, long)]
@@ -123,7 +123,7 @@ struct RenderArgs {
 
 #[derive(clap::Args)]
 struct DebugArgs {
-    /// The scene file (.ron, .rhai or .ray).
+    /// The scene file (.ron, .rhai, .ray, .glb or .gltf).
     scene: PathBuf,
     /// Output image (.png).
     #[arg(short, long)]
@@ -152,11 +152,13 @@ struct DebugArgs {
     /// Image height, overriding the scene's camera.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
     height: Option<u32>,
+    #[command(flatten)]
+    input: load::InputArgs,
 }
 
 #[derive(clap::Args)]
 struct ProbeArgs {
-    /// The scene file (.ron, .rhai or .ray).
+    /// The scene file (.ron, .rhai, .ray, .glb or .gltf).
     scene: PathBuf,
     /// The pixel: `X,Y` (column from the left, row from the top).
     #[arg(long, value_parser = inspect::parse_pixel)]
@@ -170,6 +172,8 @@ struct ProbeArgs {
     /// Image height, overriding the scene's camera.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
     height: Option<u32>,
+    #[command(flatten)]
+    input: load::InputArgs,
 }
 
 /// Everything that can stop a command, reported once by `main`.
@@ -310,7 +314,7 @@ fn render_world(world: &mut World, scene: &Path, progress: bool) -> Result<Frame
 
 fn debug(args: &DebugArgs) -> Result<(), CliError> {
     OutputFormat::from_path(&args.output)?;
-    let desc = load_scene(&args.scene)?;
+    let desc = load::load_scene_with(&args.scene, &args.input, 0)?;
     let mut world = world_for(&desc, args.width, args.height, None);
     let frame = render_world(&mut world, &args.scene, true)?;
     let lights = if args.lights.is_empty() {
@@ -330,7 +334,7 @@ fn debug(args: &DebugArgs) -> Result<(), CliError> {
 }
 
 fn probe(args: &ProbeArgs) -> Result<(), CliError> {
-    let desc = load_scene(&args.scene)?;
+    let desc = load::load_scene_with(&args.scene, &args.input, 0)?;
     let mut world = world_for(&desc, args.width, args.height, None);
     lumen_render::run(&mut world);
     let view = inspect::view(&world)?;
