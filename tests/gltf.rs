@@ -275,7 +275,7 @@ fn the_diffuse_image_of_a_lit_floor_is_the_contracts_formula_with_the_mapping() 
                 let got = DVec3::from_array(img.get_pixel(i, j).0.map(f64::from));
                 let t = -eye.y / d.y;
                 let p = eye + d * t;
-                if !(t > 0.0) || p.x.abs() > 3.0 || p.z.abs() > 3.0 {
+                if t.is_nan() || t <= 0.0 || p.x.abs() > 3.0 || p.z.abs() > 3.0 {
                     assert_eq!(got, DVec3::ZERO, "pixel ({i}, {j}) misses the floor");
                     continue;
                 }
