@@ -9,7 +9,7 @@
 //! [`lumen_scene::check`] validates it and [`lumen_scene::format::to_string`] saves it as RON —
 //! plus a list of [`Report`]s: every approximation and every skipped feature, naming the file
 //! and the glTF object. With [`Options::strict`] the first report is an error instead.
-//! [`write`] turns a lumen scene into glTF bytes (`.glb`, or `.gltf` with the buffer as a
+//! [`write()`] turns a lumen scene into glTF bytes (`.glb`, or `.gltf` with the buffer as a
 //! `data:` URI). `docs/gltf.md` in the repository gives the mapping in full; in short:
 //!
 //! - **Geometry**: every triangle (lists, strips, fans; indexed or not) of every primitive of
