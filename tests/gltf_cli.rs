@@ -510,6 +510,29 @@ fn probe_and_debug_read_gltf_scenes() {
     assert_eq!(json["lights"][2]["name"], "Spot");
     let dir = tmp();
     let out = dir.path().join("debug.png");
-    ok(&lumen(&["debug", s(&file), "-o", s(&out)]));
+    ok(&lumen(&[
+        "debug",
+        s(&file),
+        "-o",
+        s(&out),
+        "--light-scale",
+        "2",
+    ]));
     assert!(out.exists());
+    // Frames: a glTF scene is read for each (it does not change with the frame number).
+    let frame = dir.path().join("f.png");
+    ok(&lumen(&[
+        "render",
+        s(&file),
+        "-o",
+        s(&frame),
+        "--frames",
+        "1..2",
+        "--width",
+        "32",
+        "--height",
+        "24",
+        "--quiet",
+    ]));
+    assert!(dir.path().join("f_0001.png").exists() && dir.path().join("f_0002.png").exists());
 }
