@@ -456,6 +456,41 @@ fn instances_share_one_mesh_and_the_watcher_gets_every_buffer_file() {
         .collect();
     assert_eq!(tetra.len(), 3);
     assert!(Arc::ptr_eq(&tetra[0], &tetra[1]) && Arc::ptr_eq(&tetra[0], &tetra[2]));
+    // tools/gltf/transform.mjs's materials: a repeated name and an unnamed one get
+    // `material_N`; transmission and unlit map as documented.
+    let m = |name: &str| {
+        let found = gltf.scene.materials.0.iter().find(|(n, _)| n == name);
+        found
+            .unwrap_or_else(|| panic!("no material {name}"))
+            .1
+            .clone()
+    };
+    let names: Vec<&str> = gltf
+        .scene
+        .materials
+        .0
+        .iter()
+        .map(|(n, _)| n.as_str())
+        .collect();
+    for name in [
+        "Matte",
+        "Metal",
+        "Glass",
+        "Lamp",
+        "material_4",
+        "material_5",
+    ] {
+        assert!(names.contains(&name), "{names:?}");
+    }
+    assert!((m("Glass").k_trans - 0.6).abs() < 1e-7);
+    let lamp = m("Lamp");
+    assert!(
+        (lamp.emission.1 - 0.9).abs() < 1e-7 && lamp.diffuse == (0.0, 0.0, 0.0),
+        "{lamp:?}"
+    );
+    let metal = m("Metal");
+    assert_eq!(metal.diffuse, (0.0, 0.0, 0.0));
+    assert!((metal.specular.0 - 0.9).abs() < 1e-7, "{metal:?}");
     let lit = gltf_file("transform-lit.gltf");
     let loaded = lumen_load::load(&lit, &lumen_load::LoadOptions::default()).unwrap();
     assert_eq!(loaded.files, [lit.clone(), gltf_file("transform-lit.bin")]);

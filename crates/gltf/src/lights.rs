@@ -184,6 +184,19 @@ mod tests {
     }
 
     #[test]
+    fn the_writers_inner_angle_gives_the_drop_off_back() {
+        for (inner, outer) in [(20.0, 30.0), (5.0, 45.0), (17.5, 25.0)] {
+            let d = spot_drop_off(inner, outer);
+            let back = inner_for(outer, d);
+            assert!((back - inner).abs() < 1e-6, "{inner}..{outer}: {back}");
+        }
+        // No drop-off: just under the outer angle (glTF wants inner < outer).
+        assert!((inner_for(30.0, 0.0) - 30.0 * (1.0 - 1e-4)).abs() < 1e-12);
+        // Steeper than any cone can fit: the widest smooth cone, from 0.
+        assert!(inner_for(30.0, 1e3) < 1e-9);
+    }
+
+    #[test]
     fn angles_print_short() {
         assert_eq!(short(25.0), "25");
         assert_eq!(short(17.5), "17.5");
