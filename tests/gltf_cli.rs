@@ -194,7 +194,7 @@ fn lumens_extras_are_read_only_from_files_lumen_wrote() {
 }
 
 /// Each bad file, the words its error must contain.
-const BAD: [(&str, &str); 15] = [
+const BAD: [(&str, &str); 16] = [
     ("wrong-magic.glb", "not GLB's magic `glTF`"),
     ("truncated.glb", "gives a length of"),
     ("chunk-length.glb", "chunk 0: 2147483647 bytes announced"),
@@ -220,6 +220,10 @@ const BAD: [(&str, &str); 15] = [
         "orthographic cameras are outside lumen's model",
     ),
     ("cycle.gltf", "is reached twice"),
+    (
+        "position-index.gltf",
+        "POSITION names accessors[99], but there are",
+    ),
     ("not-gltf.gltf", "nor glTF JSON"),
     ("../transform-lit.gltf", ""),
 ];

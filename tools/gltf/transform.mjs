@@ -250,5 +250,7 @@ badJSON('orthographic.gltf', (j) => {
   j.cameras[0] = { type: 'orthographic', orthographic: { xmag: 1, ymag: 1, znear: 0.1, zfar: 100 } };
 });
 badJSON('cycle.gltf', (j) => { j.nodes[0].children = [0]; });
+// The gltf crate's validation indexed accessors with this unchecked (found by fuzz/gltf).
+badJSON('position-index.gltf', (j) => { j.meshes[0].primitives[0].attributes.POSITION = 99; });
 bad('not-gltf.gltf', 'Scene(camera: (eye: (0, 0, 1)))\n');
 console.log('wrote', out);

@@ -43,6 +43,7 @@ pub(crate) fn read(
     let root = gltf::json::Root::from_slice(parts.json)
         .map_err(|e| json_error(format!("not glTF 2.0 JSON: {e}")))?;
     refuse_required(&root, file)?;
+    position_indices(&root).map_err(json_error)?;
     let doc = gltf::Document::from_json(root).map_err(|e| json_error(invalid(e)))?;
     let mut files = Vec::new();
     if base.is_some() {
@@ -80,6 +81,26 @@ fn refuse_required(root: &gltf::json::Root, file: &Path) -> Result<(), GltfError
         let message =
             format!("the file requires the extension {ext}{what}, which lumen does not support");
         return Err(GltfError::new(ErrorKind::Unsupported, file, message));
+    }
+    Ok(())
+}
+
+/// Every primitive's `POSITION` names an accessor that exists: the gltf crate's validation
+/// indexes `accessors` with it unchecked (and panics) before it checks references.
+fn position_indices(root: &gltf::json::Root) -> Result<(), String> {
+    let positions = gltf::json::validation::Checked::Valid(gltf::json::mesh::Semantic::Positions);
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            if let Some(index) = primitive.attributes.get(&positions) {
+                if index.value() >= root.accessors.len() {
+                    return Err(format!(
+                        "meshes[{m}] primitives[{p}]: POSITION names accessors[{}], but there are {}",
+                        index.value(),
+                        root.accessors.len()
+                    ));
+                }
+            }
+        }
     }
     Ok(())
 }
