@@ -575,3 +575,40 @@ fn probe_and_debug_read_gltf_scenes() {
     ]));
     assert!(dir.path().join("f_0001.png").exists() && dir.path().join("f_0002.png").exists());
 }
+
+#[test]
+fn the_gltf_options_are_refused_for_other_scenes_and_bad_values() {
+    let run = lumen(&["check", s(&scene("showcase.ron")), "--camera", "0"]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(
+        stderr.contains("--camera and --light-scale are for glTF scenes"),
+        "{stderr}"
+    );
+    let run = lumen(&[
+        "check",
+        s(&gltf_file("transform-lit.gltf")),
+        "--light-scale=-1",
+    ]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1));
+    assert!(
+        stderr.contains("--light-scale must be a finite number >= 0, got -1"),
+        "{stderr}"
+    );
+    // The scale multiplies every light's colour: the lit floor's diffuse doubles.
+    let dir = tmp();
+    let file = gltf_file("transform-lit.gltf");
+    let (a, b) = (dir.path().join("a.exr"), dir.path().join("b.exr"));
+    let one = render_exr(&file, &a, &["--width", "30", "--height", "20"]);
+    let two = render_exr(
+        &file,
+        &b,
+        &["--width", "30", "--height", "20", "--light-scale", "2"],
+    );
+    let (x, y) = (
+        f32::from_bits(one.2[(10 * 30 + 15) * 3]),
+        f32::from_bits(two.2[(10 * 30 + 15) * 3]),
+    );
+    assert!(x > 0.0 && (y - 2.0 * x).abs() <= 1e-6 * y, "{x} then {y}");
+}
