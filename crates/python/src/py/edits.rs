@@ -188,6 +188,7 @@ pub fn load(
         defines,
         frame,
         strict,
+        ..lumen_load::LoadOptions::default()
     };
     let loaded = detached(py, None, || lumen_load::load(&path, &options))?
         .map_err(|e| errors::load_error(py, &e))?;
