@@ -7,6 +7,8 @@ mod cli;
 mod debug;
 mod ecs;
 mod far;
+mod gltf;
+mod gltf_cli;
 mod hard;
 mod precision;
 mod rayfile;
