@@ -279,7 +279,7 @@ fn every_bad_file_is_refused_with_exit_1_and_no_output() {
 
 /// `tools/gltf/validate.mjs` (Khronos' glTF-Validator) on `files`; `None` without node or the
 /// npm packages, which under CI is a failure.
-fn validate(files: &[PathBuf]) -> Option<String> {
+pub(crate) fn validate(files: &[PathBuf]) -> Option<String> {
     let tools = root().join("tools/gltf");
     let have = tools.join("node_modules/gltf-validator").exists();
     let node = std::process::Command::new("node")

@@ -6,6 +6,7 @@ use std::time::Duration;
 use serde_json::Value;
 
 use super::{cli_png, counts, scene_dir, showcase_text, Served};
+use crate::util::{lumen, root};
 
 #[test]
 fn every_light_and_camera_field_edits_like_the_file_and_bad_values_change_nothing() {
@@ -206,4 +207,105 @@ fn the_probe_s_occluder_point_is_where_the_shadow_ray_meets_the_ball() {
         checked += 1;
     }
     assert!(checked >= 4, "only {checked} shadowed floor pixels");
+}
+
+/// A GLB's JSON chunk (the first, after the 12-byte header and the chunk's 8-byte head).
+fn glb_json(glb: &[u8]) -> Value {
+    assert_eq!(&glb[..4], b"glTF", "not a GLB");
+    let len = u32::from_le_bytes([glb[12], glb[13], glb[14], glb[15]]) as usize;
+    assert_eq!(&glb[16..20], b"JSON");
+    serde_json::from_slice(&glb[20..20 + len]).unwrap()
+}
+
+/// The translation of the node called `name`.
+fn node_translation(gltf: &Value, name: &str) -> Vec<f64> {
+    let node = gltf["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|n| n["name"] == name)
+        .unwrap_or_else(|| panic!("no node {name:?}"));
+    (0..3)
+        .map(|i| node["translation"][i].as_f64().unwrap())
+        .collect()
+}
+
+#[test]
+fn scene_glb_is_what_convert_writes_and_follows_the_page_s_edits() {
+    let s = Served::start();
+    let dir = tempfile::tempdir().unwrap();
+    let served = s.get("/api/scene.glb");
+    assert_eq!(served.status, 200, "{}", served.text());
+    assert_eq!(served.header("content-type"), Some("model/gltf-binary"));
+    let convert = |scene: &std::path::Path, out: &str| {
+        let out = dir.path().join(out);
+        let cli = lumen(&[
+            "convert",
+            scene.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            cli.status.success(),
+            "{}",
+            String::from_utf8_lossy(&cli.stderr)
+        );
+        std::fs::read(out).unwrap()
+    };
+    assert!(
+        served.body == convert(&s.scene, "before.glb"),
+        "not convert's bytes"
+    );
+    let file = dir.path().join("served.glb");
+    std::fs::write(&file, &served.body).unwrap();
+    crate::gltf_cli::validate(&[file]);
+    // The scene's lights, and the blob's triangles (its OBJ's faces).
+    let gltf = glb_json(&served.body);
+    let lights = &gltf["extensions"]["KHR_lights_punctual"]["lights"];
+    let names: Vec<&str> = lights
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["sun", "lamp", "spot"]);
+    let faces = std::fs::read_to_string(root().join("scenes/meshes/blob.obj"))
+        .unwrap()
+        .lines()
+        .filter(|l| l.starts_with("f "))
+        .count();
+    let blob = gltf["meshes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["name"] == "blob")
+        .unwrap();
+    let indices: u64 = blob["primitives"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            gltf["accessors"][p["indices"].as_u64().unwrap() as usize]["count"]
+                .as_u64()
+                .unwrap()
+        })
+        .sum();
+    assert_eq!(indices, 3 * faces as u64);
+    let near = |a: &[f64], b: [f64; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-6);
+    let before = node_translation(&gltf, "lamp");
+    assert!(near(&before, [1.4, 1.2, -2.8]), "{before:?}");
+
+    // After an edit of the lamp's position, the glb's lamp node moves there, and the glb is
+    // what convert writes of the exported (edited) scene.
+    let r = s.edit(r#"{"light": "lamp", "field": "position", "value": [1.0, 1.5, -2.0]}"#);
+    assert_eq!(r.status, 202, "{}", r.text());
+    let edited = s.get("/api/scene.glb");
+    let after = node_translation(&glb_json(&edited.body), "lamp");
+    assert!(near(&after, [1.0, 1.5, -2.0]), "{after:?}");
+    let export = s.scene.with_file_name("exported.ron");
+    std::fs::write(&export, s.get("/api/export.ron").body).unwrap();
+    assert!(
+        edited.body == convert(&export, "after.glb"),
+        "not convert's bytes after the edit"
+    );
 }

@@ -178,6 +178,12 @@ fn get(shared: &Shared, path: &str, query: &str) -> Result<Answer, Answer> {
         "/api/preview" => preview(shared)?,
         "/api/image.png" => image(shared, OutputFormat::Png)?,
         "/api/image.exr" => image(shared, OutputFormat::Exr)?,
+        "/api/scene.glb" => {
+            let session = lock(&shared.session);
+            let bytes = lumen_gltf::write(session.desc(), lumen_gltf::WriteFormat::Glb)
+                .map_err(|e| Answer::text(500, format!("cannot write glTF: {e}")))?;
+            Answer::new(200, "model/gltf-binary", bytes)
+        }
         "/api/export.ron" => {
             let scene = lock(&shared.session).edited_scene();
             let text = lumen_scene::format::to_string(&scene)
