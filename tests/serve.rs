@@ -11,6 +11,9 @@ use serde_json::Value;
 
 use crate::util::{lumen, root};
 
+mod api;
+mod connections;
+
 /// A server on a copy of the showcase (small, so that renders are quick) in a temp folder.
 struct Served {
     child: Child,
@@ -141,6 +144,17 @@ impl Served {
             assert!(start.elapsed() < PATIENCE, "no such state came: {s}");
             std::thread::sleep(Duration::from_millis(20));
         }
+    }
+
+    /// `POST /api/edit` with `json`, from the page's own origin.
+    fn edit(&self, json: &str) -> Reply {
+        let (host, origin) = (self.host(), format!("http://{}", self.host()));
+        let headers = [
+            ("Host", host.as_str()),
+            ("Origin", origin.as_str()),
+            ("Content-Type", "application/json"),
+        ];
+        self.raw("POST", "/api/edit", &headers, json.as_bytes())
     }
 
     /// Saves the scene as editors that write a new file and rename it do.
