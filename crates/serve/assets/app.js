@@ -1,9 +1,11 @@
 // lumen serve's page: state from /api/state and /events (SSE), the layer view, the pins and
-// their probe panels, lights (mute/solo) and materials (edits through POST /api/edit).
+// their probe panels, lights (mute/solo) and materials (edits through POST /api/edit). The 3D
+// view (3d/main.js, a module) follows through `lumen:*` events and `window.lumenPage`.
 "use strict";
 
 const $ = (id) => document.getElementById(id);
 const MAX_PINS = 8;
+const VIEWS = ["image", "3d", "split"];
 
 const app = {
   state: null, // the last state JSON
@@ -14,15 +16,20 @@ const app = {
   pins: [], // { x, y, probe, arrows, generation, error }
   loadSeq: 0,
   requested: 0, // newest generation whose image and probes were asked for
+  view: "image", // which view: the image, the 3D view, or both side by side
+  hovered: null, // the image pixel last under the mouse, [x, y]
 };
 
-// ---- URL hash: #pins=X,Y;X,Y&layer=diffuse&exposure=0 -------------------------------------
+const emit = (type, detail) => document.dispatchEvent(new CustomEvent(`lumen:${type}`, { detail }));
+
+// ---- URL hash: #pins=X,Y;X,Y&layer=diffuse&exposure=0&view=3d ------------------------------
 
 function readHash() {
   const h = new URLSearchParams(location.hash.slice(1));
   app.layer = h.get("layer") || "beauty";
   const e = Number(h.get("exposure"));
   app.exposure = Number.isFinite(e) ? e : 0;
+  app.view = VIEWS.includes(h.get("view")) ? h.get("view") : "image";
   app.pins = (h.get("pins") || "").split(";").filter(Boolean).slice(0, MAX_PINS)
     .map((s) => s.split(",").map(Number))
     .filter(([x, y]) => Number.isInteger(x) && Number.isInteger(y) && x >= 0 && y >= 0)
@@ -31,7 +38,8 @@ function readHash() {
 
 function writeHash() {
   const pins = app.pins.map((p) => `${p.x},${p.y}`).join(";");
-  history.replaceState(null, "", `#pins=${pins}&layer=${encodeURIComponent(app.layer)}&exposure=${app.exposure}`);
+  const view = app.view === "image" ? "" : `&view=${app.view}`;
+  history.replaceState(null, "", `#pins=${pins}&layer=${encodeURIComponent(app.layer)}&exposure=${app.exposure}${view}`);
 }
 
 // ---- the server ---------------------------------------------------------------------------
@@ -44,8 +52,9 @@ async function getJson(url) {
 
 async function edit(body) {
   const r = await fetch("api/edit", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
-  if (!r.ok) { setStatus(`edit refused: ${await r.text()}`, true); return; }
+  if (!r.ok) { setStatus(`edit refused: ${await r.text()}`, true); return false; }
   onState(await r.json());
+  return true;
 }
 
 function setStatus(text, bad = false) {
@@ -77,6 +86,7 @@ function onState(s) {
     loadLayer();
     refreshPins();
   }
+  emit("state", s);
 }
 
 function fillLayers(layers) {
@@ -136,6 +146,9 @@ function redraw(l = View.current()) {
   if (!l) return;
   View.draw(l, app.exposure, $("clip").checked);
   View.drawOverlay(app.state, app.pins, $("arrows").checked);
+  // The read-out is of the image now shown, even when the mouse has not moved since.
+  if (app.hovered) showHover(app.hovered);
+  emit("image", l);
 }
 
 // ---- pins ---------------------------------------------------------------------------------
@@ -164,6 +177,7 @@ function showPins() {
   })));
   if (!app.pins.length) $("pins").append(Panel.el("div", { class: "dim" }, "no pinned pixel"));
   View.drawOverlay(app.state, app.pins, $("arrows").checked);
+  emit("pins", app.pins);
 }
 
 async function addPin(x, y) {
@@ -225,11 +239,26 @@ function materialCard(m) {
 
 function hover(ev) {
   const p = View.pixelAt(ev);
+  if (p) app.hovered = p;
+  showHover(p);
+}
+
+function showHover(p) {
   const v = p && View.valueAt(p[0], p[1]);
   $("hover").textContent = v
     ? `${p[0]}, ${p[1]}   ${app.layer}   R ${v[0].toPrecision(6)}  G ${v[1].toPrecision(6)}  B ${v[2].toPrecision(6)}`
     : "hover the image for linear RGB; click to pin a pixel";
   if (p) $("hover").dataset.pixel = `${p[0]},${p[1]}`;
+  const l = View.current();
+  if (l) $("hover").dataset.generation = String(l.generation);
+}
+
+function setView(view) {
+  app.view = view;
+  document.body.dataset.view = view;
+  for (const b of document.querySelectorAll("#tabs [data-view]")) b.setAttribute("aria-pressed", String(b.dataset.view === view));
+  writeHash();
+  emit("view", view);
 }
 
 function connect() {
@@ -259,11 +288,22 @@ function init() {
   $("clip").addEventListener("change", () => redraw());
   $("arrows").addEventListener("change", () => redraw());
   $("reset").addEventListener("click", () => edit({ reset: true }));
+  for (const b of document.querySelectorAll("#tabs [data-view]")) b.addEventListener("click", () => setView(b.dataset.view));
+  setView(app.view);
   View.canvas.addEventListener("mousemove", hover);
   View.canvas.addEventListener("click", (ev) => { const p = View.pixelAt(ev); if (p) addPin(p[0], p[1]); });
   showPins();
   getJson("api/state").then(onState, (e) => setStatus(String(e.message ?? e), true));
   connect();
 }
+
+// What the 3D view (and scripts) use of the page.
+window.lumenPage = {
+  state: () => app.state,
+  pins: () => app.pins,
+  viewMode: () => app.view,
+  addPin, edit, getJson, setStatus,
+  colours: View.COLOURS, pinColour: View.pinColour, imageCanvas: View.canvas,
+};
 
 init();

@@ -66,7 +66,8 @@ const Panel = (() => {
     return el("span", { class: "visible" }, "visible");
   }
 
-  const LIGHT_FIELDS = ["ld", "dr", "d", "A", "SP", "R_D", "R_S", "R_T", "shadow_ray", "occluded", "occluder", "at_point"];
+  const LIGHT_FIELDS = ["ld", "dr", "d", "A", "SP", "R_D", "R_S", "R_T", "shadow_ray", "occluded", "occluder",
+    "occluder_index", "occluder_point", "at_point"];
 
   /** The lights side by side: one column per light, one row per quantity. */
   function lightsTable(lights, done) {

@@ -6,8 +6,10 @@ const View = (() => {
   const image = document.getElementById("image");
   const clipLayer = document.getElementById("clip-layer");
   const overlay = document.getElementById("overlay");
-  // The colours of `lumen debug`.
-  const COLOURS = { n: "#00e5ff", flipped: "#ff3df5", ld: "#ffd400", dr: "#33e05a" };
+  // The vectors' colours, in the 2D overlay and the 3D view alike (the legend shows them):
+  // those of `lumen debug` for n, flipped n, ld and dr; the 3D view's shadow rays.
+  const COLOURS = { n: "#00e5ff", flipped: "#ff3df5", ld: "#ffd400", dr: "#33e05a",
+    shadow: "#fff3b0", blocked: "#ff5a4a", back: "#9a9aa0" };
   const PIN_COLOURS = ["#6cb6ff", "#ff9f43", "#c792ea", "#7fdbca", "#f07178", "#ffcb6b", "#82aaff", "#c3e88d"];
 
   let layer = null; // { width, height, data: Float32Array, generation, preview }
@@ -147,5 +149,5 @@ const View = (() => {
     return Array.from(image.getContext("2d").getImageData(x, y, 1, 1).data.slice(0, 3));
   }
 
-  return { fetchLayer, draw, pixelAt, valueAt, drawOverlay, pinColour, shownAt, canvas: image, current: () => layer };
+  return { fetchLayer, draw, pixelAt, valueAt, drawOverlay, pinColour, shownAt, canvas: image, current: () => layer, COLOURS };
 })();

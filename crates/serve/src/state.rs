@@ -9,6 +9,7 @@ use lumen_render::{Frame, RebuildCounts};
 use lumen_shading::double::Light;
 use serde_json::{json, Value};
 
+use lumen_scene::Shape;
 use lumen_session::{Session, Timing};
 
 /// The published state: the latest full image and everything `/api/state` says.
@@ -56,7 +57,7 @@ pub fn scene_info(session: &Session) -> Value {
                 Light::Point(p) => (Some(p.position), None),
                 Light::Spot(s) => (Some(s.position), Some(s.direction)),
             };
-            json!({
+            let mut light = json!({
                 "index": i,
                 "name": l.name,
                 "kind": kind(&l.light),
@@ -65,6 +66,33 @@ pub fn scene_info(session: &Session) -> Value {
                 "position": position.map(arr),
                 "direction": direction.map(arr),
                 "screen": position.and_then(screen),
+                "color": arr(color(&l.light)),
+            });
+            // What the 3D view's gizmos need besides: the falloff and the spot's cone.
+            if let Light::Point(lumen_shading::double::PointLight { attenuation: a, .. })
+            | Light::Spot(lumen_shading::double::SpotLight { attenuation: a, .. }) = l.light
+            {
+                light["attenuation"] = json!([a.constant, a.linear, a.quadratic]);
+            }
+            if let Light::Spot(s) = l.light {
+                light["cutoff"] = json!(s.cos_cutoff.clamp(-1.0, 1.0).acos().to_degrees());
+                light["drop_off"] = json!(s.exponent / 128.0);
+            }
+            light
+        })
+        .collect();
+    // Objects in scene order (the order of /api/scene.glb's object nodes): for the 3D view's
+    // hover read-out.
+    let objects: Vec<Value> = desc
+        .objects
+        .iter()
+        .enumerate()
+        .map(|(i, o)| {
+            json!({
+                "index": i,
+                "name": o.name,
+                "kind": shape_kind(&o.shape),
+                "material": o.material.name,
             })
         })
         .collect();
@@ -86,11 +114,35 @@ pub fn scene_info(session: &Session) -> Value {
     json!({
         "width": c.width,
         "height": c.height,
+        "camera": {
+            "eye": arr(c.eye),
+            "look_at": arr(c.look_at),
+            "up": arr(c.up),
+            "fov_y": c.fov_y,
+        },
         "lights": lights,
+        "objects": objects,
         "materials": materials,
         "layers": layer_names(desc.lights.len()),
         "edited": !session.edits().is_empty(),
     })
+}
+
+fn color(light: &Light) -> DVec3 {
+    match light {
+        Light::Directional(l) => l.color,
+        Light::Point(l) => l.color,
+        Light::Spot(l) => l.color,
+    }
+}
+
+fn shape_kind(shape: &Shape) -> &'static str {
+    match shape {
+        Shape::Sphere(_) => "sphere",
+        Shape::Plane(_) => "plane",
+        Shape::Triangle(_) => "triangle",
+        Shape::Mesh(_) => "mesh",
+    }
 }
 
 fn kind(light: &Light) -> &'static str {
