@@ -10,9 +10,11 @@ import { chromium } from "playwright-core";
 export const ROOT = path.resolve(path.dirname(fileURLToPath(import.meta.url)), "../..");
 export const CHROMIUM = process.env.LUMEN_CHROMIUM || "/usr/bin/chromium";
 // Flags for a closed network: without the background-networking ones chromium keeps trying
-// Google's hosts. playwright adds --headless itself.
+// Google's hosts. playwright adds --headless itself. WebGL2 (the 3D view) runs on ANGLE over
+// SwiftShader, the CPU renderer chromium ships: with --disable-gpu chromium would fall back to
+// it only implicitly, which newer versions refuse unless it is asked for by name.
 const FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
-  "--disable-sync", "--no-first-run", "--disable-quic"];
+  "--disable-sync", "--no-first-run", "--disable-quic", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"];
 
 /** Is chromium here? Under CI=true its absence is an error, never a silent skip. */
 export function haveChromium() {
@@ -80,6 +82,17 @@ export async function clickPixel(page, x, y) {
 /** Moves the mouse over image pixel (x, y). */
 export async function hoverPixel(page, x, y) {
   await page.mouse.move(...await clientPoint(page, x, y));
+}
+
+/** Waits until `GET url` as JSON satisfies `ok(json)`; resolves with that JSON. */
+export async function poll(url, ok, timeout = 30000) {
+  const t0 = Date.now();
+  for (;;) {
+    const v = await get(url);
+    if (ok(v)) return v;
+    if (Date.now() - t0 > timeout) throw new Error(`${url}: not as expected after ${timeout} ms: ${JSON.stringify(v).slice(0, 400)}`);
+    await new Promise((r) => setTimeout(r, 100));
+  }
 }
 
 /** `GET url` as JSON (or raw with `raw`). */

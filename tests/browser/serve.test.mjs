@@ -6,6 +6,7 @@ import assert from "node:assert/strict";
 import fs from "node:fs";
 import path from "node:path";
 import * as h from "./harness.mjs";
+import { view3d } from "./view3d.mjs";
 
 const PIXEL = [200, 170]; // on the red ball (material "red"), lit by the sun and the spot
 const results = [];
@@ -86,16 +87,34 @@ async function main() {
       assert.deepEqual(shown, v.map(byte), "canvas bytes at exposure 0");
     });
 
+    await test("the hover read-out follows a new image under a mouse that does not move", async () => {
+      await h.hoverPixel(page, ...PIXEL);
+      const before = await page.textContent("#hover");
+      const g = Number(await page.getAttribute("#generation", "data-generation"));
+      // An in-page edit (from the page, so its Origin is the page's) makes a new image.
+      const ok = await page.evaluate(() => window.lumenPage.edit({ material: "red", field: "diffuse", value: [0.2, 0.6, 0.1] }));
+      assert.equal(ok, true);
+      await h.waitGeneration(page, g + 1);
+      await page.waitForFunction((g) => Number(document.getElementById("hover").dataset.generation) > g, g);
+      const v = await layerPixel(url, "beauty", PIXEL);
+      const text = await page.textContent("#hover");
+      assert.notEqual(text, before, "the read-out kept the old image's value");
+      for (const c of v) assert.ok(text.includes(c.toPrecision(6)), `${text} lacks ${c.toPrecision(6)} of the new image`);
+      assert.equal(await page.evaluate(() => window.lumenPage.edit({ reset: true })), true);
+      await h.waitGeneration(page, g + 2);
+    });
+
     await test("editing the scene file updates the page without a reload", async () => {
       await page.evaluate(() => { window.__noReload = true; });
+      const gNow = Number(await page.getAttribute("#generation", "data-generation"));
       const before = await page.evaluate((p) => View.shownAt(...p), PIXEL);
       const ron = fs.readFileSync(scene, "utf8");
       const edited = ron.replace('"red": (ambient: (0.5, 0.05, 0.05), diffuse: (0.75, 0.08, 0.06)',
         '"red": (ambient: (0.5, 0.05, 0.05), diffuse: (0.1, 0.08, 0.75)');
       assert.notEqual(edited, ron, "the showcase's red material was not found");
       fs.writeFileSync(scene, edited);
-      const g1 = await h.waitGeneration(page, g0 + 1);
-      assert.ok(g1 > g0);
+      const g1 = await h.waitGeneration(page, gNow + 1);
+      assert.ok(g1 > gNow);
       assert.equal(await page.evaluate(() => window.__noReload), true, "the page was reloaded");
       const after = await page.evaluate((p) => View.shownAt(...p), PIXEL);
       assert.notDeepEqual(after, before, "the canvas pixel did not change");
@@ -140,6 +159,9 @@ async function main() {
 }
 
 try { await main(); } catch (e) { results.push(["setup", e]); console.log(`FAIL setup\n${e.stack ?? e}`); }
+if (h.haveChromium()) {
+  try { await view3d(test); } catch (e) { results.push(["3D setup", e]); console.log(`FAIL 3D setup\n${e.stack ?? e}`); }
+}
 const failed = results.filter(([, e]) => e).length;
 console.log(`${results.length - failed} passed, ${failed} failed`);
 process.exitCode = failed ? 1 : 0;
