@@ -14,4 +14,5 @@ for aov in diffuse transmission normal; do cp "$tmp/t.$aov.png" "$out/showcase-$
 # The page of `lumen serve` with a pinned pixel, taken by Debian's headless chromium.
 (cd tests/browser && npm ci --no-audit --no-fund --silent)
 LUMEN_BIN=$lumen node tests/browser/screenshot.mjs $out/serve.png
+LUMEN_BIN=$lumen node tests/browser/screenshot3d.mjs $out/serve-3d.png
 echo "regenerated $(ls $out | wc -l) images in $out"

@@ -9,7 +9,7 @@ const View = (() => {
   // The vectors' colours, in the 2D overlay and the 3D view alike (the legend shows them):
   // those of `lumen debug` for n, flipped n, ld and dr; the 3D view's shadow rays.
   const COLOURS = { n: "#00e5ff", flipped: "#ff3df5", ld: "#ffd400", dr: "#33e05a",
-    shadow: "#fff3b0", blocked: "#ff5a4a", back: "#9a9aa0" };
+    shadow: "#fff3b0", blocked: "#ff8a30", back: "#9a9aa0" };
   const PIN_COLOURS = ["#6cb6ff", "#ff9f43", "#c792ea", "#7fdbca", "#f07178", "#ffcb6b", "#82aaff", "#c3e88d"];
 
   let layer = null; // { width, height, data: Float32Array, generation, preview }

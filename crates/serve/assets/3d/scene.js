@@ -116,7 +116,7 @@ export class SceneGeometry {
       mat.emissive.copy(e);
       if (occluder && !o.cage) {
         o.cage = new THREE.LineSegments(new THREE.WireframeGeometry(o.mesh.geometry),
-          new THREE.LineBasicMaterial({ color: this.blockedColour, transparent: true, opacity: 0.35 }));
+          new THREE.LineBasicMaterial({ color: this.blockedColour, transparent: true, opacity: 0.25 }));
         o.cage.raycast = () => {};
         o.mesh.add(o.cage);
       }

@@ -74,8 +74,8 @@ export class Vectors {
         note("shadow", P, far, { light: l.index, case: c });
       } else if (c === "occluded") {
         const hit = l.occluder_point ?? far;
-        g.add(segments([P, hit], { color: C.blocked, width: 2.5 }));
-        g.add(cross(hit, size * 0.05, C.blocked));
+        g.add(segments([P, hit], { color: C.blocked, width: 3.5 }));
+        g.add(cross(hit, size * 0.07, C.blocked));
         g.add(segments([hit, far], { color: C.blocked, width: 1.5, dashed: true, dash, opacity: FADED }));
         if (Number.isInteger(l.occluder_index)) occluders.add(l.occluder_index);
         note("shadow", P, hit, { light: l.index, case: c, occluder: l.occluder_index });
