@@ -42,7 +42,9 @@ export class SceneGeometry {
       const node = gltf.parser.associations.get(mesh)?.nodes ?? gltf.parser.associations.get(mesh.parent)?.nodes;
       const index = rank.get(node);
       if (index === undefined) continue;
-      const placed = new THREE.Mesh(mesh.geometry, new THREE.MeshLambertMaterial({ side: THREE.DoubleSide }));
+      // Without normals a glTF primitive is flat shaded (as GLTFLoader's own materials do).
+      const flatShading = !mesh.geometry.attributes.normal;
+      const placed = new THREE.Mesh(mesh.geometry, new THREE.MeshLambertMaterial({ side: THREE.DoubleSide, flatShading }));
       placed.matrixAutoUpdate = false;
       placed.matrix.copy(mesh.matrixWorld);
       placed.matrixWorldNeedsUpdate = true;
