@@ -7,6 +7,7 @@
 import assert from "node:assert/strict";
 import fs from "node:fs";
 import path from "node:path";
+import { fileURLToPath } from "node:url";
 import * as h from "./harness.mjs";
 
 const BALL = [200, 170]; // the red ball (object 1), lit by the sun and the spot
@@ -70,6 +71,8 @@ export async function view3d(test) {
     const floorProbe = await h.get(`${url}api/probe?x=${FLOOR[0]}&y=${FLOOR[1]}`);
 
     await test("3D: the view draws the scene's objects with WebGL2 (pixels read back)", async () => {
+      const glb = await fetch(`${url}api/scene.glb`);
+      if (!glb.ok && !process.env.LUMEN_DEV_GLB) assert.fail(`GET /api/scene.glb: ${glb.status}: the 3D view loads the scene from it`);
       const info = await hook("ready");
       assert.equal(info.webgl2, true, "no WebGL2 context");
       assert.deepEqual(info.objects.map((o) => [o.name, o.material]), state.objects.map((o) => [o.name, o.material]), "the objects of /api/scene.glb are not the scene's");
@@ -243,4 +246,18 @@ export async function view3d(test) {
     serve.proc.kill();
     fs.rmSync(dir, { recursive: true, force: true });
   }
+}
+
+// `node view3d.mjs` runs these tests alone (serve.test.mjs runs them after the 2D page's).
+if (process.argv[1] === fileURLToPath(import.meta.url)) {
+  const failed = [];
+  let passed = 0;
+  const test = async (name, fn) => {
+    const t0 = Date.now();
+    try { await fn(); passed++; console.log(`ok   ${name} (${Date.now() - t0} ms)`); }
+    catch (e) { failed.push(name); console.log(`FAIL ${name}\n${e.stack ?? e}`); }
+  };
+  if (h.haveChromium()) await view3d(test);
+  console.log(`${passed} passed, ${failed.length} failed`);
+  process.exitCode = failed.length ? 1 : 0;
 }
