@@ -68,7 +68,12 @@ export class Pointer {
       return;
     }
     if (this.press && Math.hypot(e.clientX - this.press.x, e.clientY - this.press.y) > CLICK_SLOP) this.press = null;
-    this.view.hover(this.pick(e.clientX, e.clientY));
+    // One pick per frame at most: a pick tests every triangle, and moves come faster.
+    this.hoverAt = [e.clientX, e.clientY];
+    this.hoverFrame ||= requestAnimationFrame(() => {
+      this.hoverFrame = 0;
+      if (!this.drag) this.view.hover(this.pick(...this.hoverAt));
+    });
   }
 
   up(e) {
