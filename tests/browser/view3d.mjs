@@ -192,6 +192,29 @@ export async function view3d(test) {
       assert.equal(await page.$$eval(".pin[data-pin]", (e) => e.length), pins0);
     });
 
+    await test("3D: orbit, pan and zoom move the 3D camera, not the render camera", async () => {
+      await hook("orbitView");
+      const box = await page.locator("#stage3d canvas").boundingBox();
+      const at = [box.x + box.width * 0.1, box.y + box.height * 0.9];
+      const c0 = (await hook("info")).camera;
+      await drag(page, at, [at[0] + 80, at[1] - 30]);
+      const c1 = (await hook("info")).camera;
+      assert.ok(dist(c1.position, c0.position) > 0.1, "a drag did not orbit");
+      assert.ok(Math.abs(dist(c1.position, c1.target) - dist(c0.position, c0.target)) < 1e-6, "orbiting changed the distance");
+      await page.mouse.move(...at);
+      await page.mouse.wheel(0, -400);
+      await page.waitForFunction((d) => { const c = window.lumen3d.info().camera; return Math.hypot(...c.position.map((x, i) => x - c.target[i])) < d - 1e-3; },
+        dist(c1.position, c1.target));
+      await page.mouse.move(...at);
+      await page.mouse.down({ button: "right" });
+      await page.mouse.move(at[0] + 40, at[1] - 20);
+      await page.mouse.up({ button: "right" });
+      const c3 = (await hook("info")).camera;
+      assert.ok(dist(c3.target, c1.target) > 1e-3, "a right-drag did not pan");
+      const s = await h.get(`${url}api/state`);
+      assert.deepEqual(s.camera, state.camera, "the render camera moved");
+    });
+
     await test("3D: hovering names the object and its material", async () => {
       await hook("viewFromCamera");
       const [cx, cy] = await hook("clientOf", ballProbe.hit.P);

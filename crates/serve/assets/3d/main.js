@@ -46,6 +46,7 @@ window.lumen3d = {
     objects: stage.geometry.objects.filter(Boolean).map((o) => ({ index: o.index, name: o.name, material: o.material, kind: o.kind })),
     lights: stage.gizmos.handles.map((h) => h.userData),
     fromCamera: stage.fromCamera,
+    camera: { position: stage.camera.position.toArray(), target: stage.controls.target.toArray(), fov: stage.camera.fov },
     bounds: stage.bounds,
     webgl2: stage.renderer.capabilities.isWebGL2 !== false && stage.renderer.getContext() instanceof WebGL2RenderingContext,
   }),
