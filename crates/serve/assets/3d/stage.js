@@ -243,7 +243,12 @@ export class Stage {
 
   /** A handle dragged to `p` (not yet sent): move its gizmo to show where it goes. */
   dragged(handle, p) {
-    handle.position.set(...p);
+    if (handle.userData.part === "position") {
+      // The whole light moves (a spot's cone and handle too): its gizmo is in world coordinates.
+      handle.parent.position.set(...cam.vec.sub(p, handle.position.toArray()));
+    } else {
+      handle.position.set(...p);
+    }
     this.requestRender();
   }
 
