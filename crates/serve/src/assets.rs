@@ -28,6 +28,7 @@ const FILES: &[(&str, &str, &[u8])] = &[
     file!("3d/main.js", JS),
     file!("3d/camera-model.js", JS),
     file!("3d/stage.js", JS),
+    file!("3d/actions.js", JS),
     file!("3d/scene.js", JS),
     file!("3d/gizmos.js", JS),
     file!("3d/vectors.js", JS),

@@ -71,7 +71,7 @@ window.lumen3d = {
   viewFromCamera: () => stage.viewFromCamera(),
   orbitView: () => stage.orbitView(),
   lookFrom: (eye, target) => stage.lookFrom(eye, target, stage.state?.camera?.up),
-  lastClick: () => stage.lastClick,
+  lastClick: () => stage.actions.lastClick,
   /** The pins' vectors as drawn: { pin, kind: camera|n|ld|dr|shadow, light, from, to, case, dashed }. */
   vectors: () => stage.vectors.drawn,
   /** Object indices highlighted as occluders. */

@@ -8,9 +8,10 @@ import * as THREE from "three";
 const CLICK_SLOP = 4; // CSS px a press may travel and still be a click
 
 export class Pointer {
-  /** `view`: { canvas, camera, controls, geometry, gizmos, render(), hover(text), click(hit), dragged(handle, p), dropped(handle, p) } */
-  constructor(view) {
+  /** `view`: the Stage (canvas, camera, controls, geometry, gizmos); `actions`: what a hover, click or drag does. */
+  constructor(view, actions) {
     this.view = view;
+    this.actions = actions;
     this.raycaster = new THREE.Raycaster();
     this.drag = null; // { handle, plane, offset, moved, position }
     this.press = null; // { x, y } of a press that may become a click
@@ -19,7 +20,7 @@ export class Pointer {
     c.addEventListener("pointerdown", (e) => this.down(e));
     c.addEventListener("pointermove", (e) => this.move(e));
     c.addEventListener("pointerup", (e) => this.up(e));
-    c.addEventListener("pointerleave", () => { if (!this.drag) this.view.hover(null); });
+    c.addEventListener("pointerleave", () => { if (!this.drag) this.actions.hover(null); });
   }
 
   /** The ray under client point (x, y). */
@@ -64,7 +65,7 @@ export class Pointer {
       if (!p) return;
       d.position = p.add(d.offset);
       d.moved = true;
-      this.view.dragged(d.handle, d.position.toArray());
+      this.actions.dragged(d.handle, d.position.toArray());
       return;
     }
     if (this.press && Math.hypot(e.clientX - this.press.x, e.clientY - this.press.y) > CLICK_SLOP) this.press = null;
@@ -72,7 +73,7 @@ export class Pointer {
     this.hoverAt = [e.clientX, e.clientY];
     this.hoverFrame ||= requestAnimationFrame(() => {
       this.hoverFrame = 0;
-      if (!this.drag) this.view.hover(this.pick(...this.hoverAt));
+      if (!this.drag) this.actions.hover(this.pick(...this.hoverAt));
     });
   }
 
@@ -82,13 +83,13 @@ export class Pointer {
       this.drag = null;
       this.view.controls.enabled = true;
       this.view.canvas.releasePointerCapture?.(e.pointerId);
-      if (d.moved) this.view.dropped(d.handle, d.position.toArray());
+      if (d.moved) this.actions.dropped(d.handle, d.position.toArray());
       return;
     }
     const press = this.press;
     this.press = null;
     if (!press || Math.hypot(e.clientX - press.x, e.clientY - press.y) > CLICK_SLOP) return;
     const hit = this.pick(e.clientX, e.clientY);
-    if (hit?.object) this.view.click(hit.object, hit.point.toArray());
+    if (hit?.object) this.actions.click(hit.object, hit.point.toArray());
   }
 }

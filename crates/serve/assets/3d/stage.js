@@ -9,6 +9,7 @@ import { SceneGeometry } from "./scene.js";
 import { Gizmos } from "./gizmos.js";
 import { Vectors } from "./vectors.js";
 import { Pointer } from "./pointer.js";
+import { Actions } from "./actions.js";
 import * as cam from "./camera-model.js";
 
 const BACKGROUND = 0x141518;
@@ -34,7 +35,8 @@ export class Stage {
     this.gizmos = new Gizmos();
     this.vectors = new Vectors(page.colours, page.pinColour);
     this.scene.add(this.geometry.root, this.gizmos.root, this.vectors.root);
-    this.pointer = new Pointer(this); // before the controls: a grab switches them off first
+    this.actions = new Actions(this);
+    this.pointer = new Pointer(this, this.actions); // before the controls: a grab switches them off first
     this.controls = new OrbitControls(this.camera, this.canvas);
     this.controls.addEventListener("change", () => this.requestRender());
     this.controls.addEventListener("start", () => this.leaveCamera());
@@ -44,7 +46,6 @@ export class Stage {
     this.fromCamera = false;
     this.framed = false;
     this.loading = null;
-    this.lastClick = null;
     new ResizeObserver(() => this.resize()).observe(el);
   }
 
@@ -187,82 +188,5 @@ export class Stage {
     this.fromCamera = false;
     this.gizmos.frustum.visible = true;
     delete this.el.dataset.fromCamera;
-  }
-
-  // ---- what the pointer does --------------------------------------------------------------
-
-  hover(hit) {
-    const out = this.el.querySelector(".hover3d");
-    this.geometry.setHovered(hit?.object?.index ?? null);
-    if (hit?.handle) {
-      const l = this.state.lights[hit.handle.userData.light];
-      out.textContent = `light ${l.index} ${l.name ?? ""} (${l.kind})  ${hit.handle.userData.part === "target" ? "drag to turn its axis" : "drag to move it"}`;
-    } else if (hit?.object) {
-      const o = hit.object;
-      const p = hit.point.toArray().map((x) => x.toFixed(3)).join(", ");
-      out.textContent = `${o.name ?? `object ${o.index}`} (${o.kind ?? "?"}, #${o.index})  material ${o.material ?? "–"}   at ${p}`;
-      out.dataset.object = String(o.index);
-    } else {
-      out.textContent = "drag to orbit, right-drag to pan, wheel to zoom; click a surface to pin its pixel";
-      delete out.dataset.object;
-    }
-    this.requestRender();
-  }
-
-  /**
-   * A click on object `o` at world point `p`: the pixel whose centre ray sees that point is
-   * pinned, if the render camera sees it there (the probe of that pixel hits the same object
-   * at the same depth); otherwise the read-out says why not.
-   */
-  async click(o, p) {
-    this.geometry.setSelected(o.index);
-    this.requestRender();
-    const s = this.state;
-    const f = cam.frame(s.camera, s.width, s.height);
-    const at = cam.project(f, p);
-    const click = (this.lastClick = { point: p, object: o.index, pixel: at.pixel, pinned: false, reason: null });
-    const say = (reason) => { click.reason = reason; this.page.setStatus(reason, true); };
-    if (!at.pixel) return say(`${o.name ?? "that point"}: outside the render camera's image`);
-    const [x, y] = at.pixel;
-    let probe;
-    try {
-      probe = await this.page.getJson(`api/probe?x=${x}&y=${y}`);
-    } catch (e) {
-      return say(`probe of ${x}, ${y} failed: ${e.message ?? e}`);
-    }
-    // The glTF's spheres are tessellated and the pixel is a footprint: allow a few pixels' size.
-    const tolerance = 3 * cam.pixelSize(f, at.depth) + 1e-3 * this.bounds.size;
-    const depth = cam.vec.dist(p, s.camera.eye);
-    if (!probe.hit || probe.hit.object_index !== o.index || Math.abs(probe.hit.t - depth) > Math.max(tolerance, 0.01 * depth)) {
-      return say(`pixel ${x}, ${y} sees ${probe.hit ? probe.hit.object : "the background"} there, not this point of ${o.name ?? "the object"}`);
-    }
-    click.pinned = true;
-    this.page.setStatus(`pinned ${x}, ${y} from the 3D view`);
-    await this.page.addPin(x, y);
-  }
-
-  /** A handle dragged to `p` (not yet sent): move its gizmo to show where it goes. */
-  dragged(handle, p) {
-    if (handle.userData.part === "position") {
-      // The whole light moves (a spot's cone and handle too): its gizmo is in world coordinates.
-      handle.parent.position.set(...cam.vec.sub(p, handle.position.toArray()));
-    } else {
-      handle.position.set(...p);
-    }
-    this.requestRender();
-  }
-
-  /** A handle let go at `p`: one edit, the position or (a spot's target) the axis. */
-  async dropped(handle, p) {
-    const { light, part } = handle.userData;
-    const l = this.state.lights[light];
-    if (part === "target") {
-      const axis = cam.vec.sub(p, l.position);
-      if (Math.hypot(...axis) > 0) await this.page.edit({ light, field: "direction", value: axis });
-    } else {
-      await this.page.edit({ light, field: "position", value: p });
-    }
-    // Accepted or refused, the gizmos show the light as the server now has it.
-    this.onState(this.page.state());
   }
 }
