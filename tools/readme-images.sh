@@ -19,4 +19,5 @@ $lumen debug $blender -o $out/gltf-blender-debug.png --light-scale 0.0046 --widt
 # The page of `lumen serve` with a pinned pixel, taken by Debian's headless chromium.
 (cd tests/browser && npm ci --no-audit --no-fund --silent)
 LUMEN_BIN=$lumen node tests/browser/screenshot.mjs $out/serve.png
+LUMEN_BIN=$lumen node tests/browser/screenshot3d.mjs $out/serve-3d.png
 echo "regenerated $(ls $out | wc -l) images in $out"
