@@ -13,10 +13,6 @@ const dir = h.copyScenes();
 const serve = await h.startServe(path.join(dir, "scenes/showcase.ron"));
 const browser = await h.startBrowser({ width: 1280, height: 860 });
 const { page } = browser;
-if (process.env.LUMEN_DEV_GLB) {
-  // Development only: a .glb made elsewhere, for a server without GET /api/scene.glb.
-  await page.route("**/api/scene.glb", (r) => r.fulfill({ body: fs.readFileSync(process.env.LUMEN_DEV_GLB), contentType: "model/gltf-binary" }));
-}
 try {
   await page.goto(`${serve.url}#pins=${PIN}&layer=beauty&exposure=0&view=3d`);
   await h.waitGeneration(page, 1);

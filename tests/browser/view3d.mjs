@@ -53,10 +53,6 @@ export async function view3d(test) {
   const url = serve.url;
   const errors = [];
   page.on("pageerror", (e) => errors.push(e.message));
-  if (process.env.LUMEN_DEV_GLB) {
-    // Development only: a .glb made elsewhere, for a server without GET /api/scene.glb.
-    await page.route("**/api/scene.glb", (r) => r.fulfill({ body: fs.readFileSync(process.env.LUMEN_DEV_GLB), contentType: "model/gltf-binary" }));
-  }
   const hook = (name, ...args) => page.evaluate(([n, a]) => window.lumen3d[n](...a), [name, args]);
   try {
     /** Loads the page afresh with `hash` (a goto that changes only the hash would not reload). */
@@ -72,7 +68,7 @@ export async function view3d(test) {
 
     await test("3D: the view draws the scene's objects with WebGL2 (pixels read back)", async () => {
       const glb = await fetch(`${url}api/scene.glb`);
-      if (!glb.ok && !process.env.LUMEN_DEV_GLB) assert.fail(`GET /api/scene.glb: ${glb.status}: the 3D view loads the scene from it`);
+      if (!glb.ok) assert.fail(`GET /api/scene.glb: ${glb.status}: the 3D view loads the scene from it`);
       const info = await hook("ready");
       assert.equal(info.webgl2, true, "no WebGL2 context");
       assert.deepEqual(info.objects.map((o) => [o.name, o.material]), state.objects.map((o) => [o.name, o.material]), "the objects of /api/scene.glb are not the scene's");
