@@ -194,7 +194,7 @@ fn lumens_extras_are_read_only_from_files_lumen_wrote() {
 }
 
 /// Each bad file, the words its error must contain.
-const BAD: [(&str, &str); 16] = [
+const BAD: [(&str, &str); 20] = [
     ("wrong-magic.glb", "not GLB's magic `glTF`"),
     ("truncated.glb", "gives a length of"),
     ("chunk-length.glb", "chunk 0: 2147483647 bytes announced"),
@@ -225,6 +225,22 @@ const BAD: [(&str, &str); 16] = [
         "POSITION names accessors[99], but there are",
     ),
     ("not-gltf.gltf", "nor glTF JSON"),
+    (
+        "sparse-past-count.gltf",
+        "sparse: index 3 is 4, but the indices must increase strictly and stay below the accessor's 4 elements",
+    ),
+    (
+        "sparse-order.gltf",
+        "sparse: index 1 is 1, but the indices must increase strictly",
+    ),
+    (
+        "sparse-values-bounds.gltf",
+        "sparse values: 4 elements of 12 bytes (12 apart, from byte 1000) do not fit in bufferViews[1] (108 bytes)",
+    ),
+    (
+        "sparse-zero-base.gltf",
+        "a sparse accessor of 10000000 elements over zeros, more than the file's",
+    ),
     ("../transform-lit.gltf", ""),
 ];
 
@@ -498,6 +514,49 @@ fn instances_share_one_mesh_and_the_watcher_gets_every_buffer_file() {
     let lit = gltf_file("transform-lit.gltf");
     let loaded = lumen_load::load(&lit, &lumen_load::LoadOptions::default()).unwrap();
     assert_eq!(loaded.files, [lit.clone(), gltf_file("transform-lit.bin")]);
+}
+
+#[test]
+fn sparse_accessors_read_as_their_dense_twin() {
+    // tools/gltf/transform.mjs writes the pad twice from one document: POSITION and NORMAL
+    // dense, then sparse over zeros (the centre vertex, at the origin, never substituted).
+    let mesh = |name: &str| {
+        let gltf = lumen_gltf::load(&gltf_file(name), &lumen_gltf::Options::default()).unwrap();
+        assert!(gltf.reports.is_empty(), "{:?}", gltf.reports);
+        match &gltf.scene.objects[..] {
+            [lumen_scene::format::Object::Mesh { data: Some(d), .. }] => Arc::clone(d),
+            other => panic!("one mesh, not {other:?}"),
+        }
+    };
+    let (dense, sparse) = (
+        mesh("transform-pad.gltf"),
+        mesh("transform-pad-sparse.gltf"),
+    );
+    let corners = [
+        (-2.0, 0.0, -2.0),
+        (-2.0, 0.0, 2.0),
+        (2.0, 0.0, 2.0),
+        (2.0, 0.0, -2.0),
+    ];
+    assert_eq!(sparse.positions[0], (0.0, 0.0, 0.0));
+    assert_eq!(sparse.positions[1..], corners);
+    assert_eq!(sparse.normals, [(0.0, 1.0, 0.0); 5]);
+    assert_eq!(sparse.faces, [(0, 1, 2), (0, 2, 3), (0, 3, 4), (0, 4, 1)]);
+    assert_eq!(*sparse, *dense);
+    let dir = tmp();
+    let extra = ["--width", "48", "--height", "48"];
+    let a = render_exr(
+        &gltf_file("transform-pad.gltf"),
+        &dir.path().join("a.exr"),
+        &extra,
+    );
+    let b = render_exr(
+        &gltf_file("transform-pad-sparse.gltf"),
+        &dir.path().join("b.exr"),
+        &extra,
+    );
+    assert!(a.2.iter().any(|&v| v != 0), "the pad is lit");
+    assert_eq!(a, b);
 }
 
 #[test]

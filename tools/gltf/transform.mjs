@@ -9,6 +9,8 @@
 //                       two cameras
 // transform-lit.gltf    + transform-lit.bin: a floor lit by a directional and a point light
 // transform-lit-embedded.gltf: the same with its buffer as a data: URI
+// transform-pad.gltf, transform-pad-sparse.gltf: a pad fanned around the origin, its POSITION
+//                       and NORMAL dense, then sparse (over zeros): the two must read alike
 // bad/*                 one defect each (see the table at the end)
 import fs from 'node:fs';
 import path from 'node:path';
@@ -191,6 +193,32 @@ function litDocument() {
   return doc;
 }
 
+// A square pad (y = 0, |x|, |z| <= 2) fanned around its centre vertex at the origin, lit by a
+// directional light: with `sparse`, its POSITION and NORMAL accessors are written sparse, which
+// glTF-Transform does over a base of zeros (the centre vertex is never substituted).
+function padDocument(sparse) {
+  const doc = new Document();
+  doc.getRoot().getAsset().generator = 'glTF-Transform (lumen tools/gltf/transform.mjs)';
+  const buffer = doc.createBuffer('pad');
+  const lights = doc.createExtension(KHRLightsPunctual);
+  const p = primitive(doc, buffer, {
+    positions: [0, 0, 0, -2, 0, -2, -2, 0, 2, 2, 0, 2, 2, 0, -2],
+    normals: [0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0],
+    indices: new Uint16Array([0, 1, 2, 0, 2, 3, 0, 3, 4, 0, 4, 1]),
+    material: material(doc, 'Pad', [0.7, 0.7, 0.6]),
+  });
+  p.getAttribute('POSITION').setSparse(sparse);
+  p.getAttribute('NORMAL').setSparse(sparse);
+  const scene = doc.createScene('Pad');
+  doc.getRoot().setDefaultScene(scene);
+  scene.addChild(doc.createNode('Pad').setMesh(doc.createMesh('Pad').addPrimitive(p)));
+  const sun = lights.createLight('Sun').setType(Light.Type.DIRECTIONAL).setIntensity(3);
+  scene.addChild(doc.createNode('SunNode').setRotation(quat([1, 0, 0], deg(-70))).setExtension('KHR_lights_punctual', sun));
+  const cam = doc.createCamera('Cam').setType('perspective').setYFov(deg(50)).setAspectRatio(1).setZNear(0.1);
+  scene.addChild(doc.createNode('CamNode').setTranslation([0, 3, 4]).setRotation(quat([1, 0, 0], -Math.atan2(3, 4))).setCamera(cam));
+  return doc;
+}
+
 async function embedded(doc) {
   const { json, resources } = await io.writeJSON(doc);
   for (const b of json.buffers ?? []) {
@@ -205,6 +233,8 @@ const writeJSON = (name, json) => write(name, JSON.stringify(json, null, 1));
 await io.write(path.join(out, 'transform-scene.glb'), sceneDocument());
 await io.write(path.join(out, 'transform-lit.gltf'), litDocument());
 writeJSON('transform-lit-embedded.gltf', await embedded(litDocument()));
+writeJSON('transform-pad.gltf', await embedded(padDocument(false)));
+writeJSON('transform-pad-sparse.gltf', await embedded(padDocument(true)));
 
 // --- bad inputs, each from a good file with one defect ---
 const glb = Buffer.from(await io.writeBinary(litDocument()));
@@ -252,5 +282,21 @@ badJSON('orthographic.gltf', (j) => {
 badJSON('cycle.gltf', (j) => { j.nodes[0].children = [0]; });
 // The gltf crate's validation indexed accessors with this unchecked (found by fuzz/gltf).
 badJSON('position-index.gltf', (j) => { j.meshes[0].primitives[0].attributes.POSITION = 99; });
+// Sparse accessors, from the sparse pad: its POSITION substitutes vertices 1..4 over zeros.
+const pad = await embedded(padDocument(true));
+const badPad = (name, f) => { const j = structuredClone(pad); f(j); bad(name, JSON.stringify(j)); };
+const padPosition = (j) => j.accessors[j.meshes[0].primitives[0].attributes.POSITION];
+badPad('sparse-past-count.gltf', (j) => { padPosition(j).count = 4; });
+badPad('sparse-values-bounds.gltf', (j) => { padPosition(j).sparse.values.byteOffset = 1000; });
+badPad('sparse-zero-base.gltf', (j) => { padPosition(j).count = 10000000; });
+badPad('sparse-order.gltf', (j) => {
+  // The first two sparse indices swapped inside the data: URI's bytes: 2, 1, 3, 4.
+  const [head, data] = j.buffers[0].uri.split(',');
+  const bytes = Buffer.from(data, 'base64');
+  const s = padPosition(j).sparse.indices;
+  const at = (j.bufferViews[s.bufferView].byteOffset ?? 0) + (s.byteOffset ?? 0);
+  [bytes[at], bytes[at + 1]] = [bytes[at + 1], bytes[at]];
+  j.buffers[0].uri = `${head},${bytes.toString('base64')}`;
+});
 bad('not-gltf.gltf', 'Scene(camera: (eye: (0, 0, 1)))\n');
 console.log('wrote', out);

@@ -1,8 +1,9 @@
 //! Typed reads of accessors: every offset, stride and count checked against the bytes that
 //! are really there before anything is allocated, so a malformed file is an error, not a
-//! panic or a gigabyte allocation.
+//! panic or a gigabyte allocation. Sparse accessors (glTF 2.0, 3.6.2.3) are read with their
+//! substitutions applied, over their base view or over zeros.
 
-use gltf::accessor::{DataType, Dimensions};
+use gltf::accessor::{sparse::IndexType, DataType, Dimensions};
 
 /// Every buffer's bytes, by buffer index.
 pub(crate) type Buffers<'a> = [crate::container::Bytes<'a>];
@@ -22,6 +23,10 @@ fn component_size(t: DataType) -> usize {
     }
 }
 
+fn element_size(a: &gltf::Accessor) -> usize {
+    component_size(a.data_type()) * a.dimensions().multiplicity()
+}
+
 fn describe(a: &gltf::Accessor) -> String {
     match a.name() {
         Some(name) => format!("accessors[{}] {name:?}", a.index()),
@@ -29,27 +34,17 @@ fn describe(a: &gltf::Accessor) -> String {
     }
 }
 
-fn layout<'b>(a: &gltf::Accessor, buffers: &'b Buffers) -> Result<Layout<'b>, String> {
-    let who = describe(a);
-    if a.sparse().is_some() {
-        return Err(format!("{who}: sparse accessors are not supported"));
-    }
-    let Some(view) = a.view() else {
-        return Err(format!("{who}: has no bufferView (an all-zero accessor)"));
-    };
-    let size = component_size(a.data_type()) * a.dimensions().multiplicity();
-    let stride = view.stride().unwrap_or(size);
-    if stride < size {
-        return Err(format!(
-            "{who}: bufferViews[{}] has a byteStride of {stride}, less than the element size {size}",
-            view.index()
-        ));
-    }
+/// The bytes of a buffer view, checked against its buffer.
+fn view_bytes<'b>(
+    view: &gltf::buffer::View,
+    buffers: &'b Buffers,
+    who: &str,
+) -> Result<&'b [u8], String> {
     let data = buffers
         .get(view.buffer().index())
         .ok_or_else(|| format!("{who}: its buffer was not loaded"))?;
     let view_end = view.offset().checked_add(view.length());
-    let view_bytes = view_end
+    view_end
         .and_then(|end| data.get(view.offset()..end))
         .ok_or_else(|| {
             format!(
@@ -60,32 +55,134 @@ fn layout<'b>(a: &gltf::Accessor, buffers: &'b Buffers) -> Result<Layout<'b>, St
                 view.buffer().index(),
                 data.len()
             )
-        })?;
-    let count = a.count();
+        })
+}
+
+/// `count` elements of `size` bytes, `stride` apart, from byte `offset` of a view's bytes;
+/// `who` and the view's index name them in the error.
+fn elements<'b>(
+    view_bytes: &'b [u8],
+    offset: usize,
+    (count, size, stride): (usize, usize, usize),
+    (who, view): (&str, usize),
+) -> Result<&'b [u8], String> {
     if count == 0 {
-        return Ok(Layout {
-            bytes: &[],
-            stride,
-            count,
-        });
+        return Ok(&[]);
     }
     let needed = (count - 1)
         .checked_mul(stride)
         .and_then(|n| n.checked_add(size))
-        .and_then(|n| n.checked_add(a.offset()));
+        .and_then(|n| n.checked_add(offset));
     match needed {
-        Some(end) if end <= view_bytes.len() => Ok(Layout {
-            bytes: &view_bytes[a.offset()..end],
-            stride,
-            count,
-        }),
+        Some(end) if end <= view_bytes.len() => Ok(&view_bytes[offset..end]),
         _ => Err(format!(
-            "{who}: {count} elements of {size} bytes ({stride} apart, from byte {}) do not fit in bufferViews[{}] ({} bytes)",
-            a.offset(),
-            view.index(),
+            "{who}: {count} elements of {size} bytes ({stride} apart, from byte {offset}) do not fit in bufferViews[{view}] ({} bytes)",
             view_bytes.len()
         )),
     }
+}
+
+/// The accessor's base data: `None` for a sparse accessor without a view (its base is zeros).
+fn layout<'b>(a: &gltf::Accessor, buffers: &'b Buffers) -> Result<Option<Layout<'b>>, String> {
+    let who = describe(a);
+    let Some(view) = a.view() else {
+        if a.sparse().is_some() {
+            return Ok(None);
+        }
+        return Err(format!("{who}: has no bufferView (an all-zero accessor)"));
+    };
+    let size = element_size(a);
+    let stride = view.stride().unwrap_or(size);
+    if stride < size {
+        return Err(format!(
+            "{who}: bufferViews[{}] has a byteStride of {stride}, less than the element size {size}",
+            view.index()
+        ));
+    }
+    let bytes = view_bytes(&view, buffers, &who)?;
+    let count = a.count();
+    let bytes = elements(
+        bytes,
+        a.offset(),
+        (count, size, stride),
+        (&who, view.index()),
+    )?;
+    Ok(Some(Layout {
+        bytes,
+        stride,
+        count,
+    }))
+}
+
+/// A base of zeros may not be larger than the file's buffers could hold densely: that keeps
+/// what a sparse accessor allocates in proportion to the file, as a dense one's is.
+fn check_zero_base(a: &gltf::Accessor, buffers: &Buffers) -> Result<(), String> {
+    let held: usize = buffers.iter().map(|b| b.len()).sum();
+    let wanted = a.count().checked_mul(element_size(a));
+    match wanted {
+        Some(n) if n <= held => Ok(()),
+        _ => Err(format!(
+            "{}: a sparse accessor of {} elements over zeros, more than the file's {held} bytes of buffers could hold",
+            describe(a),
+            a.count()
+        )),
+    }
+}
+
+/// A sparse accessor's substitutions: element `indices.at(k)` is `values[k * size..]`.
+struct Substitutions<'b> {
+    indices: Indices<'b>,
+    values: &'b [u8],
+    size: usize,
+}
+
+/// The substitutions of `a`, if it is sparse, checked: the indices strictly increase (as the
+/// specification requires) and stay below the accessor's count.
+fn substitutions<'b>(
+    a: &gltf::Accessor,
+    buffers: &'b Buffers,
+) -> Result<Option<Substitutions<'b>>, String> {
+    let Some(sparse) = a.sparse() else {
+        return Ok(None);
+    };
+    let who = format!("{} sparse", describe(a));
+    let count = sparse.count();
+    let (index_view, values_view) = (sparse.indices().view(), sparse.values().view());
+    let index_size = match sparse.indices().index_type() {
+        IndexType::U8 => 1,
+        IndexType::U16 => 2,
+        IndexType::U32 => 4,
+    };
+    let index_bytes = elements(
+        view_bytes(&index_view, buffers, &who)?,
+        sparse.indices().offset(),
+        (count, index_size, index_size),
+        (&format!("{who} indices"), index_view.index()),
+    )?;
+    let size = element_size(a);
+    let values = elements(
+        view_bytes(&values_view, buffers, &who)?,
+        sparse.values().offset(),
+        (count, size, size),
+        (&format!("{who} values"), values_view.index()),
+    )?;
+    let indices = Indices::in_place(index_bytes, index_size, index_size, count);
+    let mut next = 0u64;
+    for k in 0..count {
+        let i = indices.at(k);
+        if (i as u64) < next || i as usize >= a.count() {
+            return Err(format!(
+                "{who}: index {k} is {i}, but the indices must increase strictly and stay below the accessor's {} elements",
+                a.count()
+            ));
+        }
+        next = i as u64 + 1;
+    }
+    Ok(Some(Substitutions {
+        indices,
+        values,
+        size,
+    }))
 }
 
 /// An empty `Vec` for `len` elements of a mesh's data.
@@ -119,40 +216,62 @@ pub(crate) fn read_vec3(
             a.data_type()
         ));
     }
-    let l = layout(a, buffers)?;
     let f = |b: &[u8], at: usize| f32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]]);
-    let mut out = mesh_vec(l.count);
-    // The layout's length was checked: element k's 12 bytes start at k * stride.
-    out.extend((0..l.count).map(|k| {
-        let at = k * l.stride;
-        (
-            f(l.bytes, at) as f64,
-            f(l.bytes, at + 4) as f64,
-            f(l.bytes, at + 8) as f64,
-        )
-    }));
+    let vec3 = |b: &[u8], at: usize| (f(b, at) as f64, f(b, at + 4) as f64, f(b, at + 8) as f64);
+    // Everything is checked before the vector is allocated.
+    let base = layout(a, buffers)?;
+    let substitutions = substitutions(a, buffers)?;
+    if base.is_none() {
+        check_zero_base(a, buffers)?;
+    }
+    let mut out = mesh_vec(a.count());
+    match &base {
+        // The layout's length was checked: element k's 12 bytes start at k * stride.
+        Some(l) => out.extend((0..l.count).map(|k| vec3(l.bytes, k * l.stride))),
+        None => out.resize(a.count(), (0.0, 0.0, 0.0)),
+    }
+    if let Some(s) = substitutions {
+        for k in 0..s.indices.len() {
+            out[s.indices.at(k) as usize] = vec3(s.values, k * s.size);
+        }
+    }
     Ok(out)
 }
 
 /// An index accessor's elements, read in place (not copied: a copy freed after the faces are
-/// built would leave glibc's heap grown, see `container::MAP_BYTES`).
+/// built would leave glibc's heap grown, see `container::MAP_BYTES`); a sparse one, rare for
+/// indices, is read into a vector with its substitutions applied.
 pub(crate) struct Indices<'b> {
-    bytes: &'b [u8],
-    stride: usize,
-    size: usize,
+    data: IndexData<'b>,
     count: usize,
 }
 
+enum IndexData<'b> {
+    InPlace {
+        bytes: &'b [u8],
+        stride: usize,
+        size: usize,
+    },
+    Owned(Vec<u32>),
+}
+
 impl<'b> Indices<'b> {
+    /// `count` indices of `size` bytes, `stride` apart (the bytes already bounds-checked).
+    fn in_place(bytes: &'b [u8], stride: usize, size: usize, count: usize) -> Indices<'b> {
+        Indices {
+            data: IndexData::InPlace {
+                bytes,
+                stride,
+                size,
+            },
+            count,
+        }
+    }
+
     /// Byte indices packed in `bytes`, for unit tests.
     #[cfg(test)]
     pub fn for_test(bytes: &'b [u8]) -> Indices<'b> {
-        Indices {
-            bytes,
-            stride: 1,
-            size: 1,
-            count: bytes.len(),
-        }
+        Indices::in_place(bytes, 1, 1, bytes.len())
     }
 
     /// How many indices.
@@ -162,11 +281,20 @@ impl<'b> Indices<'b> {
 
     /// Index `k` (`k < len()`: its bytes were bounds-checked with the accessor).
     pub fn at(&self, k: usize) -> u32 {
-        let b = &self.bytes[k * self.stride..];
-        match self.size {
-            1 => b[0] as u32,
-            2 => u16::from_le_bytes([b[0], b[1]]) as u32,
-            _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+        match &self.data {
+            IndexData::InPlace {
+                bytes,
+                stride,
+                size,
+            } => {
+                let b = &bytes[k * stride..];
+                match size {
+                    1 => b[0] as u32,
+                    2 => u16::from_le_bytes([b[0], b[1]]) as u32,
+                    _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+                }
+            }
+            IndexData::Owned(v) => v[k],
         }
     }
 }
@@ -186,11 +314,31 @@ pub(crate) fn read_indices<'b>(
             a.data_type()
         ));
     }
-    let l = layout(a, buffers)?;
+    let size = component_size(a.data_type());
+    let base = layout(a, buffers)?;
+    let Some(s) = substitutions(a, buffers)? else {
+        return match base {
+            Some(l) => Ok(Indices::in_place(l.bytes, l.stride, size, l.count)),
+            None => Err(format!("{}: has no bufferView", describe(a))),
+        };
+    };
+    if base.is_none() {
+        check_zero_base(a, buffers)?;
+    }
+    let mut v = mesh_vec(a.count());
+    match base {
+        Some(l) => {
+            let dense = Indices::in_place(l.bytes, l.stride, size, l.count);
+            v.extend((0..l.count).map(|k| dense.at(k)));
+        }
+        None => v.resize(a.count(), 0),
+    }
+    let values = Indices::in_place(s.values, s.size, s.size, s.indices.len());
+    for k in 0..s.indices.len() {
+        v[s.indices.at(k) as usize] = values.at(k);
+    }
     Ok(Indices {
-        bytes: l.bytes,
-        stride: l.stride,
-        size: component_size(a.data_type()),
-        count: l.count,
+        data: IndexData::Owned(v),
+        count: a.count(),
     })
 }
