@@ -725,3 +725,63 @@ fn ray_includes_and_scripts_are_watched_too() {
     );
     assert_eq!(counts(&after)[1], counts(&first)[1] + 1);
 }
+
+#[test]
+fn a_gltf_scene_reloads_when_a_buffer_file_it_names_is_saved() {
+    let dir = tempfile::tempdir().unwrap();
+    let gltf_dir = root().join("tests/gltf");
+    for name in ["transform-lit.gltf", "transform-lit.bin"] {
+        std::fs::copy(gltf_dir.join(name), dir.path().join(name)).unwrap();
+    }
+    let (scene, bin) = (
+        dir.path().join("transform-lit.gltf"),
+        dir.path().join("transform-lit.bin"),
+    );
+    // The floor's POSITION accessor, from the file's own JSON: its first byte and stride.
+    let json: Value = serde_json::from_slice(&std::fs::read(&scene).unwrap()).unwrap();
+    let accessor = &json["accessors"][json["meshes"][0]["primitives"][0]["attributes"]["POSITION"]
+        .as_u64()
+        .unwrap() as usize];
+    let view = &json["bufferViews"][accessor["bufferView"].as_u64().unwrap() as usize];
+    let start = (view["byteOffset"].as_u64().unwrap_or(0)
+        + accessor["byteOffset"].as_u64().unwrap_or(0)) as usize;
+    let stride = view["byteStride"].as_u64().unwrap_or(12) as usize;
+    let s = Served::start_on(dir, scene.clone(), &[]);
+    let first = s.state();
+    assert_eq!(first["error"], Value::Null);
+    let image = s.get("/api/image.png").body;
+    // The floor shrunk to half its width: every vertex's x halved, saved by rename.
+    let mut bytes = std::fs::read(&bin).unwrap();
+    for k in 0..accessor["count"].as_u64().unwrap() as usize {
+        let at = start + k * stride;
+        let x = f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
+        bytes[at..at + 4].copy_from_slice(&(x / 2.0).to_le_bytes());
+    }
+    let tmp = bin.with_extension("bin.swp");
+    std::fs::write(&tmp, &bytes).unwrap();
+    std::fs::rename(&tmp, &bin).unwrap();
+    let after = s.wait(|st| st["generation"].as_u64() > first["generation"].as_u64());
+    assert_eq!(after["error"], Value::Null);
+    assert_eq!(
+        counts(&after)[0],
+        counts(&first)[0] + 1,
+        "a buffer's edit is geometry"
+    );
+    let served = s.get("/api/image.png").body;
+    assert_ne!(served, image);
+    // What the page shows is what `lumen render` makes of the saved files.
+    let png = s.scene.with_extension("png");
+    let cli = lumen(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+        "-q",
+    ]);
+    assert!(
+        cli.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cli.stderr)
+    );
+    assert_eq!(served, std::fs::read(&png).unwrap());
+}
