@@ -216,54 +216,58 @@ pub(crate) fn read_vec3(
             a.data_type()
         ));
     }
-    let f = |b: &[u8], at: usize| f32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]]);
-    let vec3 = |b: &[u8], at: usize| (f(b, at) as f64, f(b, at + 4) as f64, f(b, at + 8) as f64);
     // Everything is checked before the vector is allocated.
     let base = layout(a, buffers)?;
     let substitutions = substitutions(a, buffers)?;
-    if base.is_none() {
-        check_zero_base(a, buffers)?;
-    }
-    let mut out = mesh_vec(a.count());
-    match &base {
-        // The layout's length was checked: element k's 12 bytes start at k * stride.
-        Some(l) => out.extend((0..l.count).map(|k| vec3(l.bytes, k * l.stride))),
-        None => out.resize(a.count(), (0.0, 0.0, 0.0)),
-    }
+    let mut out = match &base {
+        Some(l) => dense_vec3(l),
+        None => {
+            check_zero_base(a, buffers)?;
+            let mut zeros = mesh_vec(a.count());
+            zeros.resize(a.count(), (0.0, 0.0, 0.0));
+            zeros
+        }
+    };
     if let Some(s) = substitutions {
         for k in 0..s.indices.len() {
-            out[s.indices.at(k) as usize] = vec3(s.values, k * s.size);
+            out[s.indices.at(k) as usize] = vec3_at(s.values, k * s.size);
         }
     }
     Ok(out)
 }
 
-/// An index accessor's elements, read in place (not copied: a copy freed after the faces are
-/// built would leave glibc's heap grown, see `container::MAP_BYTES`); a sparse one, rare for
-/// indices, is read into a vector with its substitutions applied.
-pub(crate) struct Indices<'b> {
-    data: IndexData<'b>,
-    count: usize,
+/// The three floats from byte `at` of `b`, in f64.
+#[inline(always)]
+fn vec3_at(b: &[u8], at: usize) -> (f64, f64, f64) {
+    let f = |at: usize| f32::from_le_bytes([b[at], b[at + 1], b[at + 2], b[at + 3]]) as f64;
+    (f(at), f(at + 4), f(at + 8))
 }
 
-enum IndexData<'b> {
-    InPlace {
-        bytes: &'b [u8],
-        stride: usize,
-        size: usize,
-    },
-    Owned(Vec<u32>),
+/// Every element of a dense `VEC3` layout (its length was checked: element k's 12 bytes
+/// start at k * stride).
+fn dense_vec3(l: &Layout) -> Vec<(f64, f64, f64)> {
+    let mut out = mesh_vec(l.count);
+    out.extend((0..l.count).map(|k| vec3_at(l.bytes, k * l.stride)));
+    out
+}
+
+/// An index accessor's elements, read in place (not copied: a copy freed after the faces are
+/// built would leave glibc's heap grown, see `container::MAP_BYTES`).
+#[derive(Clone, Copy)]
+pub(crate) struct Indices<'b> {
+    bytes: &'b [u8],
+    stride: usize,
+    size: usize,
+    count: usize,
 }
 
 impl<'b> Indices<'b> {
     /// `count` indices of `size` bytes, `stride` apart (the bytes already bounds-checked).
     fn in_place(bytes: &'b [u8], stride: usize, size: usize, count: usize) -> Indices<'b> {
         Indices {
-            data: IndexData::InPlace {
-                bytes,
-                stride,
-                size,
-            },
+            bytes,
+            stride,
+            size,
             count,
         }
     }
@@ -281,20 +285,29 @@ impl<'b> Indices<'b> {
 
     /// Index `k` (`k < len()`: its bytes were bounds-checked with the accessor).
     pub fn at(&self, k: usize) -> u32 {
-        match &self.data {
-            IndexData::InPlace {
-                bytes,
-                stride,
-                size,
-            } => {
-                let b = &bytes[k * stride..];
-                match size {
-                    1 => b[0] as u32,
-                    2 => u16::from_le_bytes([b[0], b[1]]) as u32,
-                    _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
-                }
-            }
-            IndexData::Owned(v) => v[k],
+        let b = &self.bytes[k * self.stride..];
+        match self.size {
+            1 => b[0] as u32,
+            2 => u16::from_le_bytes([b[0], b[1]]) as u32,
+            _ => u32::from_le_bytes([b[0], b[1], b[2], b[3]]),
+        }
+    }
+}
+
+/// Where an index accessor's elements are: in the file, or (for a sparse one, rare for
+/// indices) in a vector of little-endian `u32`s with the substitutions applied. Either way
+/// [`IndexSource::indices`] reads them with one code path, which the face loop needs fast.
+pub(crate) enum IndexSource<'b> {
+    InPlace(Indices<'b>),
+    Owned(Vec<u8>),
+}
+
+impl IndexSource<'_> {
+    /// The indices.
+    pub fn indices(&self) -> Indices<'_> {
+        match self {
+            IndexSource::InPlace(i) => *i,
+            IndexSource::Owned(v) => Indices::in_place(v, 4, 4, v.len() / 4),
         }
     }
 }
@@ -303,7 +316,7 @@ impl<'b> Indices<'b> {
 pub(crate) fn read_indices<'b>(
     a: &gltf::Accessor,
     buffers: &'b Buffers,
-) -> Result<Indices<'b>, String> {
+) -> Result<IndexSource<'b>, String> {
     if a.dimensions() != Dimensions::Scalar
         || !matches!(a.data_type(), DataType::U8 | DataType::U16 | DataType::U32)
     {
@@ -318,14 +331,16 @@ pub(crate) fn read_indices<'b>(
     let base = layout(a, buffers)?;
     let Some(s) = substitutions(a, buffers)? else {
         return match base {
-            Some(l) => Ok(Indices::in_place(l.bytes, l.stride, size, l.count)),
+            Some(l) => Ok(IndexSource::InPlace(Indices::in_place(
+                l.bytes, l.stride, size, l.count,
+            ))),
             None => Err(format!("{}: has no bufferView", describe(a))),
         };
     };
     if base.is_none() {
         check_zero_base(a, buffers)?;
     }
-    let mut v = mesh_vec(a.count());
+    let mut v: Vec<u32> = Vec::with_capacity(a.count());
     match base {
         Some(l) => {
             let dense = Indices::in_place(l.bytes, l.stride, size, l.count);
@@ -337,8 +352,48 @@ pub(crate) fn read_indices<'b>(
     for k in 0..s.indices.len() {
         v[s.indices.at(k) as usize] = values.at(k);
     }
-    Ok(Indices {
-        data: IndexData::Owned(v),
-        count: a.count(),
-    })
+    Ok(IndexSource::Owned(
+        v.iter().flat_map(|i| i.to_le_bytes()).collect(),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::container::Bytes;
+
+    /// One buffer of `bytes` and the accessors and views of `json`.
+    fn document(json: &str, bytes: &[u8]) -> (gltf::Document, Vec<Bytes<'static>>) {
+        let json = json.replace("LEN", &bytes.len().to_string());
+        let root = gltf::json::Root::from_slice(json.as_bytes()).unwrap();
+        let doc = gltf::Document::from_json(root).unwrap();
+        (doc, vec![Bytes::Owned(bytes.to_vec())])
+    }
+
+    #[test]
+    fn sparse_indices_substitute_their_values_over_the_base_view() {
+        // Base u16 [0, 1, 2, 0, 2, 3] (bytes 0..12); sparse u8 indices [1, 4] (12..14), u16
+        // values [3, 1] (16..20): worked by hand, [0, 3, 2, 0, 1, 3].
+        let mut bytes: Vec<u8> = [0u16, 1, 2, 0, 2, 3]
+            .iter()
+            .flat_map(|i| i.to_le_bytes())
+            .collect();
+        bytes.extend([1, 4, 0, 0]);
+        bytes.extend([3u16, 1].iter().flat_map(|i| i.to_le_bytes()));
+        let (doc, buffers) = document(
+            r#"{"asset": {"version": "2.0"}, "buffers": [{"byteLength": LEN}],
+              "bufferViews": [{"buffer": 0, "byteLength": 12}, {"buffer": 0, "byteOffset": 12, "byteLength": 2},
+                              {"buffer": 0, "byteOffset": 16, "byteLength": 4}],
+              "accessors": [{"bufferView": 0, "componentType": 5123, "count": 6, "type": "SCALAR",
+                "sparse": {"count": 2, "indices": {"bufferView": 1, "componentType": 5121},
+                           "values": {"bufferView": 2}}}]}"#,
+            &bytes,
+        );
+        let source = read_indices(&doc.accessors().next().unwrap(), &buffers).unwrap();
+        let i = source.indices();
+        assert_eq!(
+            (0..i.len()).map(|k| i.at(k)).collect::<Vec<_>>(),
+            [0, 3, 2, 0, 1, 3]
+        );
+    }
 }

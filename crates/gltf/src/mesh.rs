@@ -72,7 +72,8 @@ pub(crate) fn primitive(
         None => None,
     };
     let faces = match &indices {
-        Some((index, view)) => {
+        Some((index, source)) => {
+            let view = &source.indices();
             let faces = triangles(mode, &Corners::Indexed(view), budget, who)?;
             let n = positions.len() as u32;
             if let Some(k) = (0..view.len()).find(|&k| view.at(k) >= n) {
