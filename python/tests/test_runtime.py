@@ -34,6 +34,25 @@ def small(scene) -> np.ndarray:
     return scene.render(width=96, height=54)
 
 
+def python_handles_sigint() -> None:
+    """Python's own SIGINT handler, as in a script run from a terminal.
+
+    A shell without job control starts background commands with SIGINT ignored, and an ignored
+    signal stays ignored across exec: a CI runner started that way would give this process and
+    its children no KeyboardInterrupt at all (`interrupt_main` does nothing then), whatever
+    lumen does.
+    """
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+@pytest.fixture
+def sigint_handled():
+    before = signal.getsignal(signal.SIGINT)
+    python_handles_sigint()
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
 def test_the_gil_is_released_while_rendering():
     scene = lumen.load(SHOWCASE)
     stamps: list[float] = []
@@ -92,7 +111,7 @@ def test_one_scene_from_two_threads_renders_one_call_at_a_time():
     assert len(out) == 4 and all(same_bits(img, expected) for img in out)
 
 
-def test_keyboard_interrupt_stops_a_long_render_within_a_second_and_the_scene_stays_usable():
+def test_keyboard_interrupt_stops_a_long_render_within_a_second_and_the_scene_stays_usable(sigint_handled):
     scene = lumen.load(SHOWCASE)
     before = small(scene)
     sent: list[float] = []
@@ -131,8 +150,13 @@ print("same" if (after.view("u4") == before.view("u4")).all() else "different", 
 
 
 def test_sigint_stops_a_render_in_a_script(python):
+    # SIGINT's default action in the child, so that its Python installs its handler.
     child = subprocess.Popen(
-        [python, "-c", CHILD, str(SHOWCASE)], stdout=subprocess.PIPE, text=True, env=dict(os.environ)
+        [python, "-c", CHILD, str(SHOWCASE)],
+        stdout=subprocess.PIPE,
+        text=True,
+        env=dict(os.environ),
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     try:
         assert child.stdout.readline().strip() == "ready"
