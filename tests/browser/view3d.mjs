@@ -171,6 +171,23 @@ export async function view3d(test) {
       assert.equal(await page.$$eval(".pin[data-pin]", (e) => e.length), pins0 + 1);
     });
 
+    await test("3D: a projection right after a move of the 3D camera sees the camera as moved", async () => {
+      // In one task, so no frame is drawn in between (three.js updates a camera's matrices when
+      // it draws): the target of lookFrom is at the view's centre, and what is picked there.
+      const target = (await h.get(`${url}api/probe?x=${FLOOR2[0]}&y=${FLOOR2[1]}`)).hit.P;
+      const got = await page.evaluate((t) => {
+        const l = window.lumen3d;
+        l.orbitView();
+        l.lookFrom([t[0] + 1, t[1] + 4, t[2] + 2], t);
+        const [x, y] = l.clientOf(t);
+        return { at: [x, y], rect: document.querySelector("#stage3d canvas").getBoundingClientRect().toJSON(), pick: l.pick(x, y) };
+      }, target);
+      const centre = [got.rect.left + got.rect.width / 2, got.rect.top + got.rect.height / 2];
+      assert.ok(Math.hypot(got.at[0] - centre[0], got.at[1] - centre[1]) < 0.5, `${got.at} is not the centre ${centre}`);
+      assert.equal(got.pick?.object, 0);
+      assert.ok(dist(got.pick.point, target) < 1e-3 * (1 + Math.hypot(...target)), `picked ${got.pick.point}, not ${target}`);
+    });
+
     await test("3D: a click on a point hidden from the render camera pins nothing", async () => {
       // The floor behind the red ball, on pixel BALL's ray: seen from above, not by the camera.
       const o = ballProbe.ray.origin, d = ballProbe.ray.direction;

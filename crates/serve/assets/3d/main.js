@@ -28,6 +28,7 @@ if (shown()) ensure();
 
 /** Client (CSS) coordinates of world point `p` in the 3D view. */
 function clientOf(p) {
+  stage.camera.updateMatrixWorld(); // as the camera is now, drawn or not
   const v = new THREE.Vector3(...p).project(stage.camera);
   const r = stage.canvas.getBoundingClientRect();
   return [r.left + ((v.x + 1) / 2) * r.width, r.top + ((1 - v.y) / 2) * r.height];
@@ -52,6 +53,7 @@ window.lumen3d = {
   }),
   /** Where world point `p` falls in the 3D view, in image pixels (as the 2D image is measured). */
   project(p) {
+    stage.camera.updateMatrixWorld();
     const v = new THREE.Vector3(...p).project(stage.camera);
     const [w, h] = stage.imageSize();
     return [((v.x + 1) / 2) * w, ((1 - v.y) / 2) * h];

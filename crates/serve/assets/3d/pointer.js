@@ -27,6 +27,9 @@ export class Pointer {
   ray(x, y) {
     const r = this.view.canvas.getBoundingClientRect();
     const ndc = new THREE.Vector2(((x - r.left) / r.width) * 2 - 1, 1 - ((y - r.top) / r.height) * 2);
+    // The camera may have moved since the last frame was drawn (which is when three.js
+    // updates its matrices).
+    this.view.camera.updateMatrixWorld();
     this.raycaster.setFromCamera(ndc, this.view.camera);
     return this.raycaster;
   }

@@ -157,6 +157,8 @@ export class Stage {
     this.camera.position.set(...eye);
     this.controls.target.set(...target);
     this.controls.update();
+    // The matrices now, not at the next frame's render: a pick or projection may come first.
+    this.camera.updateMatrixWorld();
     this.requestRender();
   }
 
