@@ -17,10 +17,31 @@ fn read_exr(path: &Path) -> image::Rgb32FImage {
     image::open(path).expect("an EXR").to_rgb32f()
 }
 
+/// `lumen render SCENE` at `w`x`h` with the AOVs `aovs` (into a temporary folder): their images,
+/// in that order.
 #[track_caller]
-fn ok(out: &std::process::Output) {
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "lumen failed: {stderr}");
+fn render_aovs(scene: &Path, (w, h): (u32, u32), aovs: &[&str]) -> Vec<image::Rgb32FImage> {
+    let dir = tmp();
+    let out = dir.path().join("img.exr");
+    let (w, h, list) = (w.to_string(), h.to_string(), aovs.join(","));
+    let run = lumen(&[
+        "render",
+        scene.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--width",
+        &w,
+        "--height",
+        &h,
+        "--aov",
+        &list,
+    ]);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "lumen failed: {stderr}");
+    aovs.iter()
+        .map(|a| read_exr(&dir.path().join(format!("img.{a}.exr"))))
+        .collect()
 }
 
 /// A world triangle with its world vertex normals, if the file gives them.
@@ -164,24 +185,9 @@ fn depth_and_normals_match_an_independent_ray_cast_of_the_files_triangles() {
     let scene = gltf_file("transform-scene.glb");
     let r = reference(&scene);
     assert!(r.tris.len() > 20, "{} triangles", r.tris.len());
-    let dir = tmp();
-    let out = dir.path().join("img.exr");
     let (w, h) = (160u32, 120u32);
-    ok(&lumen(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-        "--quiet",
-        "--width",
-        "160",
-        "--height",
-        "120",
-        "--aov",
-        "depth,normal",
-    ]));
-    let depth = read_exr(&dir.path().join("img.depth.exr"));
-    let normal = read_exr(&dir.path().join("img.normal.exr"));
+    let images = render_aovs(&scene, (w, h), &["depth", "normal"]);
+    let (depth, normal) = (&images[0], &images[1]);
     let (eye, forward, up, fov) = r.camera;
     let (mut compared, mut hits) = (0, 0);
     for j in 0..h {
@@ -251,23 +257,7 @@ fn the_diffuse_image_of_a_lit_floor_is_the_contracts_formula_with_the_mapping() 
     let up = DVec3::new(0.0, a.cos(), -a.sin());
     let (w, h) = (150u32, 100u32);
     for name in ["transform-lit.gltf", "transform-lit-embedded.gltf"] {
-        let dir = tmp();
-        let out = dir.path().join("lit.exr");
-        let scene = gltf_file(name);
-        ok(&lumen(&[
-            "render",
-            scene.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--quiet",
-            "--width",
-            "150",
-            "--height",
-            "100",
-            "--aov",
-            "diffuse",
-        ]));
-        let img = read_exr(&dir.path().join("lit.diffuse.exr"));
+        let img = render_aovs(&gltf_file(name), (w, h), &["diffuse"]).remove(0);
         let mut compared = 0;
         for j in 0..h {
             for i in 0..w {

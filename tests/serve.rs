@@ -3,7 +3,7 @@
 
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpStream;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -43,8 +43,13 @@ fn scene_dir(text: &str) -> (tempfile::TempDir, PathBuf) {
 
 /// The PNG `lumen render` writes for the scene `text` (with the showcase's mesh beside it).
 fn cli_png(text: &str) -> Vec<u8> {
-    let (dir, scene) = scene_dir(text);
-    let png = dir.path().join("out.png");
+    let (_dir, scene) = scene_dir(text);
+    render_png(&scene)
+}
+
+/// The PNG `lumen render` writes of `scene` (beside it, as `SCENE.png`).
+fn render_png(scene: &Path) -> Vec<u8> {
+    let png = scene.with_extension("png");
     let cli = lumen(&[
         "render",
         scene.to_str().unwrap(),
@@ -770,18 +775,5 @@ fn a_gltf_scene_reloads_when_a_buffer_file_it_names_is_saved() {
     let served = s.get("/api/image.png").body;
     assert_ne!(served, image);
     // What the page shows is what `lumen render` makes of the saved files.
-    let png = s.scene.with_extension("png");
-    let cli = lumen(&[
-        "render",
-        scene.to_str().unwrap(),
-        "-o",
-        png.to_str().unwrap(),
-        "-q",
-    ]);
-    assert!(
-        cli.status.success(),
-        "{}",
-        String::from_utf8_lossy(&cli.stderr)
-    );
-    assert_eq!(served, std::fs::read(&png).unwrap());
+    assert_eq!(served, render_png(&scene));
 }
