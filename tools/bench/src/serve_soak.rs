@@ -188,51 +188,65 @@ fn soak(args: &Args) -> Result<(), String> {
     println!("|---|---|---|---|---|");
     row("start", start, None);
     let mut generation = 1;
-    let mut at_100 = None;
-    let clock = Instant::now();
-    for i in 0..args.count {
+    let saves_s = soak_phase(&mut server, args.count, "saves", &mut generation, |_, i| {
         // Saved as editors do: a new file renamed over the old one.
         let tmp = scene.with_extension("ron.tmp");
         std::fs::write(&tmp, if i % 2 == 0 { &other } else { &text }).map_err(|e| e.to_string())?;
-        std::fs::rename(&tmp, &scene).map_err(|e| e.to_string())?;
-        generation = server.state_at(generation + 1)?["generation"]
-            .as_u64()
-            .unwrap_or(generation + 1);
-        if i + 1 == 100 {
-            at_100 = Some(figures(pid)?);
-            row("100 saves", figures(pid)?, None);
-        }
-    }
-    let saves_s = clock.elapsed().as_secs_f64();
-    row(&format!("{} saves", args.count), figures(pid)?, at_100);
-    let clock = Instant::now();
-    let mut edits_100 = None;
-    for i in 0..args.count {
-        let x = if i % 2 == 0 { 1.5 } else { -1.5 };
-        let body = format!(r#"{{"light": 1, "field": "position", "value": [{x}, 2.5, 1.0]}}"#);
-        let (status, answer) = server.request("POST", "/api/edit", &body)?;
-        if status != 202 {
-            return Err(format!(
-                "edit {i}: {status} {}",
-                String::from_utf8_lossy(&answer)
-            ));
-        }
-        generation = server.state_at(generation + 1)?["generation"]
-            .as_u64()
-            .unwrap_or(generation + 1);
-        if i + 1 == 100 {
-            edits_100 = Some(figures(pid)?);
-            row("100 edits", figures(pid)?, None);
-        }
-    }
-    let edits_s = clock.elapsed().as_secs_f64();
-    row(&format!("{} edits", args.count), figures(pid)?, edits_100);
+        std::fs::rename(&tmp, &scene).map_err(|e| e.to_string())
+    })?;
+    let edits_s = soak_phase(
+        &mut server,
+        args.count,
+        "edits",
+        &mut generation,
+        |server, i| {
+            let x = if i % 2 == 0 { 1.5 } else { -1.5 };
+            let body = format!(r#"{{"light": 1, "field": "position", "value": [{x}, 2.5, 1.0]}}"#);
+            let (status, answer) = server.request("POST", "/api/edit", &body)?;
+            if status != 202 {
+                return Err(format!(
+                    "edit {i}: {status} {}",
+                    String::from_utf8_lossy(&answer)
+                ));
+            }
+            Ok(())
+        },
+    )?;
     println!();
     println!(
         "{} saves in {saves_s:.0} s, {} edits in {edits_s:.0} s; {generation} images in all",
         args.count, args.count
     );
     Ok(())
+}
+
+/// Runs `step(server, i)` for `i` in `0..count`, each waited for until the image of the
+/// generation after `generation` is out; prints the figures after the first 100 steps and after
+/// the last (against the first 100); returns the seconds it took.
+fn soak_phase(
+    server: &mut Server,
+    count: usize,
+    what: &str,
+    generation: &mut u64,
+    mut step: impl FnMut(&Server, usize) -> Result<(), String>,
+) -> Result<f64, String> {
+    let pid = server.pid();
+    let mut at_100 = None;
+    let clock = Instant::now();
+    for i in 0..count {
+        step(server, i)?;
+        *generation = server.state_at(*generation + 1)?["generation"]
+            .as_u64()
+            .unwrap_or(*generation + 1);
+        if i + 1 == 100 {
+            let f = figures(pid)?;
+            row(&format!("100 {what}"), f, None);
+            at_100 = Some(f);
+        }
+    }
+    let seconds = clock.elapsed().as_secs_f64();
+    row(&format!("{count} {what}"), figures(pid)?, at_100);
+    Ok(seconds)
 }
 
 /// Times `path` `n` times: the median and the slowest ms, and the statuses seen.
