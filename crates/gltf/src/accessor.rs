@@ -28,10 +28,7 @@ fn element_size(a: &gltf::Accessor) -> usize {
 }
 
 fn describe(a: &gltf::Accessor) -> String {
-    match a.name() {
-        Some(name) => format!("accessors[{}] {name:?}", a.index()),
-        None => format!("accessors[{}]", a.index()),
-    }
+    crate::item("accessors", a.index(), a.name())
 }
 
 /// The bytes of a buffer view, checked against its buffer.

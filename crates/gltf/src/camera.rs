@@ -21,10 +21,7 @@ pub(crate) struct Placed<'a> {
 }
 
 fn describe(c: &gltf::Camera) -> String {
-    match c.name() {
-        Some(name) => format!("cameras[{}] {name:?}", c.index()),
-        None => format!("cameras[{}]", c.index()),
-    }
+    crate::item("cameras", c.index(), c.name())
 }
 
 /// The camera `choice` names (default: the first placed), as lumen's camera.

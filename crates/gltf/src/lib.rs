@@ -172,6 +172,14 @@ impl GltfError {
     }
 }
 
+/// How messages name a glTF object: `nodes[3] "Lamp"`, or `nodes[3]` without a name.
+pub(crate) fn item(array: &str, index: usize, name: Option<&str>) -> String {
+    match name {
+        Some(name) => format!("{array}[{index}] {name:?}"),
+        None => format!("{array}[{index}]"),
+    }
+}
+
 /// Reads the asset at `path` (`.glb` or `.gltf`) and the buffer files it names.
 pub fn load(path: &Path, options: &Options) -> Result<Gltf, GltfError> {
     let bytes = container::read_file(path, path)?;

@@ -7,6 +7,7 @@ use gltf::mesh::Mode;
 use lumen_scene::format::{MeshData, Triple};
 
 use crate::accessor::{read_indices, read_vec3, Buffers, Indices};
+use crate::ErrorKind;
 
 /// How many vertices and triangles may still be read: a file whose primitives all name one
 /// huge accessor must not read it a thousand times.
@@ -20,6 +21,23 @@ impl Budget {
         Budget {
             vertices: 3 * lumen_scene::MAX_TRIANGLES,
             triangles: lumen_scene::MAX_TRIANGLES,
+        }
+    }
+}
+
+/// Why a primitive was refused: its data is malformed ([`ErrorKind::Data`]), or more than a
+/// scene may hold ([`ErrorKind::TooLarge`]).
+#[derive(Debug)]
+pub(crate) struct Refused {
+    pub kind: ErrorKind,
+    pub message: String,
+}
+
+impl From<String> for Refused {
+    fn from(message: String) -> Refused {
+        Refused {
+            kind: ErrorKind::Data,
+            message,
         }
     }
 }
@@ -38,7 +56,7 @@ pub(crate) fn primitive(
     buffers: &Buffers,
     budget: &mut Budget,
     who: &str,
-) -> Result<Primitive, String> {
+) -> Result<Primitive, Refused> {
     let mode = p.mode();
     if matches!(
         mode,
@@ -61,7 +79,8 @@ pub(crate) fn primitive(
         return Err(format!(
             "{who}: POSITION accessors[{}] has a non-finite vertex {k}: ({x}, {y}, {z})",
             position.index()
-        ));
+        )
+        .into());
     }
     let indices = match p.indices() {
         Some(a) => {
@@ -80,7 +99,8 @@ pub(crate) fn primitive(
                 return Err(format!(
                     "{who}: indices accessors[{index}] element {k} is {} but there are {n} vertices",
                     view.at(k)
-                ));
+                )
+                .into());
             }
             faces
         }
@@ -95,10 +115,11 @@ pub(crate) fn primitive(
     Ok(Primitive::Mesh(Arc::new(data), note))
 }
 
-fn take(left: &mut usize, n: usize, who: &str, what: &str) -> Result<(), String> {
-    *left = left.checked_sub(n).ok_or_else(|| {
-        format!("{who}: {n} {what} would exceed what a scene may hold (at most {} triangles, {} vertices and indices in all)",
-            lumen_scene::MAX_TRIANGLES, 3 * lumen_scene::MAX_TRIANGLES)
+fn take(left: &mut usize, n: usize, who: &str, what: &str) -> Result<(), Refused> {
+    *left = left.checked_sub(n).ok_or_else(|| Refused {
+        kind: ErrorKind::TooLarge,
+        message: format!("{who}: {n} {what} would exceed what a scene may hold (at most {} triangles, {} vertices and indices in all)",
+            lumen_scene::MAX_TRIANGLES, 3 * lumen_scene::MAX_TRIANGLES),
     })?;
     Ok(())
 }
@@ -133,7 +154,7 @@ fn triangles(
     c: &Corners,
     budget: &mut Budget,
     who: &str,
-) -> Result<Vec<(u32, u32, u32)>, String> {
+) -> Result<Vec<(u32, u32, u32)>, Refused> {
     let n = c.len();
     let count = match mode {
         Mode::Triangles => n / 3,
@@ -232,6 +253,10 @@ mod tests {
             "p",
         )
         .unwrap_err();
-        assert!(e.contains("would exceed"), "{e}");
+        assert!(
+            e.kind == ErrorKind::TooLarge && e.message.contains("would exceed"),
+            "{}",
+            e.message
+        );
     }
 }

@@ -134,10 +134,7 @@ fn load_buffers<'a>(
     let mut out = Vec::new();
     let mut total = 0u64;
     for buffer in doc.buffers() {
-        let who = match buffer.name() {
-            Some(name) => format!("buffers[{}] {name:?}", buffer.index()),
-            None => format!("buffers[{}]", buffer.index()),
-        };
+        let who = crate::item("buffers", buffer.index(), buffer.name());
         let fail = |kind, m: String| GltfError::new(kind, file, format!("{who}: {m}"));
         let data: Bytes = match buffer.source() {
             gltf::buffer::Source::Bin => Bytes::Borrowed(bin.ok_or_else(|| {
@@ -380,14 +377,11 @@ impl Reader<'_> {
         if let Some(done) = self.primitives.get(&key) {
             return Ok(done.clone());
         }
-        let who = match mesh.name() {
-            Some(name) => format!(
-                "meshes[{}] {name:?} primitives[{}]",
-                mesh.index(),
-                p.index()
-            ),
-            None => format!("meshes[{}] primitives[{}]", mesh.index(), p.index()),
-        };
+        let who = format!(
+            "{} primitives[{}]",
+            crate::item("meshes", mesh.index(), mesh.name()),
+            p.index()
+        );
         if p.morph_targets().next().is_some() {
             let m = "morph targets are outside lumen's model (the base shape is drawn)";
             self.report(who.clone(), m.into())?;
@@ -403,14 +397,7 @@ impl Reader<'_> {
                 self.report(who, m)?;
                 None
             }
-            Err(m) => {
-                let kind = if m.contains("would exceed") {
-                    ErrorKind::TooLarge
-                } else {
-                    ErrorKind::Data
-                };
-                return Err(self.error(kind, m));
-            }
+            Err(refused) => return Err(self.error(refused.kind, refused.message)),
         };
         self.primitives.insert(key, data.clone());
         Ok(data)
@@ -434,10 +421,9 @@ impl Reader<'_> {
         }
         let (material, skipped) = materials::convert(m, self.lumen);
         if !skipped.is_empty() {
-            let who = match (m.index(), m.name()) {
-                (Some(i), Some(n)) => format!("materials[{i}] {n:?}"),
-                (Some(i), None) => format!("materials[{i}]"),
-                (None, _) => "the default material".to_string(),
+            let who = match m.index() {
+                Some(i) => crate::item("materials", i, m.name()),
+                None => "the default material".to_string(),
             };
             self.report(who, skipped.join("; "))?;
         }
@@ -474,17 +460,11 @@ fn local(node: &gltf::Node) -> DAffine3 {
 }
 
 fn node_name(node: &gltf::Node) -> String {
-    match node.name() {
-        Some(name) => format!("nodes[{}] {name:?}", node.index()),
-        None => format!("nodes[{}]", node.index()),
-    }
+    crate::item("nodes", node.index(), node.name())
 }
 
 fn light_name(light: &gltf::khr_lights_punctual::Light) -> String {
-    match light.name() {
-        Some(name) => format!("lights[{}] {name:?}", light.index()),
-        None => format!("lights[{}]", light.index()),
-    }
+    crate::item("lights", light.index(), light.name())
 }
 
 /// The world box of every placed mesh vertex.
