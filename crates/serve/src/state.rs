@@ -66,7 +66,7 @@ pub fn scene_info(session: &Session) -> Value {
                 "position": position.map(arr),
                 "direction": direction.map(arr),
                 "screen": position.and_then(screen),
-                "color": arr(color(&l.light)),
+                "color": arr(l.light.color()),
             });
             // What the 3D view's gizmos need besides: the falloff and the spot's cone.
             if let Light::Point(lumen_shading::double::PointLight { attenuation: a, .. })
@@ -126,14 +126,6 @@ pub fn scene_info(session: &Session) -> Value {
         "layers": layer_names(desc.lights.len()),
         "edited": !session.edits().is_empty(),
     })
-}
-
-fn color(light: &Light) -> DVec3 {
-    match light {
-        Light::Directional(l) => l.color,
-        Light::Point(l) => l.color,
-        Light::Spot(l) => l.color,
-    }
 }
 
 fn shape_kind(shape: &Shape) -> &'static str {
