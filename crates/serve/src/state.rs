@@ -75,8 +75,8 @@ pub fn scene_info(session: &Session) -> Value {
                 light["attenuation"] = json!([a.constant, a.linear, a.quadratic]);
             }
             if let Light::Spot(s) = l.light {
-                light["cutoff"] = json!(s.cos_cutoff.clamp(-1.0, 1.0).acos().to_degrees());
-                light["drop_off"] = json!(s.exponent / 128.0);
+                light["cutoff"] = json!(s.cutoff_degrees());
+                light["drop_off"] = json!(s.drop_off());
             }
             light
         })

@@ -123,6 +123,16 @@ impl SpotLight {
         }
     }
 
+    /// The cutoff `CO` in degrees, as the scene file gives it (the inverse of [`SpotLight::new`]).
+    pub fn cutoff_degrees(&self) -> Real {
+        self.cos_cutoff.clamp(-1.0, 1.0).acos().to_degrees()
+    }
+
+    /// The drop-off `DO`, as the scene file gives it.
+    pub fn drop_off(&self) -> Real {
+        self.exponent / 128.0
+    }
+
     /// `SP`: 0 outside the cone (`ld · lo < cos CO`), else `max(0, ld · lo)^(128·DO)`.
     #[inline]
     pub fn spot_factor(&self, ld: Vec3) -> Real {

@@ -250,10 +250,11 @@ impl Writer {
     fn light(&mut self, light: &Light, label: Option<&str>, index: usize) -> usize {
         let name = label.map_or_else(|| format!("light {index}"), str::to_string);
         let pi = std::f64::consts::PI;
-        let (color, position, direction) = match light {
-            Light::Directional(l) => (l.color, None, Some(l.direction)),
-            Light::Point(l) => (l.color, Some(l.position), None),
-            Light::Spot(l) => (l.color, Some(l.position), Some(l.direction)),
+        let color = light.color();
+        let (position, direction) = match light {
+            Light::Directional(l) => (None, Some(l.direction)),
+            Light::Point(l) => (Some(l.position), None),
+            Light::Spot(l) => (Some(l.position), Some(l.direction)),
         };
         let peak = color.max_element();
         let (rgb, intensity) = if peak > 0.0 {
@@ -267,7 +268,7 @@ impl Writer {
             Light::Point(_) => value["type"] = json!("point"),
             Light::Spot(l) => {
                 let outer = l.cos_cutoff.clamp(-1.0, 1.0).acos().clamp(1e-6, pi / 2.0);
-                let inner = crate::lights::inner_for(outer.to_degrees(), l.exponent / 128.0);
+                let inner = crate::lights::inner_for(outer.to_degrees(), l.drop_off());
                 value["type"] = json!("spot");
                 value["spot"] =
                     json!({ "innerConeAngle": inner.to_radians(), "outerConeAngle": outer });
@@ -447,8 +448,8 @@ fn format_light(light: &Light, name: Option<&str>) -> format::Light {
             direction: l.direction.into(),
             color: l.color.into(),
             attenuation: att(l.attenuation),
-            cutoff: l.cos_cutoff.clamp(-1.0, 1.0).acos().to_degrees(),
-            drop_off: l.exponent / 128.0,
+            cutoff: l.cutoff_degrees(),
+            drop_off: l.drop_off(),
         },
     }
 }
