@@ -13,9 +13,11 @@ pub(crate) struct Container<'a> {
     pub bin: Option<&'a [u8]>,
 }
 
-const GLB_MAGIC: &[u8; 4] = b"glTF";
-const CHUNK_JSON: u32 = 0x4E4F_534A;
-const CHUNK_BIN: u32 = 0x004E_4942;
+/// The first four bytes of a GLB file.
+pub(crate) const GLB_MAGIC: &[u8; 4] = b"glTF";
+/// A GLB chunk's type: `JSON` and `BIN\0`, little-endian.
+pub(crate) const CHUNK_JSON: u32 = 0x4E4F_534A;
+pub(crate) const CHUNK_BIN: u32 = 0x004E_4942;
 
 /// Splits `bytes` into its JSON and BIN parts: a GLB container when it starts with the GLB
 /// magic, JSON text when it starts (after white space) with `{`, an error otherwise.

@@ -11,7 +11,7 @@ use lumen_scene::{SceneDesc, Shape};
 use lumen_shading::double::{Light, Material};
 use serde_json::{json, Map, Value};
 
-use crate::container::encode_base64;
+use crate::container::{encode_base64, CHUNK_BIN, CHUNK_JSON, GLB_MAGIC};
 use crate::extras::GENERATOR;
 use crate::materials::roughness_of;
 
@@ -148,15 +148,15 @@ fn glb(mut json: Vec<u8>, mut bin: Vec<u8>) -> Vec<u8> {
     let bin_chunk = if bin.is_empty() { 0 } else { 8 + bin.len() };
     let total = 12 + 8 + json.len() + bin_chunk;
     let mut out = Vec::with_capacity(total);
-    out.extend(b"glTF");
+    out.extend(GLB_MAGIC);
     out.extend(2u32.to_le_bytes());
     out.extend((total as u32).to_le_bytes());
     out.extend((json.len() as u32).to_le_bytes());
-    out.extend(b"JSON");
+    out.extend(CHUNK_JSON.to_le_bytes());
     out.extend(json);
     if !bin.is_empty() {
         out.extend((bin.len() as u32).to_le_bytes());
-        out.extend(b"BIN\0");
+        out.extend(CHUNK_BIN.to_le_bytes());
         out.extend(bin);
     }
     out
