@@ -1,7 +1,7 @@
 //! `lumen convert IN -o OUT`: any scene (.ray, .rhai, .ron, .glb, .gltf) as a RON scene file,
 //! or, for `OUT.glb` / `OUT.gltf`, as glTF 2.0.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use crate::load::{load_format, InputArgs};
 use crate::CliError;
@@ -39,28 +39,13 @@ pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
         Some(format) => {
             let bytes = lumen_gltf::write(&desc, format)
                 .map_err(|e| CliError::Render(format!("{}: {e}", args.output.display())))?;
-            write_atomically(&args.output, &bytes)
+            Ok(lumen_render::output::write_atomically(
+                &args.output,
+                &bytes,
+            )?)
         }
         None => {
             lumen_scene::save(&scene, &args.output).map_err(|e| CliError::Render(e.to_string()))
         }
     }
-}
-
-/// Writes `bytes` to a temporary file beside `path`, then renames it: the file appears whole
-/// or not at all.
-fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
-    let fail = |e: std::io::Error| {
-        CliError::Render(format!("{}: cannot write the file: {e}", path.display()))
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    std::fs::write(&tmp, bytes).map_err(fail)?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        fail(e)
-    })
 }
