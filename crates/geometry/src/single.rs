@@ -14,10 +14,8 @@ pub type Affine = glam::Affine3A;
 pub(crate) type Mat3 = glam::Mat3A;
 /// The SIMD-aligned 3-vector the matrices multiply.
 pub(crate) type Vec3A = glam::Vec3A;
-/// Four lanes of [`Real`]: one plane of four of a BVH node's child boxes.
+/// Four lanes of [`Real`]: one half of the eight child boxes' distances of a BVH node test.
 pub(crate) type Vec4 = glam::Vec4;
-/// The mask of a [`Vec4`] comparison.
-pub(crate) type BVec4 = glam::BVec4A;
 
 /// The scene's f32 vector in this precision (the identity here).
 #[inline(always)]
@@ -71,10 +69,14 @@ mod packet;
 mod ray;
 #[path = "kernel/shapes.rs"]
 mod shapes;
+#[path = "kernel/walk.rs"]
+mod walk;
 
 pub use camera::{CameraError, PinholeCamera};
 pub use ellipsoid::Ellipsoid;
 pub use geometry::{BuildTimes, Geometry, GeometryBuilder, OccluderHint};
 pub use packet::{ShadowOrigins, ShadowPacket, ShadowTarget, LANES};
 pub use ray::{Hit, Ray};
+#[cfg(test)]
+pub(crate) use shapes::lanes_against_scalar;
 pub use shapes::{Plane, Sphere, Triangle};

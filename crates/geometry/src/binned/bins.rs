@@ -117,12 +117,14 @@ impl<const B: usize> Bins<B> {
         }
     }
 
-    /// The cheapest split: (SAH cost without the node's own term, axis, first right bin).
+    /// The cheapest split: (SAH cost without the node's own term, axis, first right bin), each
+    /// side's primitives counted in blocks of `block`.
     ///
     /// The three axes are swept side by side: their chains of box unions are independent, so
     /// they overlap (one axis after the other, the sweep of a node of 9–32 primitives took
     /// as long as binning them). Ties keep the lowest axis, then the lowest bin.
-    pub(super) fn best(&self, binning: &Binning) -> Option<(f32, usize, usize)> {
+    pub(super) fn best(&self, binning: &Binning, block: u32) -> Option<(f32, usize, usize)> {
+        let blocks = |n: u32| n.div_ceil(block) as f32;
         let nb = binning.count;
         // Right-side costs for each first right bin, from the right.
         let mut right_cost = [[0f32; 3]; B];
@@ -135,7 +137,7 @@ impl<const B: usize> Bins<B> {
                 right_cost[s][axis] = if n[axis] == 0 {
                     f32::INFINITY
                 } else {
-                    acc[axis].half_area() * n[axis] as f32
+                    acc[axis].half_area() * blocks(n[axis])
                 };
             }
         }
@@ -150,7 +152,7 @@ impl<const B: usize> Bins<B> {
                 if n[axis] == 0 {
                     continue;
                 }
-                let cost = acc[axis].half_area() * n[axis] as f32 + right[axis];
+                let cost = acc[axis].half_area() * blocks(n[axis]) + right[axis];
                 if cost < best[axis].0 {
                     best[axis] = (cost, s);
                 }

@@ -74,7 +74,7 @@ const SAH_DEPTH: u32 = 64;
 /// With 2^30 boxes or more (a record keeps 30 bits of index).
 #[allow(dead_code)] // the builder's tests and examples/build_bench.rs use the slice form
 pub(crate) fn build_bvh2(boxes: &[Aabb], max_leaf: u32) -> Bvh2 {
-    let mut bvh = build_bvh2_with(boxes.len(), |i| boxes[i], max_leaf).0;
+    let mut bvh = build_bvh2_with(boxes.len(), |i| boxes[i], max_leaf, 1).0;
     close_gaps(&mut bvh);
     bvh
 }
@@ -85,10 +85,15 @@ pub(crate) fn build_bvh2(boxes: &[Aabb], max_leaf: u32) -> Bvh2 {
 /// The node array keeps the unused tails of the reserved ranges (see the module doc): nodes
 /// not reachable from the root, which is all that differs from [`build_bvh2`]'s tree. Also
 /// returns the number of reachable nodes.
+///
+/// The SAH counts a leaf's primitives in blocks of `block` (clamped to 1..=max_leaf), each
+/// costing as much as one primitive: Embree's count for leaves tested `block` at a time
+/// (`build_bvh2` counts every primitive, `block` 1).
 pub(crate) fn build_bvh2_with(
     n: usize,
     box_at: impl Fn(usize) -> Aabb + Sync,
     max_leaf: u32,
+    block: u32,
 ) -> (Bvh2, usize) {
     if n == 0 {
         return (Bvh2::default(), 0);
@@ -106,8 +111,10 @@ pub(crate) fn build_bvh2_with(
     let mut bvh = Bvh2::zeroed(n);
     // Not advised to use huge pages: its unused tails would then be backed too (measured:
     // 35 MB more at the peak of a 1M-triangle build, and slower).
+    let max_leaf = max_leaf.clamp(1, 255);
     let builder = Builder {
-        max_leaf: max_leaf.clamp(1, 255) as usize,
+        max_leaf: max_leaf as usize,
+        block: block.clamp(1, max_leaf) as usize,
     };
     let (root, used, depth) = builder.par(span, &mut refs, 0, 0, &mut bvh.nodes[1..], 1);
     bvh.nodes[0] = root;

@@ -43,9 +43,17 @@ impl Scratch {
 pub(super) struct Builder {
     /// Most primitives per leaf.
     pub(super) max_leaf: usize,
+    /// Primitives the SAH counts as one intersection cost (a leaf's block).
+    pub(super) block: usize,
 }
 
 impl Builder {
+    /// The SAH's intersection cost of `n` primitives: their blocks.
+    #[inline(always)]
+    pub(super) fn blocks(&self, n: usize) -> f32 {
+        n.div_ceil(self.block) as f32
+    }
+
     /// Decides the node over `refs` (bounded by `span`, at `depth`), partitioning `refs` when
     /// it splits.
     pub(super) fn split(
@@ -113,18 +121,20 @@ impl Builder {
             // The most common node by far: one split, the same on every axis.
             let (a, b) = (one(&refs[0]), one(&refs[1]));
             let cost = a.bounds.half_area() + b.bounds.half_area();
-            if can_leaf && area * 2.0 <= area * C_TRAV + cost {
+            if can_leaf && area * self.blocks(2) <= area * C_TRAV + cost {
                 return Split::Leaf;
             }
             return Split::Inner(1, a, b);
         }
         if can_leaf {
-            // Every split costs at least the sum of the primitives' own areas (each lies in
-            // one child, whose box contains its box), so when even that bound makes a leaf
-            // cheaper, the sorts below would find the same leaf. The margin covers the
-            // rounding of both sums (a few ulps), so the tree is the one they would make.
+            // Every split costs at least the sum of the primitives' own areas over the block
+            // size (a child of `m` primitives costs its area, at least each one's, times
+            // `ceil(m / block)`), so when even that bound makes a leaf cheaper, the sorts below
+            // would find the same leaf. The margin covers the rounding of both sums (a few
+            // ulps), so the tree is the one they would make.
             let own: f32 = refs.iter().map(|r| r.bounds().half_area()).sum();
-            if area * n as f32 <= area * C_TRAV + own * (1.0 - 1e-5) {
+            let bound = own / self.block as f32 * (1.0 - 1e-5);
+            if area * self.blocks(n) <= area * C_TRAV + bound {
                 return Split::Leaf;
             }
         }
@@ -153,19 +163,19 @@ impl Builder {
             let mut acc = Bounds::EMPTY;
             for k in (1..n).rev() {
                 acc = acc.union(boxes[order[k] as usize]);
-                right_cost[k] = acc.half_area() * (n - k) as f32;
+                right_cost[k] = acc.half_area() * self.blocks(n - k);
             }
             let mut acc = Bounds::EMPTY;
             for k in 1..n {
                 acc = acc.union(boxes[order[k - 1] as usize]);
-                let cost = acc.half_area() * k as f32 + right_cost[k];
+                let cost = acc.half_area() * self.blocks(k) + right_cost[k];
                 if cost < best.0 {
                     best = (cost, k, order);
                 }
             }
         }
         let (cost, k, order) = best;
-        if can_leaf && area * n as f32 <= area * C_TRAV + cost {
+        if can_leaf && area * self.blocks(n) <= area * C_TRAV + cost {
             return Split::Leaf;
         }
         if k == 0 {
@@ -206,13 +216,13 @@ impl Builder {
             bins.clear(binning.count);
             bins.fill(refs, binning);
         }
-        let Some((cost, axis, s)) = bins.best(binning) else {
+        let Some((cost, axis, s)) = bins.best(binning, self.block as u32) else {
             // Unreachable with a positive scale (the extreme centroids land in the end bins),
             // but never worth a panic.
             return if can_leaf { Split::Leaf } else { halve(refs) };
         };
         let area = span.bounds.half_area();
-        if can_leaf && area * n as f32 <= area * C_TRAV + cost {
+        if can_leaf && area * self.blocks(n) <= area * C_TRAV + cost {
             return Split::Leaf;
         }
         let (k, lc, rc) = partition(refs, |c| binning.bin(c, axis) < s);

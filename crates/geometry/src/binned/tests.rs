@@ -88,7 +88,7 @@ fn random_boxes_valid() {
         let leaves = check(&bvh, &boxes, max_leaf);
         assert_eq!(leaves.iter().sum::<u32>() as usize, n);
         // The tree the collapse reads is this one with gaps: as many reachable nodes.
-        let (gapped, reachable) = build_bvh2_with(n, |i| boxes[i], max_leaf);
+        let (gapped, reachable) = build_bvh2_with(n, |i| boxes[i], max_leaf, 1);
         assert_eq!(reachable, bvh.nodes.len());
         assert_eq!(gapped.nodes.len(), 2 * n - 1);
         assert_eq!(gapped.primitive_indices, bvh.primitive_indices);

@@ -8,12 +8,13 @@ use super::{narrow3, narrow_mat3, real3, Affine, Mat3, Real, Vec3};
 
 use rayon::prelude::*;
 
-use super::bvh::{Best, BoxRay, Bvh, BvhPrim, Kinds, NO_NORMALS, NO_PRIM, NO_SLOT, SPHERE_SLOT};
+use super::bvh::{Best, Bvh, BvhPrim, Kinds, NO_NORMALS, NO_PRIM, NO_SLOT, SPHERE_SLOT};
 use super::float::{next_float_down, next_float_up};
 use super::shapes::{
     has_face_normal, plane_hit, plane_t, sphere_hit, sphere_t, triangle_hit, triangle_intersect,
     triangle_t, PreparedRay,
 };
+use super::walk::BoxRay;
 use super::{Ellipsoid, Hit, Plane, Ray, Sphere, Triangle};
 use crate::{PrimId, TriangleMesh};
 
@@ -296,9 +297,8 @@ impl GeometryBuilder {
         drop((inputs, bounded, positions, triangles, triangle_normals));
         if let Some(bvh) = &bvh {
             // Primitives are stored once, in the BVH's leaf order; the PrimId table points there.
-            for slot in 0..bvh.prim_count() as u32 {
-                let p = bvh.prim(slot);
-                match &mut prims[p.id as usize] {
+            for (slot, id) in bvh.slots() {
+                match &mut prims[id as usize] {
                     Prim::Triangle { slot: s } | Prim::Sphere { slot: s } => *s = slot,
                     _ => {}
                 }
@@ -340,7 +340,7 @@ enum Surface<'a> {
     Plane(Plane),
     Ellipsoid(&'a Ellipsoid),
     /// Vertices, the barycentrics of the hit and the vertex normals.
-    Triangle(&'a [Vec3; 3], [Real; 3], Option<[Vec3; 3]>),
+    Triangle([Vec3; 3], [Real; 3], Option<[Vec3; 3]>),
 }
 
 /// The primitive that last blocked a shadow ray, for [`Geometry::occluded_hinted`] to test
@@ -482,7 +482,7 @@ impl Geometry {
             let id = id as PrimId;
             match (prim, &self.bvh) {
                 (Prim::Triangle { slot }, Some(bvh)) => {
-                    best.consider_triangle(triangle_intersect(&r, &bvh.prim(*slot).v), id, *slot)
+                    best.consider_triangle(triangle_intersect(&r, &bvh.triangle(*slot)), id, *slot)
                 }
                 (Prim::Sphere { slot }, _) => {
                     best.consider(self.prim_t(prim, &r), id, *slot | SPHERE_SLOT)
@@ -491,6 +491,48 @@ impl Geometry {
             }
         }
         self.finish(&r, best)
+    }
+
+    /// For tests: the raw nearest hit (t, PrimId, leaf slot, barycentrics) of `ray` and the
+    /// any-hit slot of its segment to `t_max`, each by the octant walk and by the generic walk,
+    /// in the AVX2 build (when the CPU has it) and in the baseline one: four of each.
+    #[cfg(test)]
+    #[allow(dead_code)] // used by the f32 tests only
+    pub(crate) fn walks(
+        &self,
+        ray: &Ray,
+        t_max: Real,
+    ) -> Option<[(super::packet::RawHit, u32); 4]> {
+        let r = PreparedRay::new(ray.origin, ray.dir)?;
+        let bvh = self.bvh.as_ref()?;
+        let br = BoxRay::new(&r);
+        let ext = |id| self.external_t(id, &r);
+        let run = |narrow: bool, generic: bool| {
+            crate::NARROW.set(narrow);
+            let mut best = Best::NONE;
+            let slot = if generic {
+                bvh.closest_generic(&r, &br, &mut best, ext);
+                bvh.any_generic(&r, &br, t_max, NO_PRIM, ext)
+            } else {
+                bvh.closest(&r, &br, &mut best, ext);
+                bvh.any(&r, &br, t_max, NO_PRIM, ext)
+            };
+            crate::NARROW.set(false);
+            ((best.t, best.id, best.slot, best.bary), slot)
+        };
+        Some([
+            run(false, false),
+            run(true, false),
+            run(false, true),
+            run(true, true),
+        ])
+    }
+
+    /// For tests: the BVH's [`Bvh::census`].
+    #[cfg(test)]
+    #[allow(dead_code)] // used by the f32 tests only
+    pub(crate) fn census(&self) -> Option<([usize; 5], usize, usize)> {
+        self.bvh.as_ref().map(Bvh::census)
     }
 
     /// Distance to the BVH's external primitive `id` (an ellipsoid), +inf on a miss: the
@@ -508,8 +550,8 @@ impl Geometry {
         match prim {
             Prim::Sphere { slot } => match &self.bvh {
                 Some(bvh) => {
-                    let p = bvh.prim(*slot);
-                    sphere_t(r, p.v[0], p.v[1].x)
+                    let (c, radius) = bvh.sphere(*slot);
+                    sphere_t(r, c, radius)
                 }
                 None => Real::INFINITY,
             },
@@ -537,11 +579,11 @@ impl Geometry {
         let surface = match &self.bvh {
             Some(bvh) if best.slot != NO_SLOT => {
                 let slot = best.slot & !SPHERE_SLOT;
-                let p = bvh.prim(slot);
                 if best.slot & SPHERE_SLOT != 0 {
-                    Surface::Sphere(p.v[0], p.v[1].x)
+                    let (c, radius) = bvh.sphere(slot);
+                    Surface::Sphere(c, radius)
                 } else {
-                    Surface::Triangle(&p.v, best.bary, bvh.normals(slot))
+                    Surface::Triangle(bvh.triangle(slot), best.bary, bvh.normals(slot))
                 }
             }
             _ => match &self.prims[best.id as usize] {
@@ -683,7 +725,7 @@ impl Geometry {
 
     /// The centre of the sphere in leaf slot `slot`.
     fn leaf_sphere_centre(&self, slot: u32) -> Option<Vec3> {
-        self.bvh.as_ref().map(|bvh| bvh.prim(slot).v[0])
+        self.bvh.as_ref().map(|bvh| bvh.sphere(slot).0)
     }
 
     #[inline]
@@ -701,7 +743,7 @@ impl Geometry {
                 let (point, n, error) = e.hit(r, t);
                 (point, n, n, error)
             }
-            Surface::Triangle(v, bary, normals) => triangle_hit(bary, v, normals.as_ref()),
+            Surface::Triangle(v, bary, normals) => triangle_hit(bary, &v, normals.as_ref()),
         };
         Hit {
             t,

@@ -19,9 +19,10 @@
 
 use std::cell::Cell;
 
-use super::bvh::{Best, BoxRay, Bvh, Node8, FAR_SLACK, INNER, NO_SLOT, WIDTH};
+use super::bvh::{Best, Bvh, Node8, FAR_SLACK, INNER, NO_SLOT, WIDTH};
 use super::geometry::{Geometry, ShadowRay};
 use super::shapes::{plane_t, PreparedRay};
+use super::walk::{BoxRay, ChildTest};
 use super::{Hit, OccluderHint, Ray, Real, Vec3};
 use crate::PrimId;
 
@@ -114,7 +115,7 @@ pub struct ShadowPacket {
     dir: Option<Vec3>,
     /// Leaves (first primitive, meta) the volume may touch.
     count: usize,
-    leaves: [(u32, u32); MAX_LEAVES],
+    leaves: [(u32, u8); MAX_LEAVES],
 }
 
 impl Default for ShadowPacket {
@@ -263,9 +264,8 @@ impl Sweep {
     fn node_mask(&self, n: &Node8) -> u32 {
         let mut mask = 0;
         for slot in 0..WIDTH {
-            let (h, l) = (slot / 4, slot % 4);
-            let lo = Vec3::new(n.min[0][h][l], n.min[1][h][l], n.min[2][h][l]);
-            let hi = Vec3::new(n.max[0][h][l], n.max[1][h][l], n.max[2][h][l]);
+            let lo = Vec3::new(n.min[0][slot], n.min[1][slot], n.min[2][slot]);
+            let hi = Vec3::new(n.max[0][slot], n.max[1][slot], n.max[2][slot]);
             if self.meets(lo, hi) {
                 mask |= 1 << slot;
             }
@@ -277,7 +277,7 @@ impl Sweep {
 impl Bvh {
     /// The leaves the sweep may touch, or None when they are more than `MAX_LEAVES` or take
     /// more than `MAX_NODES` nodes to find.
-    fn leaves_meeting(&self, sweep: &Sweep, out: &mut [(u32, u32); MAX_LEAVES]) -> Option<usize> {
+    fn leaves_meeting(&self, sweep: &Sweep, out: &mut [(u32, u8); MAX_LEAVES]) -> Option<usize> {
         let mut pending = [0u32; MAX_NODES];
         let (mut len, mut opened, mut count) = (1, 0, 0);
         while len > 0 {
@@ -435,7 +435,7 @@ impl Bvh {
 
 /// A nearest hit as the traversal leaves it: t, PrimId, leaf slot, barycentrics.
 #[cfg(test)]
-type RawHit = (Real, PrimId, u32, [Real; 3]);
+pub(super) type RawHit = (Real, PrimId, u32, [Real; 3]);
 
 impl Geometry {
     /// [`Geometry::intersect`] of every ray, the same hits bit for bit, traced [`LANES`] at a

@@ -7,7 +7,7 @@
 
 use glam::DVec3;
 
-use super::{diff_of_products, narrow3, wide3, Real, Vec3};
+use super::{diff_of_products, narrow3, wide3, Real, Vec3, Vec4};
 
 use super::float::gamma;
 
@@ -270,6 +270,171 @@ fn triangle_intersect_k<const KX: usize, const KY: usize, const KZ: usize>(
         return None;
     }
     Some((t, [u * inv_det, v_ * inv_det, w * inv_det]))
+}
+
+/// Primitives in a leaf block (structure of arrays, one lane each).
+pub(crate) const BLOCK: usize = 4;
+
+/// The vertices of a block's triangles: `v[vertex][axis][lane]`.
+pub(crate) type BlockVertices = [[[Real; BLOCK]; 3]; 3];
+
+/// What [`triangles_intersect`] found: bit `l` of `mask` is set when lane `l`'s triangle is
+/// hit, at `t[l]` with barycentrics `bary[k][l]` (vertex `k`).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct BlockHits {
+    pub(crate) mask: u32,
+    pub(crate) t: [Real; BLOCK],
+    pub(crate) bary: [[Real; BLOCK]; 3],
+}
+
+impl BlockHits {
+    /// Lane `l`'s hit as [`triangle_intersect`] gives it.
+    #[inline(always)]
+    pub(crate) fn lane(&self, l: usize) -> (Real, [Real; 3]) {
+        (
+            self.t[l],
+            [self.bary[0][l], self.bary[1][l], self.bary[2][l]],
+        )
+    }
+}
+
+/// [`triangle_intersect`] of the triangles of a block in the lanes of `lanes` (bit `l`: lane
+/// `l`) at once, the same answer bit for bit in every lane: each lane runs the scalar test's
+/// IEEE operations in its order (Rust neither fuses nor reorders them, whatever the register
+/// width), and a lane whose edge functions need the f64 re-evaluation takes the scalar test
+/// itself. Lanes whose vertices are NaN (the empty lanes of a block) are never hit.
+#[inline(always)]
+pub(crate) fn triangles_intersect(r: &PreparedRay, v: &BlockVertices, lanes: u32) -> BlockHits {
+    // (Arms in `PERMS` order, as in `triangle_intersect`.)
+    match r.perm {
+        0 => triangles_intersect_k::<1, 2, 0>(r, v, lanes),
+        1 => triangles_intersect_k::<2, 1, 0>(r, v, lanes),
+        2 => triangles_intersect_k::<2, 0, 1>(r, v, lanes),
+        3 => triangles_intersect_k::<0, 2, 1>(r, v, lanes),
+        4 => triangles_intersect_k::<0, 1, 2>(r, v, lanes),
+        _ => triangles_intersect_k::<1, 0, 2>(r, v, lanes),
+    }
+}
+
+/// [`triangles_intersect`] for the ray-frame axes `KX`, `KY`, `KZ`: `triangle_intersect_k`
+/// line by line, in four lanes (SSE in the f32 build). The lanes' `max` returns its second
+/// operand when either is NaN, where the scalar test's returns the other one; no NaN reaches a
+/// `max` of a lane whose result is kept (its edge functions, determinant and scaled distance
+/// are all numbers by then, and `abs` makes every zero +0), so the bits agree.
+#[inline(always)]
+fn triangles_intersect_k<const KX: usize, const KY: usize, const KZ: usize>(
+    r: &PreparedRay,
+    v: &BlockVertices,
+    lanes: u32,
+) -> BlockHits {
+    let o = r.o.to_array();
+    // `a = v[0] - r.o` and so on: only the components the test reads.
+    let rel = |k: usize, axis: usize| Vec4::from_array(v[k][axis]) - Vec4::splat(o[axis]);
+    let (a_x, a_y, a_z) = (rel(0, KX), rel(0, KY), rel(0, KZ));
+    let (b_x, b_y, b_z) = (rel(1, KX), rel(1, KY), rel(1, KZ));
+    let (c_x, c_y, c_z) = (rel(2, KX), rel(2, KY), rel(2, KZ));
+    let (sx, sy, sz) = (Vec4::splat(r.sx), Vec4::splat(r.sy), Vec4::splat(r.sz));
+    let ax = a_x - sx * a_z;
+    let ay = a_y - sy * a_z;
+    let bx = b_x - sx * b_z;
+    let by = b_y - sy * b_z;
+    let cx = c_x - sx * c_z;
+    let cy = c_y - sy * c_z;
+
+    let u = cx * by - cy * bx;
+    let v_ = ax * cy - ay * cx;
+    let w = bx * ay - by * ax;
+    let zero = Vec4::ZERO;
+    // Lanes with an exact zero edge function take the scalar test (its f64 re-evaluation).
+    let zeros = (u.cmpeq(zero) | v_.cmpeq(zero) | w.cmpeq(zero)).bitmask() & lanes;
+    let negative = u.cmplt(zero) | v_.cmplt(zero) | w.cmplt(zero);
+    let positive = u.cmpgt(zero) | v_.cmpgt(zero) | w.cmpgt(zero);
+    let outside = (negative & positive).bitmask();
+    let det = u + v_ + w;
+    let flat = (det.cmpeq(zero) | !det.is_finite_mask()).bitmask();
+    let mut hits = BlockHits {
+        mask: !(zeros | outside | flat) & lanes,
+        t: [Real::INFINITY; BLOCK],
+        bary: [[0.0; BLOCK]; 3],
+    };
+    if hits.mask != 0 {
+        let az = sz * a_z;
+        let bz = sz * b_z;
+        let cz = sz * c_z;
+        let t_scaled = u * az + v_ * bz + w * cz;
+        let det_positive = det.cmpgt(zero);
+        let same_sign =
+            (det_positive & t_scaled.cmpgt(zero)) | (!det_positive & t_scaled.cmplt(zero));
+        let inv_det = Vec4::ONE / det;
+        let t = t_scaled * inv_det;
+        let g = |n: i32| Vec4::splat(gamma(n));
+        let max_zt = az.abs().max(bz.abs()).max(cz.abs());
+        let delta_z = g(3) * max_zt;
+        let max_xt = ax.abs().max(bx.abs()).max(cx.abs());
+        let max_yt = ay.abs().max(by.abs()).max(cy.abs());
+        let delta_x = g(5) * (max_xt + max_zt);
+        let delta_y = g(5) * (max_yt + max_zt);
+        let delta_e =
+            Vec4::splat(2.0) * (g(2) * max_xt * max_yt + delta_y * max_xt + delta_x * max_yt);
+        let max_e = u.abs().max(v_.abs()).max(w.abs());
+        let delta_t = Vec4::splat(3.0)
+            * (g(3) * max_e * max_zt + delta_e * max_zt + delta_z * max_e)
+            * inv_det.abs();
+        let in_front = t.cmpgt(delta_t) & t.cmpne(Vec4::splat(Real::INFINITY));
+        hits.mask &= (same_sign & in_front).bitmask();
+        hits.t = t.to_array();
+        hits.bary = [u, v_, w].map(|e| (e * inv_det).to_array());
+    }
+    let mut zeros = zeros;
+    while zeros != 0 {
+        let l = zeros.trailing_zeros() as usize & (BLOCK - 1);
+        zeros &= zeros - 1;
+        let tri = block_triangle(v, l);
+        if let Some((t, b)) = triangle_intersect_k::<KX, KY, KZ>(r, &tri) {
+            hits.mask |= 1 << l;
+            hits.t[l] = t;
+            for (k, b) in b.into_iter().enumerate() {
+                hits.bary[k][l] = b;
+            }
+        }
+    }
+    hits
+}
+
+/// A triangle test's answer: distance and barycentrics.
+#[cfg(test)]
+type TriangleHit = Option<(Real, [Real; 3])>;
+
+/// For tests: the lane test of up to four triangles in one block (the other lanes empty), and
+/// the scalar test of each, lane by lane as `[lanes, scalar]`; None when the ray cannot hit.
+#[cfg(test)]
+#[allow(dead_code)] // used by the f32 and f64 tests, not by every build
+pub(crate) fn lanes_against_scalar(
+    o: Vec3,
+    d: Vec3,
+    tris: &[[Vec3; 3]],
+) -> Option<Vec<[TriangleHit; 2]>> {
+    let r = PreparedRay::new(o, d)?;
+    let mut v: BlockVertices = [[[Real::NAN; BLOCK]; 3]; 3];
+    for (l, t) in tris.iter().enumerate().take(BLOCK) {
+        for (k, p) in t.iter().enumerate() {
+            for axis in 0..3 {
+                v[k][axis][l] = p[axis];
+            }
+        }
+    }
+    let hits = triangles_intersect(&r, &v, (1 << BLOCK) - 1);
+    let lanes = (0..BLOCK).map(|l| {
+        let lane = (hits.mask >> l & 1 != 0).then(|| hits.lane(l));
+        [lane, tris.get(l).and_then(|t| triangle_intersect(&r, t))]
+    });
+    Some(lanes.collect())
+}
+
+/// The vertices of lane `l`'s triangle in a block.
+#[inline(always)]
+pub(crate) fn block_triangle(v: &BlockVertices, l: usize) -> [Vec3; 3] {
+    [0, 1, 2].map(|k| Vec3::new(v[k][0][l], v[k][1][l], v[k][2][l]))
 }
 
 /// Distance to a triangle, or +inf on a miss.

@@ -2,6 +2,7 @@
 
 mod bvh_vs_brute;
 mod camera;
+mod lanes;
 mod normals;
 mod packets;
 mod shadows;
