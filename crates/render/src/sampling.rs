@@ -53,17 +53,26 @@ pub fn offsets(n: u32) -> Vec<(f32, f32)> {
 /// Pixels (by index into a `width × height` image) that differ from a 4-neighbour by more
 /// than `threshold` in some channel.
 pub fn needs_more(pixels: &[Vec3], width: u32, height: u32, threshold: f32) -> Vec<bool> {
-    let (w, h) = (width as usize, height as usize);
+    let rows: Vec<u32> = (0..height).collect();
+    needs_more_rows(pixels, width, &rows, threshold)
+}
+
+/// [`needs_more`] of some rows of an image: `pixels` holds the image rows `rows` (increasing)
+/// one after another, and two of them are neighbours only where their row numbers are. A
+/// listed row whose neighbours are listed too gets the marks the whole image gives it.
+pub fn needs_more_rows(pixels: &[Vec3], width: u32, rows: &[u32], threshold: f32) -> Vec<bool> {
+    let w = width as usize;
     let mut marks = vec![false; pixels.len()];
     let differs = |a, b| differs(a, b, threshold);
-    for j in 0..h {
+    for (r, &j) in rows.iter().enumerate() {
+        let below = rows.get(r + 1).is_some_and(|&next| next == j + 1);
         for i in 0..w {
-            let k = j * w + i;
+            let k = r * w + i;
             if i + 1 < w && differs(pixels[k], pixels[k + 1]) {
                 marks[k] = true;
                 marks[k + 1] = true;
             }
-            if j + 1 < h && differs(pixels[k], pixels[k + w]) {
+            if below && differs(pixels[k], pixels[k + w]) {
                 marks[k] = true;
                 marks[k + w] = true;
             }
@@ -114,5 +123,22 @@ mod tests {
         assert_eq!(needs_more(&px, 4, 1, 1.0), vec![false; 4]);
         let nan = [Vec3::ZERO, Vec3::NAN];
         assert_eq!(needs_more(&nan, 2, 1, 10.0), vec![true, true]);
+    }
+
+    #[test]
+    fn rows_apart_are_not_neighbours() {
+        // 1 x 3 rows 0, 1 and 5 of an image: 0 | 1 | 1 — rows 0 and 1 differ, 1 and 5 are
+        // not neighbours, so row 5 keeps no mark even though row 4 (not given) might.
+        let px = [Vec3::ZERO, Vec3::ONE, Vec3::ONE];
+        assert_eq!(
+            needs_more_rows(&px, 1, &[0, 1, 5], 0.5),
+            vec![true, true, false]
+        );
+        let step = [Vec3::ZERO, Vec3::ONE, Vec3::ZERO];
+        assert_eq!(
+            needs_more_rows(&step, 1, &[0, 4, 5], 0.5),
+            vec![false, true, true]
+        );
+        assert_eq!(needs_more(&step, 1, 3, 0.5), vec![true, true, true]);
     }
 }

@@ -5,6 +5,7 @@
 //! [`RebuildCounts`] records every rebuild so that callers (and tests) can see it.
 
 use bevy_ecs::prelude::*;
+use bevy_ecs::system::SystemParam;
 use glam::DVec3;
 use lumen_geometry::{CameraError, PinholeCamera};
 use lumen_scene::{
@@ -325,107 +326,149 @@ pub fn build_camera(
     }
 }
 
-/// The render system's optional inputs: the rows to render, their frame, the preview sink.
-type RowsAndPreview<'w> = (
-    Option<Res<'w, RenderRows>>,
-    Option<Res<'w, RowFrame>>,
-    Option<Res<'w, PreviewSink>>,
-);
+/// The material table, the lights and the f32 camera the render system renders from.
+type Tables<'a> = (&'a RenderMaterials, &'a RenderLights, &'a RenderCamera);
 
-/// Renders a [`Frame`] from the render data when any of it changed since the last frame, in
-/// the precision the settings ask for.
-#[allow(clippy::too_many_arguments)]
+/// Everything the render system reads: the render data of both precisions, the scene's
+/// camera and colours (the f64 path widens them itself), the settings and the requests.
+#[derive(SystemParam)]
+pub struct RenderInputs<'w> {
+    single: Option<Res<'w, RenderGeometry>>,
+    wide: Option<Res<'w, double::RenderGeometry>>,
+    materials: Option<Res<'w, RenderMaterials>>,
+    lights: Option<Res<'w, RenderLights>>,
+    camera: Option<Res<'w, RenderCamera>>,
+    scene_camera: Option<Res<'w, Camera>>,
+    ambient: Option<Res<'w, Ambient>>,
+    background: Option<Res<'w, Background>>,
+    settings: Option<Res<'w, RenderSettings>>,
+    progress: Option<Res<'w, Progress>>,
+    /// The last whole frame.
+    frame: Option<Res<'w, Frame>>,
+    /// The rows to render instead of the whole frame, and their last render.
+    only: Option<Res<'w, RenderRows>>,
+    row_frame: Option<Res<'w, RowFrame>>,
+    preview: Option<Res<'w, PreviewSink>>,
+}
+
+impl RenderInputs<'_> {
+    /// The pass options (the default without settings).
+    fn options(&self) -> RenderOptions {
+        self.settings
+            .as_ref()
+            .map(|s| s.options)
+            .unwrap_or_default()
+    }
+
+    /// The material table, the lights and the f32 camera, when all three exist.
+    fn tables(&self) -> Option<Tables<'_>> {
+        Some((
+            self.materials.as_deref()?,
+            self.lights.as_deref()?,
+            self.camera.as_deref()?,
+        ))
+    }
+
+    /// Whether the frame (or the rows) asked for must be rendered: it is missing, or some
+    /// input changed since it was; `None` when there is nothing to render from.
+    fn stale(&self) -> Option<bool> {
+        let (materials, lights, camera) = (
+            self.materials.as_ref()?,
+            self.lights.as_ref()?,
+            self.camera.as_ref()?,
+        );
+        let geometry_changed = match self.options().precision {
+            Precision::F32 => self.single.as_ref().map(|g| g.is_changed()),
+            Precision::F64 => self.wide.as_ref().map(|g| g.is_changed()),
+        }?;
+        let missing = match &self.only {
+            Some(_) => self.row_frame.is_none(),
+            None => self.frame.is_none(),
+        };
+        Some(
+            missing
+                || self.only.as_ref().is_some_and(|o| o.is_changed())
+                || geometry_changed
+                || materials.is_changed()
+                || lights.is_changed()
+                || camera.is_changed()
+                || self.settings.as_ref().is_some_and(|s| s.is_changed()),
+        )
+    }
+
+    /// The frame or rows in f32, with a coarse preview first when a sink asks for one.
+    fn render_f32(
+        &self,
+        geometry: &RenderGeometry,
+        (materials, lights, camera): Tables<'_>,
+    ) -> (Rendered, RenderStats) {
+        let view = SceneView {
+            geometry,
+            materials: &materials.materials,
+            lights: &lights.lights,
+            camera,
+        };
+        let (options, rows) = (self.options(), self.progress.as_deref());
+        let size = (camera.camera.width(), camera.camera.height());
+        match &self.only {
+            Some(only) => rows_of(size, only, |r| render_rows(&view, &options, r, rows)),
+            None => {
+                if let Some(sink) = &self.preview {
+                    (sink.0)(crate::preview::coarse_frame(&view, &options));
+                }
+                Rendered::full(render_frame(&view, &options, rows))
+            }
+        }
+    }
+
+    /// The frame or rows in f64, from the f64 geometry and the widened tables.
+    fn render_f64(
+        &self,
+        geometry: &double::RenderGeometry,
+        (materials, lights, _): Tables<'_>,
+    ) -> Result<(Rendered, RenderStats), RenderError> {
+        let scene_camera = self.scene_camera.as_deref().ok_or(RenderError::NoCamera)?;
+        let colours = (self.ambient.as_deref(), self.background.as_deref());
+        let widened = double::Widened::new(materials, lights, scene_camera, colours)?;
+        let view = widened.view(geometry);
+        let (options, rows) = (self.options(), self.progress.as_deref());
+        let size = (view.camera.camera.width(), view.camera.camera.height());
+        Ok(match &self.only {
+            Some(only) => rows_of(size, only, |r| {
+                double::render_rows(&view, &options, r, rows)
+            }),
+            None => Rendered::full(double::render_frame(&view, &options, rows)),
+        })
+    }
+}
+
+/// Renders a [`Frame`] (or the [`RowFrame`] of [`RenderRows`]) from the render data when any
+/// of it changed since the last frame, in the precision the settings ask for.
 pub fn render(
     mut commands: Commands,
-    single: Option<Res<RenderGeometry>>,
-    wide: Option<Res<double::RenderGeometry>>,
-    materials: Option<Res<RenderMaterials>>,
-    lights: Option<Res<RenderLights>>,
-    camera: Option<Res<RenderCamera>>,
-    scene_camera: Option<Res<Camera>>,
-    (ambient, background): (Option<Res<Ambient>>, Option<Res<Background>>),
-    settings: Option<Res<RenderSettings>>,
-    progress: Option<Res<Progress>>,
-    frame: Option<Res<Frame>>,
-    (only, row_frame, preview): RowsAndPreview,
+    inputs: RenderInputs,
     mut counts: ResMut<RebuildCounts>,
     mut times: ResMut<StepTimes>,
 ) {
-    let (Some(materials), Some(lights), Some(camera)) = (materials, lights, camera) else {
+    let Some(tables) = inputs.tables() else {
         return;
     };
-    let options = settings.as_ref().map(|s| s.options).unwrap_or_default();
-    let geometry_changed = match options.precision {
-        Precision::F32 => single.as_ref().map(|g| g.is_changed()),
-        Precision::F64 => wide.as_ref().map(|g| g.is_changed()),
-    };
-    let Some(geometry_changed) = geometry_changed else {
-        return;
-    };
-    let missing = match &only {
-        Some(_) => row_frame.is_none(),
-        None => frame.is_none(),
-    };
-    let stale = missing
-        || only.as_ref().is_some_and(|o| o.is_changed())
-        || geometry_changed
-        || materials.is_changed()
-        || lights.is_changed()
-        || camera.is_changed()
-        || settings.as_ref().is_some_and(|s| s.is_changed());
-    if !stale {
+    if inputs.stale() != Some(true) {
         return;
     }
     let start = std::time::Instant::now();
-    let rows = progress.as_deref();
-    let (frame, stats) = match (options.precision, &single, &wide) {
-        (Precision::F32, Some(geometry), _) => {
-            let view = SceneView {
-                geometry,
-                materials: &materials.materials,
-                lights: &lights.lights,
-                camera: &camera,
-            };
-            match &only {
-                Some(only) => rows_of(
-                    (view.camera.camera.width(), view.camera.camera.height()),
-                    only,
-                    |r| render_rows(&view, &options, r, rows),
-                ),
-                None => {
-                    if let Some(sink) = &preview {
-                        (sink.0)(crate::preview::coarse_frame(&view, &options));
-                    }
-                    Rendered::full(render_frame(&view, &options, rows))
-                }
-            }
-        }
-        (Precision::F64, _, Some(geometry)) => {
-            let Some(scene_camera) = scene_camera else {
-                commands.insert_resource(RenderError::NoCamera);
+    let (frame, stats) = match (inputs.options().precision, &inputs.single, &inputs.wide) {
+        (Precision::F32, Some(geometry), _) => inputs.render_f32(geometry, tables),
+        (Precision::F64, _, Some(geometry)) => match inputs.render_f64(geometry, tables) {
+            Ok(rendered) => rendered,
+            Err(e) => {
+                commands.insert_resource(e);
                 return;
-            };
-            let colours = (ambient.as_deref(), background.as_deref());
-            let widened = match double::Widened::new(&materials, &lights, &scene_camera, colours) {
-                Ok(w) => w,
-                Err(e) => {
-                    commands.insert_resource(e);
-                    return;
-                }
-            };
-            let view = widened.view(geometry);
-            match &only {
-                Some(only) => rows_of(
-                    (view.camera.camera.width(), view.camera.camera.height()),
-                    only,
-                    |r| double::render_rows(&view, &options, r, rows),
-                ),
-                None => Rendered::full(double::render_frame(&view, &options, rows)),
             }
-        }
+        },
         _ => return,
     };
-    if rows.is_some_and(Progress::cancelled) {
+    if inputs.progress.as_deref().is_some_and(Progress::cancelled) {
         // Abandoned: no frame, so that the next run renders this state again.
         commands.remove_resource::<Frame>();
         commands.remove_resource::<RowFrame>();

@@ -17,7 +17,7 @@ use crate::frame::Frame;
 use crate::pass::{
     packet_tiles, run_pass, run_pass_rows, run_pass_tiles, Progress, RenderOptions, RenderStats,
 };
-use crate::sampling::{differs, needs_more, offsets, Sampling};
+use crate::sampling::{needs_more_rows, offsets, Sampling};
 
 /// Everything the pass found along one camera ray (the default is a miss on a black background).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -188,6 +188,9 @@ where
 }
 
 /// Renders the beauty image: the luminance of every pixel, sampled as `options.sampling` says.
+///
+/// A whole frame is the row range `0..height` of [`render_rows`]: one sampling path for
+/// frames and shards alike.
 pub fn render_frame(
     view: &SceneView<'_>,
     options: &RenderOptions,
@@ -196,54 +199,13 @@ pub fn render_frame(
     let cam = &view.camera.camera;
     let (width, height) = (cam.width(), cam.height());
     let all: Vec<u32> = (0..height).collect();
-    let centre = || centre_rows(view, options, &all, progress);
-    let (pixels, stats) = match options.sampling {
-        Sampling::Center => centre(),
-        Sampling::Stratified(n) if n <= 1 => centre(),
-        Sampling::Stratified(n) => render_samples(view, options, progress, n, None),
-        Sampling::Adaptive { max_spp, threshold } => {
-            let (first, stats) = centre();
-            let marks = needs_more(&first, width, height, threshold);
-            let (refined, more) =
-                render_samples(view, options, progress, max_spp, Some((&marks, &first)));
-            (refined, stats.add(more))
-        }
-    };
+    let (pixels, stats) = render_rows(view, options, &all, progress);
     let frame = Frame {
         width,
         height,
         pixels,
     };
     (frame, stats)
-}
-
-/// `n` stratified rays per pixel, averaged; with `only`, just the marked pixels (the others
-/// keep their value from the given image).
-fn render_samples(
-    view: &SceneView<'_>,
-    options: &RenderOptions,
-    progress: Option<&Progress>,
-    n: u32,
-    only: Option<(&[bool], &[glam::Vec3])>,
-) -> (Vec<glam::Vec3>, RenderStats) {
-    let cam = &view.camera.camera;
-    let width = cam.width() as usize;
-    let cells = offsets(n);
-    let scale = 1.0 / cells.len() as Real;
-    render_pass(view, options, progress, |i, j, stats| {
-        if let Some((marks, image)) = only {
-            let k = j as usize * width + i as usize;
-            if !marks.get(k).copied().unwrap_or(true) {
-                return image.get(k).copied().unwrap_or(glam::Vec3::ZERO);
-            }
-        }
-        let mut sum = Vec3::ZERO;
-        for &(dx, dy) in &cells {
-            let ray = cam.ray_at(i as Real + dx as Real, j as Real + dy as Real);
-            sum += trace_observed(view, &ray, stats, |_| {}).value;
-        }
-        to_f32(sum * scale)
-    })
 }
 
 /// The beauty image's pixels of the listed rows only (each `< height`), one row after another
@@ -257,67 +219,78 @@ pub fn render_rows(
     rows: &[u32],
     progress: Option<&Progress>,
 ) -> (Vec<glam::Vec3>, RenderStats) {
-    let cam = &view.camera.camera;
-    let (width, height) = (cam.width(), cam.height());
-    let samples = |n: u32| {
-        let cells = offsets(n);
-        let scale = 1.0 / cells.len() as Real;
-        move |i: u32, j: u32, stats: &mut RenderStats| {
-            let mut sum = Vec3::ZERO;
-            for &(dx, dy) in &cells {
-                let ray = cam.ray_at(i as Real + dx as Real, j as Real + dy as Real);
-                sum += trace_observed(view, &ray, stats, |_| {}).value;
-            }
-            to_f32(sum * scale)
-        }
-    };
     match options.sampling {
         Sampling::Center | Sampling::Stratified(0 | 1) => {
             centre_rows(view, options, rows, progress)
         }
-        Sampling::Stratified(n) => run_pass_rows(width, rows, options, progress, samples(n)),
+        Sampling::Stratified(n) => {
+            let width = view.camera.camera.width();
+            run_pass_rows(width, rows, options, progress, stratified(view, n))
+        }
         Sampling::Adaptive { max_spp, threshold } => {
-            // The centre image of the rows and their neighbours, and where each row sits in it.
-            let mut halo: Vec<u32> = rows
-                .iter()
-                .flat_map(|&j| {
-                    [
-                        j.saturating_sub(1),
-                        j,
-                        (j + 1).min(height.saturating_sub(1)),
-                    ]
-                })
-                .collect();
-            halo.sort_unstable();
-            halo.dedup();
-            let (first, stats) = centre_rows(view, options, &halo, None);
-            let w = width as usize;
-            let at = |i: u32, j: u32| -> Option<glam::Vec3> {
-                let r = halo.binary_search(&j).ok()?;
-                first.get(r * w + i as usize).copied()
-            };
-            let refine = samples(max_spp);
-            let (refined, more) = run_pass_rows(width, rows, options, progress, |i, j, s| {
-                let Some(p) = at(i, j) else {
-                    return glam::Vec3::ZERO;
-                };
-                let neighbours = [
-                    (i > 0).then(|| (i - 1, j)),
-                    (i + 1 < width).then_some((i + 1, j)),
-                    (j > 0).then(|| (i, j - 1)),
-                    (j + 1 < height).then_some((i, j + 1)),
-                ];
-                let marked = neighbours
-                    .into_iter()
-                    .flatten()
-                    .any(|(x, y)| at(x, y).is_some_and(|q| differs(p, q, threshold)));
-                if marked {
-                    refine(i, j, s)
-                } else {
-                    p
-                }
-            });
-            (refined, stats.add(more))
+            adaptive_rows(view, options, rows, progress, (max_spp, threshold))
         }
     }
+}
+
+/// The value of a pixel as the mean of `n` stratified rays (see [`offsets`]).
+fn stratified<'a>(
+    view: &'a SceneView<'_>,
+    n: u32,
+) -> impl Fn(u32, u32, &mut RenderStats) -> glam::Vec3 + Sync + 'a {
+    let cam = &view.camera.camera;
+    let cells = offsets(n);
+    let scale = 1.0 / cells.len() as Real;
+    move |i, j, stats| {
+        let mut sum = Vec3::ZERO;
+        for &(dx, dy) in &cells {
+            let ray = cam.ray_at(i as Real + dx as Real, j as Real + dy as Real);
+            sum += trace_observed(view, &ray, stats, |_| {}).value;
+        }
+        to_f32(sum * scale)
+    }
+}
+
+/// Adaptive sampling of the listed rows: the centre image of the rows and their neighbours
+/// (the halo), then `max_spp` stratified rays where [`needs_more_rows`] marks a pixel.
+fn adaptive_rows(
+    view: &SceneView<'_>,
+    options: &RenderOptions,
+    rows: &[u32],
+    progress: Option<&Progress>,
+    (max_spp, threshold): (u32, f32),
+) -> (Vec<glam::Vec3>, RenderStats) {
+    let cam = &view.camera.camera;
+    let (width, height) = (cam.width(), cam.height());
+    let last = height.saturating_sub(1);
+    let mut halo: Vec<u32> = rows
+        .iter()
+        .flat_map(|&j| [j.saturating_sub(1), j, (j + 1).min(last)])
+        .collect();
+    halo.sort_unstable();
+    halo.dedup();
+    // The halo's rows count for no progress (only the rows asked for do), but a cancel
+    // stops them too.
+    let quiet = progress.map(|p| Progress {
+        rows_done: Default::default(),
+        cancel: p.cancel.clone(),
+    });
+    let (first, stats) = centre_rows(view, options, &halo, quiet.as_ref());
+    let marks = needs_more_rows(&first, width, &halo, threshold);
+    // Where each image row sits in the halo (every listed row and its neighbours are there).
+    let mut at = vec![u32::MAX; height as usize];
+    for (r, &j) in halo.iter().enumerate() {
+        at[j as usize] = r as u32;
+    }
+    let w = width as usize;
+    let refine = stratified(view, max_spp);
+    let (refined, more) = run_pass_rows(width, rows, options, progress, |i, j, s| {
+        let k = at[j as usize] as usize * w + i as usize;
+        if marks[k] {
+            refine(i, j, s)
+        } else {
+            first[k]
+        }
+    });
+    (refined, stats.add(more))
 }
