@@ -87,8 +87,9 @@ mod tests;
 pub use glam::Vec3;
 pub use mesh::{MeshError, TriangleMesh};
 pub use single::{
-    BuildTimes, CameraError, Ellipsoid, Geometry, GeometryBuilder, Hit, OccluderHint,
-    PinholeCamera, Plane, Ray, ShadowOrigins, ShadowPacket, ShadowTarget, Sphere, Triangle, LANES,
+    BinCounts, BuildTimes, CameraError, Ellipsoid, Geometry, GeometryBuilder, Hit, OccluderHint,
+    PinholeCamera, Plane, Ray, ScreenBins, ShadowOrigins, ShadowPacket, ShadowTarget, Sphere,
+    Triangle, LANES,
 };
 
 /// Index of a primitive in a [`Geometry`], in the order the primitives were added.

@@ -69,6 +69,8 @@ mod geometry;
 mod packet;
 #[path = "kernel/ray.rs"]
 mod ray;
+#[path = "kernel/screen.rs"]
+mod screen;
 #[path = "kernel/shapes.rs"]
 mod shapes;
 
@@ -77,4 +79,5 @@ pub use ellipsoid::Ellipsoid;
 pub use geometry::{BuildTimes, Geometry, GeometryBuilder, OccluderHint};
 pub use packet::{ShadowOrigins, ShadowPacket, ShadowTarget, LANES};
 pub use ray::{Hit, Ray};
+pub use screen::{BinCounts, ScreenBins};
 pub use shapes::{Plane, Sphere, Triangle};

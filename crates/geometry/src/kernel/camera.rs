@@ -158,4 +158,11 @@ impl PinholeCamera {
     pub fn basis(&self) -> (Vec3, Vec3, Vec3) {
         (self.u, self.v, self.w)
     }
+
+    /// `h` and `aspect`: the image spans `h · aspect` to either side and `h` up and down on
+    /// the plane at distance 1 along `-w`, as [`ray_at`](Self::ray_at) scales them (for
+    /// screen binning).
+    pub(crate) fn half_extents(&self) -> (Real, Real) {
+        (self.h, self.aspect)
+    }
 }

@@ -334,6 +334,19 @@ enum Prim {
     Degenerate,
 }
 
+/// What screen binning (`screen.rs`) needs to know of a primitive besides its leaf slot.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum BoundedKind<'a> {
+    /// A triangle: its vertices are in its leaf slot.
+    Triangle,
+    /// A sphere: centre and radius are in its leaf slot.
+    Sphere,
+    /// An ellipsoid (an external primitive of the BVH).
+    Ellipsoid(&'a Ellipsoid),
+    /// A plane or a degenerate primitive: not in the BVH.
+    Unbounded,
+}
+
 /// What `make_hit` needs of the primitive hit.
 enum Surface<'a> {
     Sphere(Vec3, Real),
@@ -491,6 +504,16 @@ impl Geometry {
             }
         }
         self.finish(&r, best)
+    }
+
+    /// The kind of primitive `id` (see [`BoundedKind`]).
+    pub(super) fn bounded_kind(&self, id: PrimId) -> BoundedKind<'_> {
+        match self.prims.get(id as usize) {
+            Some(Prim::Triangle { .. }) => BoundedKind::Triangle,
+            Some(Prim::Sphere { .. }) => BoundedKind::Sphere,
+            Some(Prim::Ellipsoid(i)) => BoundedKind::Ellipsoid(&self.ellipsoids[*i as usize].0),
+            _ => BoundedKind::Unbounded,
+        }
     }
 
     /// Distance to the BVH's external primitive `id` (an ellipsoid), +inf on a miss: the

@@ -4,6 +4,7 @@ mod bvh_vs_brute;
 mod camera;
 mod normals;
 mod packets;
+mod screen;
 mod shadows;
 mod shapes;
 mod watertight;
