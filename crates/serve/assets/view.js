@@ -1,33 +1,23 @@
 // The image view: linear f32 RGB layers drawn with an exposure, the clip/NaN marking, and the
 // pinned pixels' n / ld / dr arrows with the lights' markers, all in image pixels.
-"use strict";
 
-const View = (() => {
-  const image = document.getElementById("image");
-  const clipLayer = document.getElementById("clip-layer");
-  const overlay = document.getElementById("overlay");
-  // The vectors' colours, in the 2D overlay and the 3D view alike (the legend shows them):
-  // those of `lumen debug` for n, flipped n, ld and dr; the 3D view's shadow rays.
-  const COLOURS = { n: "#00e5ff", flipped: "#ff3df5", ld: "#ffd400", dr: "#33e05a",
-    shadow: "#fff3b0", blocked: "#ff8a30", back: "#9a9aa0" };
-  const PIN_COLOURS = ["#6cb6ff", "#ff9f43", "#c792ea", "#7fdbca", "#f07178", "#ffcb6b", "#82aaff", "#c3e88d"];
+// The vectors' colours, in the 2D overlay and the 3D view alike (the legend shows them):
+// those of `lumen debug` for n, flipped n, ld and dr; the 3D view's shadow rays.
+export const COLOURS = { n: "#00e5ff", flipped: "#ff3df5", ld: "#ffd400", dr: "#33e05a",
+  shadow: "#fff3b0", blocked: "#ff8a30", back: "#9a9aa0" };
+const PIN_COLOURS = ["#6cb6ff", "#ff9f43", "#c792ea", "#7fdbca", "#f07178", "#ffcb6b", "#82aaff", "#c3e88d"];
+
+/** The colour of the `k`-th pin (its marker, its card, its vectors in 3D). */
+export function pinColour(k) { return PIN_COLOURS[k % PIN_COLOURS.length]; }
+
+/** The image view of the app mounted on `root`: its canvases are the ones inside it. */
+export function imageView(root) {
+  const image = root.querySelector("#image");
+  const clipLayer = root.querySelector("#clip-layer");
+  const overlay = root.querySelector("#overlay");
+  const badge = root.querySelector("#preview-badge");
 
   let layer = null; // { width, height, data: Float32Array, generation, preview }
-
-  /** Fetches a layer (`/api/layer?name=` or `/api/preview`) as { width, height, data, generation }. */
-  async function fetchLayer(url) {
-    const r = await fetch(url, { cache: "no-store" });
-    if (!r.ok) throw new Error(`${url}: ${r.status} ${await r.text()}`);
-    const width = Number(r.headers.get("X-Width"));
-    const height = Number(r.headers.get("X-Height"));
-    const buf = await r.arrayBuffer();
-    if (buf.byteLength !== width * height * 12) throw new Error(`${url}: ${buf.byteLength} bytes for ${width}x${height}`);
-    // The body is little-endian f32; a DataView keeps that true on any host.
-    const dv = new DataView(buf);
-    const data = new Float32Array(width * height * 3);
-    for (let i = 0; i < data.length; i++) data[i] = dv.getFloat32(i * 4, true);
-    return { width, height, data, generation: Number(r.headers.get("X-Generation")) };
-  }
 
   function resize(w, h) {
     for (const c of [image, clipLayer, overlay]) {
@@ -58,7 +48,7 @@ const View = (() => {
     image.getContext("2d").putImageData(out, 0, 0);
     clipLayer.getContext("2d").putImageData(clip, 0, 0);
     clipLayer.hidden = !showClip;
-    document.getElementById("preview-badge").hidden = !l.preview;
+    badge.hidden = !l.preview;
   }
 
   /** The image pixel under a mouse event, or null outside. */
@@ -142,12 +132,10 @@ const View = (() => {
     });
   }
 
-  function pinColour(k) { return PIN_COLOURS[k % PIN_COLOURS.length]; }
-
   /** The RGB bytes the canvas shows at (x, y) (what a screenshot would see). */
   function shownAt(x, y) {
     return Array.from(image.getContext("2d").getImageData(x, y, 1, 1).data.slice(0, 3));
   }
 
-  return { fetchLayer, draw, pixelAt, valueAt, drawOverlay, pinColour, shownAt, canvas: image, current: () => layer, COLOURS };
-})();
+  return { draw, pixelAt, valueAt, drawOverlay, pinColour, shownAt, canvas: image, current: () => layer, COLOURS };
+}

@@ -22,7 +22,10 @@ macro_rules! file {
 const FILES: &[(&str, &str, &[u8])] = &[
     file!("index.html", HTML),
     file!("app.css", CSS),
+    file!("page.js", JS),
+    file!("http.js", JS),
     file!("app.js", JS),
+    file!("markup.js", JS),
     file!("view.js", JS),
     file!("panel.js", JS),
     file!("3d/main.js", JS),
@@ -89,5 +92,54 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The served path a relative import `spec` of the module at `path` names.
+    fn resolve(path: &str, spec: &str) -> String {
+        let mut parts: Vec<&str> = path.split('/').collect();
+        parts.pop(); // the module's own file name
+        for part in spec.split('/') {
+            match part {
+                "." => {}
+                ".." => {
+                    parts.pop();
+                }
+                name => parts.push(name),
+            }
+        }
+        parts.join("/")
+    }
+
+    #[test]
+    fn every_relative_import_of_every_page_module_is_served() {
+        // The page is ES modules that import one another (`./`, `../`), and index.html loads
+        // its entry: each must be in the table, or the page stops at a 404.
+        let entry = std::str::from_utf8(get("/").unwrap().1).unwrap();
+        assert!(entry.contains(r#"<script type="module" src="page.js">"#));
+        let mut seen = 0;
+        for (path, _, bytes) in FILES
+            .iter()
+            .filter(|f| f.1 == JS && !f.0.starts_with("/vendor/"))
+        {
+            let text = std::str::from_utf8(bytes).unwrap();
+            for import in text.split(" from \"").skip(1) {
+                let spec = import.split('"').next().unwrap();
+                if !spec.starts_with('.') {
+                    assert!(
+                        spec.starts_with("three"),
+                        "{path} imports {spec}: not vendored"
+                    );
+                    continue;
+                }
+                let full = resolve(path, spec);
+                assert!(
+                    get(&full).is_some(),
+                    "{path} imports {full}, which is not served"
+                );
+                seen += 1;
+            }
+        }
+        assert_eq!(resolve("/3d/stage.js", "../view.js"), "/view.js");
+        assert!(seen >= 20, "only {seen} relative imports found");
     }
 }

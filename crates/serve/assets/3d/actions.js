@@ -44,7 +44,7 @@ export class Actions {
     const [x, y] = at.pixel;
     let probe;
     try {
-      probe = await this.stage.page.getJson(`api/probe?x=${x}&y=${y}`);
+      probe = await this.stage.page.probe(x, y);
     } catch (e) {
       return say(`probe of ${x}, ${y} failed: ${e.message ?? e}`);
     }

@@ -1,4 +1,4 @@
-// The scene's geometry in the 3D view: /api/scene.glb (the current scene with the page's
+// The scene's geometry in the 3D view: the transport's scene.glb (the current scene with the page's
 // edits, as `lumen convert -o scene.glb` writes it: one node per object in scene order, named
 // after it), shaded simply (Lambert in the material's diffuse colour under a head light), each
 // object pickable by its index; hover and occluder highlights.
@@ -21,9 +21,9 @@ export class SceneGeometry {
     this.occluders = new Set();
   }
 
-  /** Loads the glTF binary at `url`; the objects are then numbered in node order. */
-  async load(url) {
-    const gltf = await new GLTFLoader().loadAsync(url);
+  /** Loads a glTF binary (an ArrayBuffer); the objects are then numbered in node order. */
+  async load(glb) {
+    const gltf = await new Promise((resolve, reject) => new GLTFLoader().parse(glb, "", resolve, reject));
     for (const o of this.objects.filter(Boolean)) {
       o.mesh.geometry.dispose();
       o.mesh.material.dispose();

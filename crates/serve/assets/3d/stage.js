@@ -11,11 +11,12 @@ import { Vectors } from "./vectors.js";
 import { Pointer } from "./pointer.js";
 import { Actions } from "./actions.js";
 import * as cam from "./camera-model.js";
+import { COLOURS, pinColour } from "../view.js";
 
 const BACKGROUND = 0x141518;
 
 export class Stage {
-  /** `page`: the 2D page's API (window.lumenPage); `el`: the stage element holding the canvas. */
+  /** `page`: what the view uses of the app (see main.js); `el`: the stage element holding the canvas. */
   constructor(page, el) {
     this.page = page;
     this.el = el;
@@ -31,9 +32,9 @@ export class Stage {
     head.position.set(0.3, 0.6, 1);
     this.camera.add(head);
     this.scene.add(this.camera);
-    this.geometry = new SceneGeometry(page.colours.blocked);
+    this.geometry = new SceneGeometry(COLOURS.blocked);
     this.gizmos = new Gizmos();
-    this.vectors = new Vectors(page.colours, page.pinColour);
+    this.vectors = new Vectors(COLOURS, pinColour);
     this.scene.add(this.geometry.root, this.gizmos.root, this.vectors.root);
     this.actions = new Actions(this);
     this.pointer = new Pointer(this, this.actions); // before the controls: a grab switches them off first
@@ -46,7 +47,17 @@ export class Stage {
     this.fromCamera = false;
     this.framed = false;
     this.loading = null;
-    new ResizeObserver(() => this.resize()).observe(el);
+    this.sizes = new ResizeObserver(() => this.resize());
+    this.sizes.observe(el);
+  }
+
+  /** Frees the WebGL context and everything drawn; the stage is not used again. */
+  dispose() {
+    this.sizes.disconnect();
+    this.controls.dispose();
+    if (this.pending) cancelAnimationFrame(this.pending);
+    this.renderer.dispose();
+    this.renderer.forceContextLoss();
   }
 
   // ---- sizes and drawing ------------------------------------------------------------------
@@ -95,7 +106,7 @@ export class Stage {
   async loadGeometry() {
     const note = this.el.querySelector(".note");
     try {
-      await this.geometry.load("api/scene.glb");
+      await this.geometry.load(await this.page.sceneGlb());
       note.hidden = true;
     } catch (e) {
       note.hidden = false;

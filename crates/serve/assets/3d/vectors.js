@@ -1,7 +1,7 @@
 // The pinned pixels' vectors where they live in the scene, from each pin's /api/probe JSON:
 // the camera ray to P, n at P, per light ld (arriving) and dr (leaving), and the shadow ray
 // from P towards the light, ending where it meets its occluder (occluder_point). The colours
-// are the 2D overlay's (View.COLOURS); a light that is occluded or behind the surface has its
+// are the 2D overlay's (COLOURS of view.js); a light that is occluded or behind the surface has its
 // ld and dr dashed and faded, as there; the shadow ray tells the three cases apart.
 import * as THREE from "three";
 import { arrow, ball, clear, cross, FADED, segments } from "./lines.js";
