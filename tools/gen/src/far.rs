@@ -3,69 +3,60 @@
 
 use lumen_scene::format::{Camera, Light, Material, Materials, Object, Scene, Transform, Triple};
 
-/// A small random generator, so the scenes are the same on every run.
-struct Rng(u64);
+use crate::SplitMix;
 
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-
-    fn triple(&mut self, lo: f64, hi: f64) -> Triple {
-        (self.range(lo, hi), self.range(lo, hi), self.range(lo, hi))
-    }
+/// A triple of numbers in `[lo, hi)`.
+fn triple(rng: &mut SplitMix, lo: f64, hi: f64) -> Triple {
+    (
+        rng.range_f64(lo, hi),
+        rng.range_f64(lo, hi),
+        rng.range_f64(lo, hi),
+    )
 }
 
 /// A random scene of the foundation's kind: spheres, triangles, a plane, the shipped OBJ mesh
 /// (`meshes/blob.obj`, relative to the scene file, as in `scenes/`), two directional lights
 /// and a point light, around the origin, 160x120.
 pub fn random_scene(seed: u64) -> Scene {
-    let mut rng = Rng(seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1);
+    let mut rng = SplitMix(seed);
     let mut materials = Vec::new();
     for k in 0..4 {
         let m = Material {
-            ambient: rng.triple(0.0, 0.3),
-            diffuse: rng.triple(0.2, 0.9),
-            specular: rng.triple(0.0, 0.8),
-            k_spec: rng.range(0.05, 0.5),
+            ambient: triple(&mut rng, 0.0, 0.3),
+            diffuse: triple(&mut rng, 0.2, 0.9),
+            specular: triple(&mut rng, 0.0, 0.8),
+            k_spec: rng.range_f64(0.05, 0.5),
             k_trans: if k == 3 { 0.4 } else { 0.0 },
             ..Material::default()
         };
         materials.push((format!("m{k}"), m));
     }
-    let material = |rng: &mut Rng| format!("m{}", (rng.next() * 4.0) as usize % 4);
+    let material = |rng: &mut SplitMix| format!("m{}", rng.below(4));
     let mut objects = Vec::new();
     for _ in 0..6 {
         objects.push(Object::Sphere {
             name: None,
             center: (
-                rng.range(-2.0, 2.0),
-                rng.range(0.2, 1.5),
-                rng.range(-2.0, 1.0),
+                rng.range_f64(-2.0, 2.0),
+                rng.range_f64(0.2, 1.5),
+                rng.range_f64(-2.0, 1.0),
             ),
-            radius: rng.range(0.15, 0.6),
+            radius: rng.range_f64(0.15, 0.6),
             material: material(&mut rng),
             matrix: None,
         });
     }
     for _ in 0..3 {
         let a = (
-            rng.range(-2.0, 2.0),
-            rng.range(0.0, 2.0),
-            rng.range(-2.5, 0.5),
+            rng.range_f64(-2.0, 2.0),
+            rng.range_f64(0.0, 2.0),
+            rng.range_f64(-2.5, 0.5),
         );
-        let jitter = |rng: &mut Rng, p: Triple| {
+        let jitter = |rng: &mut SplitMix, p: Triple| {
             (
-                p.0 + rng.range(-0.8, 0.8),
-                p.1 + rng.range(-0.8, 0.8),
-                p.2 + rng.range(-0.8, 0.8),
+                p.0 + rng.range_f64(-0.8, 0.8),
+                p.1 + rng.range_f64(-0.8, 0.8),
+                p.2 + rng.range_f64(-0.8, 0.8),
             )
         };
         objects.push(Object::Triangle {
@@ -80,7 +71,7 @@ pub fn random_scene(seed: u64) -> Scene {
     objects.push(Object::Plane {
         name: None,
         point: (0.0, 0.0, 0.0),
-        normal: (rng.range(-0.1, 0.1), 1.0, rng.range(-0.1, 0.1)),
+        normal: (rng.range_f64(-0.1, 0.1), 1.0, rng.range_f64(-0.1, 0.1)),
         material: material(&mut rng),
         matrix: None,
     });
@@ -90,33 +81,33 @@ pub fn random_scene(seed: u64) -> Scene {
         data: None,
         material: material(&mut rng),
         transform: Transform {
-            translate: (rng.range(-1.0, 1.0), 0.8, rng.range(-2.0, -1.0)),
-            rotate: rng.triple(0.0, 90.0),
-            scale: rng.range(0.4, 0.8),
+            translate: (rng.range_f64(-1.0, 1.0), 0.8, rng.range_f64(-2.0, -1.0)),
+            rotate: triple(&mut rng, 0.0, 90.0),
+            scale: rng.range_f64(0.4, 0.8),
         },
         matrix: None,
     });
     let lights = vec![
         Light::Directional {
             name: None,
-            direction: (rng.range(-1.0, 1.0), -1.0, rng.range(-1.0, 0.0)),
+            direction: (rng.range_f64(-1.0, 1.0), -1.0, rng.range_f64(-1.0, 0.0)),
             color: (0.7, 0.7, 0.6),
         },
         Light::Directional {
             name: None,
-            direction: (rng.range(-1.0, 1.0), -0.6, rng.range(-1.0, 1.0)),
+            direction: (rng.range_f64(-1.0, 1.0), -0.6, rng.range_f64(-1.0, 1.0)),
             color: (0.3, 0.3, 0.4),
         },
         Light::Point {
             name: None,
-            position: (rng.range(-2.0, 2.0), 3.0, rng.range(-1.0, 2.0)),
+            position: (rng.range_f64(-2.0, 2.0), 3.0, rng.range_f64(-1.0, 2.0)),
             color: (0.8, 0.8, 0.8),
             attenuation: (1.0, 0.1, 0.02),
         },
     ];
     Scene {
         camera: Camera {
-            eye: (rng.range(-1.0, 1.0), rng.range(1.0, 2.5), 6.0),
+            eye: (rng.range_f64(-1.0, 1.0), rng.range_f64(1.0, 2.5), 6.0),
             look_at: (0.0, 0.6, -0.5),
             up: (0.0, 1.0, 0.0),
             fov_y: 45.0,

@@ -22,30 +22,8 @@ pub mod far;
 
 use lumen_scene::format::{Camera, Light, Material, Scene};
 
-/// A small deterministic random generator (splitmix64).
-#[derive(Clone, Debug)]
-pub struct SplitMix(pub u64);
-
-impl SplitMix {
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// A number in `[0, 1)` with 24 random bits (exact in f32).
-    pub fn next_f32(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
-    }
-
-    /// A number in `[lo, hi)`.
-    pub fn range(&mut self, lo: f32, hi: f32) -> f32 {
-        lo + (hi - lo) * self.next_f32()
-    }
-}
+/// The random generator of every generator here (splitmix64), shared with the tests.
+pub use lumen_testkit_base::SplitMix;
 
 /// Parameters of [`sphere_field`].
 #[derive(Clone, Debug, PartialEq)]

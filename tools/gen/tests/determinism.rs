@@ -2,13 +2,7 @@
 
 use std::path::Path;
 
-use lumen_tools::{light_grid, sphere_field, to_ron, LightGrid, SphereField, SplitMix};
-
-#[test]
-fn splitmix_is_the_reference_sequence() {
-    // splitmix64 from seed 0: the first output is 0xE220A8397B1DCDAF (Vigna's reference).
-    assert_eq!(SplitMix(0).next_u64(), 0xE220_A839_7B1D_CDAF);
-}
+use lumen_tools::{light_grid, sphere_field, to_ron, LightGrid, SphereField};
 
 #[test]
 fn sphere_fields_repeat_byte_for_byte_and_depend_on_the_seed() {
