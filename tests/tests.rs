@@ -1,20 +1,16 @@
-//! lumen's integration tests: one test binary, one module per area.
+//! lumen's end-to-end tests: the real `lumen` binary run as a user would, one test binary, one
+//! module per area. The libraries' own tests are in their crates' `tests/`.
 
 mod util;
 
 mod bad_inputs;
 mod cli;
 mod debug;
-mod ecs;
-mod far;
 mod gltf;
 mod gltf_cli;
-mod hard;
 mod precision;
 mod rayfile;
 mod reliability;
-mod sampling;
-mod scenes;
 mod script;
 mod serve;
 mod shard;
