@@ -7,6 +7,7 @@ import fs from "node:fs";
 import path from "node:path";
 import * as h from "./harness.mjs";
 import { view3d } from "./view3d.mjs";
+import { narrow } from "./narrow.mjs";
 
 const PIXEL = [200, 170]; // on the red ball (material "red"), lit by the sun and the spot
 const results = [];
@@ -161,6 +162,7 @@ async function main() {
 try { await main(); } catch (e) { results.push(["setup", e]); console.log(`FAIL setup\n${e.stack ?? e}`); }
 if (h.haveChromium()) {
   try { await view3d(test); } catch (e) { results.push(["3D setup", e]); console.log(`FAIL 3D setup\n${e.stack ?? e}`); }
+  try { await narrow(test); } catch (e) { results.push(["narrow setup", e]); console.log(`FAIL narrow setup\n${e.stack ?? e}`); }
 }
 const failed = results.filter(([, e]) => e).length;
 console.log(`${results.length - failed} passed, ${failed} failed`);

@@ -68,24 +68,21 @@ function status(l) {
 const LIGHT_FIELDS = ["ld", "dr", "d", "A", "SP", "R_D", "R_S", "R_T", "shadow_ray", "occluded", "occluder",
   "occluder_index", "occluder_point", "at_point"];
 
-/** The lights side by side: one column per light, one row per quantity. */
+/** The lights side by side: one small table per light, one row per quantity, wrapping to the
+ * next line when the panel is too narrow for all of them (a notebook's output is narrow). */
 function lightsTable(lights, done) {
-  const table = el("table", { class: "lights" });
-  const head = el("tr", {}, el("th", {}, ""));
+  const fields = LIGHT_FIELDS.filter((f) => lights.some((l) => f in l));
+  const box = el("div", { class: "lights" });
   lights.forEach((l, k) => {
     const p = (f) => `lights.${k}.${f}`;
-    head.append(el("th", { "data-light": String(l.index) }, "L", value(p("index"), l.index, done), " ",
+    const table = el("table", { class: "light" });
+    table.append(el("tr", {}, el("th", {}, ""), el("th", { "data-light": String(l.index) }, "L", value(p("index"), l.index, done), " ",
       el("b", {}, value(p("name"), l.name, done)), " ", el("span", { class: "dim" }, value(p("kind"), l.kind, done)),
-      el("br"), status(l)));
+      el("br"), status(l))));
+    for (const f of fields) table.append(el("tr", {}, el("th", {}, f), el("td", {}, f in l ? value(p(f), l[f], done) : "")));
+    box.append(table);
   });
-  table.append(head);
-  for (const f of LIGHT_FIELDS) {
-    if (!lights.some((l) => f in l)) continue;
-    const row = el("tr", {}, el("th", {}, f));
-    lights.forEach((l, k) => row.append(el("td", {}, f in l ? value(`lights.${k}.${f}`, l[f], done) : "")));
-    table.append(row);
-  }
-  return el("div", { class: "scroll" }, table);
+  return box;
 }
 
 function termsTable(probe, done) {
