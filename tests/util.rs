@@ -3,9 +3,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-pub use lumen_testkit::{
-    pixel_of, render, root, scene, tmp, with_view, world_from_text, world_of, SHIPPED_RON,
-};
+pub use lumen_testkit::{render, root, scene, set_precision, tmp, world_of, SHIPPED_RON};
 
 /// Runs the real `lumen` binary.
 pub fn lumen(args: &[&str]) -> Output {

@@ -1,11 +1,12 @@
 //! The `.ray` reader, tested from the format's description: every directive, nested groups
 //! with all three transforms, 2002 matrices, includes and cycles, every unsupported feature.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use glam::{DAffine3, DVec3};
 use lumen_rayfile::{load, parse, Options, RayScene};
 use lumen_scene::format::{Light, Object};
+use lumen_testkit_base::course_scenes;
 
 const HEAD: &str = "#version HMCCS155FALL2005
 #camera 0 0 0  0 0 -1  0 1 0  30
@@ -427,16 +428,6 @@ fn includes_are_relative_to_the_including_file_and_cycles_are_refused() {
     std::fs::remove_file(sub.join("more.ray")).unwrap();
     let e = load(&dir.path().join("main.ray"), Options::default()).unwrap_err();
     assert!(e.to_string().contains("ball.ray:3:1: cannot read"), "{e}");
-}
-
-fn course_scenes() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/course-scenes");
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!("skipped: {} is absent", dir.display());
-        None
-    }
 }
 
 #[test]

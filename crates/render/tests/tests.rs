@@ -5,9 +5,13 @@ mod util {
     pub use lumen_testkit::*;
 }
 
+mod debug;
 mod ecs;
 mod far;
 mod hard;
+mod precision;
+mod rayfile;
+mod rows;
 mod sampling;
 mod scenes;
 mod sync;

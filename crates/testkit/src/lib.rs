@@ -13,7 +13,10 @@ use std::path::Path;
 
 use bevy_ecs::world::World;
 use glam::Vec3;
-use lumen_render::{Frame, RenderCamera, RenderGeometry, RenderLights, RenderMaterials, SceneView};
+use lumen_render::{
+    Frame, Precision, RenderCamera, RenderGeometry, RenderLights, RenderMaterials, RenderOptions,
+    RenderSettings, SceneView,
+};
 
 pub use lumen_testkit_base::*;
 
@@ -37,6 +40,16 @@ pub fn world_from_text(text: &str) -> World {
 pub fn render(world: &mut World) -> Frame {
     lumen_render::run(world);
     world.resource::<Frame>().clone()
+}
+
+/// Makes the next render of `world` run in `precision` (the other options at their defaults).
+pub fn set_precision(world: &mut World, precision: Precision) {
+    world.insert_resource(RenderSettings {
+        options: RenderOptions {
+            precision,
+            ..Default::default()
+        },
+    });
 }
 
 /// Calls `f` with the render data of a world the schedule has run on.
