@@ -10,7 +10,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
-use crate::util::{lumen, render_cli, root, tmp};
+use crate::util::{fuzz_corpus, lumen, render_cli, root, tmp};
 
 /// Text that must never reach the user: panics and `Debug` dumps of Rust values.
 const FORBIDDEN: &[&str] = &[
@@ -320,22 +320,6 @@ fn image_sizes_over_the_limit_on_the_command_line_are_refused_clearly() {
         assert!(!err.contains("panicked"), "{err}");
         assert!(!out.exists());
     }
-}
-
-/// The files of a fuzz corpus (`fuzz/corpus/NAME`), sorted.
-fn fuzz_corpus(name: &str) -> Vec<(PathBuf, Vec<u8>)> {
-    let dir = root().join("fuzz").join("corpus").join(name);
-    let mut files: Vec<(PathBuf, Vec<u8>)> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
-        .map(|e| {
-            let path = e.unwrap().path();
-            let bytes = std::fs::read(&path).unwrap();
-            (path, bytes)
-        })
-        .collect();
-    files.sort();
-    assert!(!files.is_empty(), "{} is empty", dir.display());
-    files
 }
 
 /// Checks a fuzzed scene as the fuzz targets do: meshes only from inside `tests/bad/`.

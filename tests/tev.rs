@@ -9,7 +9,7 @@ use std::sync::mpsc;
 use std::thread;
 use std::time::Duration;
 
-use crate::util::{render_cli, scene};
+use crate::util::{capture, render_cli, scene};
 
 /// The image tev would hold after these packets: size and channels by name.
 #[derive(Default)]
@@ -178,14 +178,6 @@ fn read_exr(path: &Path) -> image::Rgb32FImage {
 
 #[test]
 fn render_sends_the_image_and_aovs_to_a_display_server() {
-    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
-    let addr = listener.local_addr().unwrap().to_string();
-    let reader = thread::spawn(move || {
-        let (mut s, _) = listener.accept().unwrap();
-        let mut bytes = Vec::new();
-        s.read_to_end(&mut bytes).unwrap();
-        bytes
-    });
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("out.exr");
     // 300x170: not a multiple of the 128-pixel tiles in either direction.
@@ -198,17 +190,20 @@ fn render_sends_the_image_and_aovs_to_a_display_server() {
         "--aov",
         "diffuse,normal",
     ];
-    let run = render_cli(
-        &scene("showcase.ron"),
-        &out,
-        &[&args[..], &["--display-server", &addr]].concat(),
-    );
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    let img = decode(&reader.join().unwrap());
+    let bytes = capture(|addr| {
+        let addr = addr.to_string();
+        let run = render_cli(
+            &scene("showcase.ron"),
+            &out,
+            &[&args[..], &["--display-server", &addr]].concat(),
+        );
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    });
+    let img = decode(&bytes);
     assert_eq!(img.name, "lumen: showcase.ron");
     assert_eq!((img.width, img.height), (300, 170));
     let want = [

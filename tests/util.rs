@@ -3,7 +3,9 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-pub use lumen_testkit::{render, root, scene, set_precision, tmp, world_of, SHIPPED_RON};
+pub use lumen_testkit::{
+    capture, fuzz_corpus, render, root, scene, set_precision, tmp, world_of, SHIPPED_RON,
+};
 
 /// Runs the real `lumen` binary.
 pub fn lumen(args: &[&str]) -> Output {

@@ -24,20 +24,7 @@ use obvhs::BvhBuildParams;
 /// Leaf size limit given to both builders (lumen's default quality passes fast_build's 8).
 const MAX_LEAF: u32 = 8;
 
-/// splitmix64: a deterministic PRNG without dependencies.
-struct SplitMix(u64);
-
-impl SplitMix {
-    /// Uniform in [0, 1).
-    fn f32(&mut self) -> f32 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        (z >> 40) as f32 / (1u64 << 24) as f32
-    }
-}
+use lumen_testkit_base::SplitMix;
 
 /// Triangle boxes of a cube sphere with `n × n` cells per face, displaced radially by six
 /// seeded sine waves of relative amplitude 0.15.
@@ -45,9 +32,9 @@ fn blob_boxes(n: u32, seed: u64) -> Vec<Aabb> {
     let mut rng = SplitMix(seed);
     let waves: Vec<(Vec3, f32)> = (0..6)
         .map(|_| {
-            let dir = Vec3::new(rng.f32(), rng.f32(), rng.f32()) * 2.0 - 1.0;
-            let k = dir.normalize_or(Vec3::X) * (2.0 + 3.0 * rng.f32());
-            (k, std::f32::consts::TAU * rng.f32())
+            let dir = Vec3::new(rng.next_f32(), rng.next_f32(), rng.next_f32()) * 2.0 - 1.0;
+            let k = dir.normalize_or(Vec3::X) * (2.0 + 3.0 * rng.next_f32());
+            (k, std::f32::consts::TAU * rng.next_f32())
         })
         .collect();
     let displace = |p: Vec3| {

@@ -13,39 +13,16 @@ use std::time::Instant;
 use glam::{Affine3A, Vec3};
 use lumen_geometry::{Geometry, GeometryBuilder, Ray, TriangleMesh};
 
-/// xorshift64*: a deterministic PRNG without dependencies.
-struct Rng(u64);
-
-impl Rng {
-    fn f32(&mut self) -> f32 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        (self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40) as f32 / (1u64 << 24) as f32
-    }
-
-    fn vec(&mut self) -> Vec3 {
-        Vec3::new(self.f32(), self.f32(), self.f32())
-    }
-
-    fn unit(&mut self) -> Vec3 {
-        loop {
-            let v = self.vec() * 2.0 - 1.0;
-            if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
-                return v.normalize();
-            }
-        }
-    }
-}
+use lumen_testkit_base::SplitMix as Rng;
 
 fn soup(n: usize, rng: &mut Rng) -> TriangleMesh {
     // Side ~ 2 / cbrt(n): about as many triangles cross a ray at every n.
     let size = 2.0 / (n as f32).cbrt();
     let mut positions = Vec::with_capacity(3 * n);
     for _ in 0..n {
-        let c = rng.vec();
+        let c = rng.vec3_in(Vec3::ZERO, Vec3::ONE);
         for _ in 0..3 {
-            positions.push(c + (rng.vec() - 0.5) * size);
+            positions.push(c + (rng.vec3_in(Vec3::ZERO, Vec3::ONE) - 0.5) * size);
         }
     }
     let indices = (0..n as u32)
@@ -65,7 +42,7 @@ fn terrain(n: usize, rng: &mut Rng) -> TriangleMesh {
     for j in 0..=k {
         for i in 0..=k {
             let (x, z) = (i as f32 / k as f32, j as f32 / k as f32);
-            let y = 0.1 * (10.0 * x).sin() * (13.0 * z).cos() + 0.002 * rng.f32();
+            let y = 0.1 * (10.0 * x).sin() * (13.0 * z).cos() + 0.002 * rng.next_f32();
             positions.push(Vec3::new(x, y, z));
         }
     }
@@ -89,12 +66,13 @@ fn rays(count: usize, rng: &mut Rng, downwards: bool) -> Vec<Ray> {
         .map(|_| {
             if downwards {
                 // From above the terrain, looking down at random angles.
-                let o = rng.vec() * Vec3::new(1.0, 0.2, 1.0) + Vec3::new(0.0, 0.3, 0.0);
-                let mut d = rng.unit();
+                let o = rng.vec3_in(Vec3::ZERO, Vec3::ONE) * Vec3::new(1.0, 0.2, 1.0)
+                    + Vec3::new(0.0, 0.3, 0.0);
+                let mut d = rng.unit_vec3();
                 d.y = -d.y.abs();
                 Ray::new(o, d)
             } else {
-                Ray::new(rng.vec(), rng.unit())
+                Ray::new(rng.vec3_in(Vec3::ZERO, Vec3::ONE), rng.unit_vec3())
             }
         })
         .collect()

@@ -3,27 +3,7 @@
 //! normals, views, materials and lights, with the edge cases placed on purpose (a point light
 //! at a lane's point, lanes on the spot's cutoff, back faces, zero exponents, inactive lanes).
 
-/// A small deterministic generator (xorshift64*), so failures reproduce.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-
-    /// Uniform in `[lo, hi)`.
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// One of `n` choices.
-    fn pick(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-}
+use lumen_testkit_base::SplitMix as Rng;
 
 macro_rules! lanes_agree {
     ($name:ident, $m:path, $narrow:expr) => {
@@ -34,9 +14,9 @@ macro_rules! lanes_agree {
             let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
             let vec3 = |rng: &mut Rng, r: f64| {
                 Vec3::new(
-                    rng.range(-r, r) as Real,
-                    rng.range(-r, r) as Real,
-                    rng.range(-r, r) as Real,
+                    rng.range_f64(-r, r) as Real,
+                    rng.range_f64(-r, r) as Real,
+                    rng.range_f64(-r, r) as Real,
                 )
             };
             let materials = [
@@ -80,24 +60,24 @@ macro_rules! lanes_agree {
                         axis,
                         Vec3::new(0.7, 0.8, 1.0),
                         Attenuation::new(1.0, 0.0, 0.02),
-                        rng.range(5.0, 80.0) as Real,
-                        [0.0, 0.03125, 0.5][rng.pick(3) as usize] as Real,
+                        rng.range_f64(5.0, 80.0) as Real,
+                        [0.0, 0.03125, 0.5][rng.below(3) as usize] as Real,
                     )),
                 ];
                 let mut s = Surfaces::default();
                 let mut lanes = Vec::new();
                 for k in 0..LANES {
-                    let m = &materials[rng.pick(3) as usize];
+                    let m = &materials[rng.below(3) as usize];
                     let v = vec3(&mut rng, 1.0).normalize();
                     let n = face_forward(vec3(&mut rng, 1.0).normalize(), v);
-                    let p = match rng.pick(8) {
+                    let p = match rng.below(8) {
                         // The point light sits at this point.
                         0 => position,
                         // On the spot's axis, or on its cutoff cone (as nearly as rounding allows).
-                        1 => position + axis.normalize() * rng.range(0.5, 3.0) as Real,
+                        1 => position + axis.normalize() * rng.range_f64(0.5, 3.0) as Real,
                         _ => vec3(&mut rng, 4.0),
                     };
-                    if rng.pick(10) == 0 {
+                    if rng.below(10) == 0 {
                         lanes.push(None);
                         continue;
                     }
@@ -132,7 +112,7 @@ macro_rules! lanes_agree {
                         assert_eq!(out.contributes(k), !want.is_zero());
                         checked[1 + (!want.is_zero()) as usize] += 1;
                         // Occlusion is the caller's: half the lanes are taken as occluded.
-                        if out.contributes(k) && rng.pick(2) == 0 {
+                        if out.contributes(k) && rng.below(2) == 0 {
                             reaches[k] = true;
                             reached[k].push(want);
                         }

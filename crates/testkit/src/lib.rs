@@ -9,6 +9,8 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod reference;
+
 use std::path::Path;
 
 use bevy_ecs::world::World;

@@ -5,30 +5,14 @@
 //! it in a venv. Without it the test says so and passes, except under `CI=true`, where a
 //! missing reference is a failure.
 
-use std::io::Read;
-use std::net::TcpListener;
 use std::path::Path;
 use std::process::Command;
-use std::thread;
 
+use lumen_testkit_base::capture;
 use lumen_tev::{Client, Rect};
 
 fn value(x: u32, y: u32, c: u32) -> f32 {
     ((x * 7 + y * 13 + c * 5) % 17) as f32 / 4.0 - 1.0
-}
-
-/// Accepts one connection on a fresh port, runs `send(port)`, returns all bytes received.
-fn capture(send: impl FnOnce(u16)) -> Vec<u8> {
-    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
-    let port = listener.local_addr().unwrap().port();
-    let reader = thread::spawn(move || {
-        let (mut stream, _) = listener.accept().unwrap();
-        let mut bytes = Vec::new();
-        stream.read_to_end(&mut bytes).unwrap();
-        bytes
-    });
-    send(port);
-    reader.join().unwrap()
 }
 
 fn python() -> Option<String> {
@@ -50,10 +34,10 @@ fn python() -> Option<String> {
 fn bytes_equal_tevclient() {
     let Some(python) = python() else { return };
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/tevclient_reference.py");
-    let theirs = capture(|port| {
+    let theirs = capture(|addr| {
         let out = Command::new(&python)
             .arg(&script)
-            .arg(port.to_string())
+            .arg(addr.port().to_string())
             .output()
             .unwrap();
         assert!(
@@ -73,8 +57,8 @@ fn bytes_equal_tevclient() {
     let single: Vec<f32> = (0..5)
         .flat_map(|y| (0..3).map(move |x| value(x, y, 9)))
         .collect();
-    let ours = capture(|port| {
-        let mut tev = Client::connect(&format!("127.0.0.1:{port}")).unwrap();
+    let ours = capture(|addr| {
+        let mut tev = Client::connect(&addr.to_string()).unwrap();
         let name = "lumen: test";
         tev.create_image(name, w, h, &["R", "G", "B", "depth.Y"], true)
             .unwrap();

@@ -1,5 +1,5 @@
 //! Scenes for the far-from-origin checks: a random scene of the foundation's kind around the
-//! origin, and the same scene moved as a whole (`tests/far.rs`, `lumen-far`).
+//! origin, and the same scene moved as a whole (lumen-render's `tests/far.rs`, `lumen-far`).
 
 use lumen_scene::format::{Camera, Light, Material, Materials, Object, Scene, Transform, Triple};
 

@@ -16,14 +16,10 @@ fn every_word(alphabet: &[u8], max_len: u32, mut f: impl FnMut(&[u8])) {
     }
 }
 
-/// A xorshift64 generator: reproducible words and lines, not good randomness.
-fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
-    move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        state
-    }
+/// The tests' generator as a closure: reproducible words and lines.
+fn random_words(seed: u64) -> impl FnMut() -> u64 {
+    let mut rng = lumen_testkit_base::SplitMix(seed);
+    move || rng.next_u64()
 }
 
 /// What a parse has made so far.
@@ -45,7 +41,7 @@ fn plain_lines_match_the_full_rules() {
         b"v", b"vn", b"f", b"vt", b"l", b" ", b" ", b"  ", b"\t", b"\r", b"\x0c", b"\x0b", b"1",
         b"2", b"12", b"0.5", b"-1.25", b"+3", b"1e3", b"/", b"//", b"x",
     ];
-    let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
+    let mut next = random_words(0x9e37_79b9_7f4a_7c15);
     let before = Counts {
         positions: 5,
         normals: 2,
@@ -217,7 +213,7 @@ fn short_decimal_matches_std_parse() {
     every_word(alphabet, 4, |word| answered += check(word) as u32);
     let mut word = Vec::new();
     assert!(answered > 10_000, "{answered}");
-    let mut next = xorshift(0x2545_f491_4f6c_dd1d);
+    let mut next = random_words(0x2545_f491_4f6c_dd1d);
     let mut fast = 0;
     for _ in 0..200_000 {
         let r = next();

@@ -2,7 +2,7 @@
 //! (`lumen_tools::far`) are moved as a whole by 10^k (k = 0..=7, a different sign per axis) and
 //! rendered by the `lumen` binaries given, in f32 and in f64; each image is compared with the
 //! same binary's image of the unmoved scene on the pixels whose outcome does not change under
-//! a 0.01-pixel jitter (as `tests/far.rs` does), at 2e-3 abs + 2e-3 rel.
+//! a 0.01-pixel jitter (as lumen-render's `tests/far.rs` does), at 2e-3 abs + 2e-3 rel.
 //!
 //! ```text
 //! cargo run --release -p lumen-accuracy --bin lumen-far -- \
