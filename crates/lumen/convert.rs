@@ -19,10 +19,10 @@ pub struct ConvertArgs {
     #[arg(long, default_value_t = 0)]
     frame: i64,
     /// Image width in pixels, overriding the scene's camera.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=crate::MAX_SIDE as i64))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=lumen_render::request::MAX_SIDE as i64))]
     width: Option<u32>,
     /// Image height in pixels, overriding the scene's camera.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=crate::MAX_SIDE as i64))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=lumen_render::request::MAX_SIDE as i64))]
     height: Option<u32>,
     #[command(flatten)]
     input: InputArgs,

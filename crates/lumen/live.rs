@@ -31,7 +31,7 @@ pub struct ServeArgs {
     #[arg(long)]
     open: bool,
     /// Worker threads of the render (default: all cores).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=lumen_render::request::MAX_THREADS as i64))]
     threads: Option<u32>,
     /// Show a coarse image (one ray per 4x4 pixels) before each full one when the previous
     /// full render took at least this many milliseconds; 0: always.

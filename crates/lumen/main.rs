@@ -21,14 +21,12 @@ mod signals;
 use bevy_ecs::world::World;
 use clap::{Parser, Subcommand};
 use lumen_render::output::{self, OutputFormat};
+use lumen_render::request::{RenderRequest, RequestError, MAX_SIDE, MAX_SPP, MAX_THREADS};
 use lumen_render::sampling::Sampling;
 use lumen_render::Precision;
 use lumen_render::{Frame, Progress, RenderSettings};
 use lumen_scene::{Camera, SceneDesc};
 use progress::ProgressBar;
-
-/// Largest image side lumen renders, as the scene format allows.
-const MAX_SIDE: u32 = 16384;
 
 #[derive(Parser)]
 #[command(
@@ -74,7 +72,7 @@ struct RenderArgs {
     #[arg(short, long)]
     output: PathBuf,
     /// Worker threads (default: all cores). The image is the same for every count.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=1024))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_THREADS as i64))]
     threads: Option<u32>,
     /// Image width in pixels, overriding the scene's camera.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
@@ -92,7 +90,7 @@ struct RenderArgs {
     aov: Vec<lumen_render::aov::Aov>,
     /// Camera rays per pixel, through the centres of a grid of cells (box filter). With
     /// --adaptive, the count used where the image needs it. Default 1: the pixel centre.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SPP as i64))]
     spp: Option<u32>,
     /// Adaptive antialiasing: one ray per pixel, then --spp rays (default 16) wherever a
     /// pixel differs from a neighbour by more than this (in any channel, linear units).
@@ -129,7 +127,7 @@ struct DebugArgs {
     #[arg(short, long)]
     output: PathBuf,
     /// Spacing of the grid of sample pixels.
-    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(4..=MAX_SIDE as i64))]
+    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(lumen_render::overlay::MIN_SPACING as i64..=MAX_SIDE as i64))]
     spacing: u32,
     /// Sample these pixels instead of a grid: `X,Y` (repeat the flag for more).
     #[arg(long = "pixel", value_parser = inspect::parse_pixel)]
@@ -240,14 +238,10 @@ enum PrecisionArg {
 fn render(args: &RenderArgs) -> Result<(), CliError> {
     // Refuse a bad output path before spending time on the render.
     OutputFormat::from_path(&args.output)?;
-    if !args.aov.is_empty() && args.precision == PrecisionArg::F64 {
-        return Err(CliError::Render(
-            "--aov images are computed in f32 only: drop --precision f64, or render the AOVs separately".into(),
-        ));
-    }
+    let options = render_options(args)?;
     signals::clean_up_on_interrupt(&args.output);
     if args.watch {
-        return live::render_watch(args, render_options(args));
+        return live::render_watch(args, options);
     }
     if let Some(range) = args.frames {
         return frames::render_frames(args, range);
@@ -264,7 +258,7 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
         .map(display::Display::connect)
         .transpose()?;
     let mut world = world_for(&desc, args.width, args.height, args.threads);
-    apply_options(&mut world, args);
+    apply_options(&mut world, args)?;
     let frame = render_world(&mut world, &args.scene, !args.quiet)?;
     output::write(&frame, &args.output)?;
     let mut written = vec![args.output.clone()];
@@ -358,39 +352,41 @@ fn probe(args: &ProbeArgs) -> Result<(), CliError> {
 }
 
 fn parse_threshold(s: &str) -> Result<f32, String> {
-    match s.parse::<f32>() {
-        Ok(t) if t.is_finite() && t >= 0.0 => Ok(t),
-        Ok(t) => Err(format!("{t} is not a threshold: use a finite number >= 0")),
-        Err(e) => Err(format!("{s:?}: {e}")),
-    }
+    let t = s.parse::<f32>().map_err(|e| format!("{s:?}: {e}"))?;
+    lumen_render::request::threshold_f32(t).map_err(|e| e.to_string())
 }
 
 /// Sets the antialiasing and precision the command line asks for (one image or each frame).
-fn apply_options(world: &mut World, args: &RenderArgs) {
-    let options = render_options(args);
+fn apply_options(world: &mut World, args: &RenderArgs) -> Result<(), CliError> {
+    let options = render_options(args)?;
     let mut settings = world.resource_mut::<RenderSettings>();
     settings.options.sampling = options.sampling;
     settings.options.precision = options.precision;
+    Ok(())
 }
 
-/// The render options the command line asks for.
-fn render_options(args: &RenderArgs) -> lumen_render::RenderOptions {
-    let sampling = match (args.adaptive, args.spp) {
-        (Some(threshold), spp) => Sampling::Adaptive {
-            max_spp: spp.unwrap_or(16),
-            threshold,
-        },
-        (None, Some(n)) if n > 1 => Sampling::Stratified(n),
-        (None, _) => Sampling::Center,
-    };
+/// The render options the command line asks for, checked as every front end's are.
+fn render_options(args: &RenderArgs) -> Result<lumen_render::RenderOptions, CliError> {
     let precision = match args.precision {
         PrecisionArg::F32 => Precision::F32,
         PrecisionArg::F64 => Precision::F64,
     };
-    lumen_render::RenderOptions {
-        threads: args.threads.map(|n| n as usize),
-        sampling,
-        precision,
+    let request = RenderRequest {
+        spp: args.spp.map(i64::from),
+        adaptive: args.adaptive.map(f64::from),
+        precision: Some(precision),
+        width: args.width.map(i64::from),
+        height: args.height.map(i64::from),
+        threads: args.threads.map(i64::from),
+        aovs: args.aov.clone(),
+        per_light: args.aov_per_light,
+    };
+    match request.check() {
+        Ok(plan) => Ok(plan.options),
+        Err(RequestError::AovsInF64) => Err(CliError::Render(
+            "--aov images are computed in f32 only: drop --precision f64, or render the AOVs separately".into(),
+        )),
+        Err(e) => Err(CliError::Render(e.to_string())),
     }
 }
 

@@ -224,7 +224,7 @@ pub fn render_part(args: &RenderArgs, (k, n): (u32, u32)) -> Result<(), CliError
     }
     let (desc, scene) = load_both(&args.scene, &args.input.quiet(args.quiet))?;
     let mut world = crate::world_for(&desc, args.width, args.height, args.threads);
-    crate::apply_options(&mut world, args);
+    crate::apply_options(&mut world, args)?;
     let camera = *world.resource::<lumen_scene::Camera>();
     let meta = ShardMeta {
         scene: lumen_scene::content_hash(&scene, &args.scene).map_err(ShardError::from)?,

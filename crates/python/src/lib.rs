@@ -9,7 +9,8 @@
 //! is particular to Python lives here:
 //!
 //! - [`pool`]: every parallel call runs on a pool this process made (fork safety);
-//! - [`options`]: keyword arguments checked as the command line checks its flags;
+//! - keyword arguments are checked by `lumen_render::RenderRequest`, as the command line's
+//!   flags are;
 //! - [`image`]: the frame's buffer handed to numpy without a copy;
 //! - [`paths`]: mesh paths that do not depend on the working directory;
 //! - `py` (feature `python`): the pyo3 module `lumen_rt._lumen` itself.
@@ -20,7 +21,6 @@
 #![warn(missing_docs)]
 
 pub mod image;
-pub mod options;
 pub mod paths;
 pub mod pool;
 

@@ -22,6 +22,7 @@ pub mod overlay;
 mod pass;
 pub mod preview;
 pub mod probe;
+pub mod request;
 pub mod sampling;
 pub mod shard;
 // Hidden: its items are re-exported at the crate root, which is the stable path; the module
@@ -34,6 +35,7 @@ pub use frame::{Frame, RowFrame};
 pub use materials::{RenderLights, RenderMaterials};
 pub use pass::{run_pass, run_pass_rows, set_packet_tiles, Precision, RenderOptions, RenderStats};
 pub use probe::{probe, LightProbe, Occluder, Probe};
+pub use request::{RenderPlan, RenderRequest, RequestError};
 pub use single::{
     render_frame, render_pass, render_rows, shade_pixel, trace, trace_observed, LightEval,
     PixelTrace, RenderCamera, RenderGeometry, SceneView,

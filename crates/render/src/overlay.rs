@@ -15,10 +15,14 @@ use crate::frame::Frame;
 use crate::SceneView;
 use crate::{trace_observed, RenderStats};
 
+/// The smallest grid spacing of sample pixels: arrows closer than this overlap.
+pub const MIN_SPACING: u32 = 4;
+
 /// What the debug view draws.
 #[derive(Clone, Debug, PartialEq)]
 pub struct OverlayOptions {
-    /// Spacing of the grid of sample pixels, in pixels (used when `pixels` is empty).
+    /// Spacing of the grid of sample pixels, in pixels (used when `pixels` is empty; at
+    /// least [`MIN_SPACING`]).
     pub spacing: u32,
     /// Sample pixels given by the user; when non-empty, the grid is not used.
     pub pixels: Vec<(u32, u32)>,
@@ -56,7 +60,7 @@ impl OverlayOptions {
                 .filter(|&(i, j)| i < width && j < height)
                 .collect();
         }
-        let s = self.spacing.max(4);
+        let s = self.spacing.max(MIN_SPACING);
         let (ox, oy) = ((width % s) / 2 + s / 2, (height % s) / 2 + s / 2);
         let mut out = Vec::new();
         let mut j = oy;

@@ -6,7 +6,8 @@ use std::sync::Mutex;
 
 use lumen_render::aov::{render_aovs, Aov};
 use lumen_render::output::{self, OutputFormat};
-use lumen_render::{Frame, RenderOptions};
+use lumen_render::request::{RenderPlan, RenderRequest};
+use lumen_render::{Frame, Precision, RenderOptions};
 use lumen_session::edit::Edit;
 use lumen_session::{RenderFailure, Rendered};
 use numpy::ndarray::Array3;
@@ -16,7 +17,6 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 
 use crate::image::flatten;
-use crate::options::{Checked, Request};
 use crate::py::edits::{self, PyLightRef};
 use crate::py::errors;
 use crate::py::run::{interruptible, lock};
@@ -88,6 +88,32 @@ impl Session {
     }
 }
 
+/// A checked request, its threads taken out of the options: the pass runs on the pool of
+/// the call (`crate::pool`), which has that many threads.
+struct Checked {
+    /// Sampling and precision (`threads` is `None`).
+    options: RenderOptions,
+    /// The pool's thread count (`None`: all cores).
+    threads: Option<usize>,
+    /// Width and height overrides.
+    size: (Option<u32>, Option<u32>),
+}
+
+/// Checks `request` as every front end's are.
+fn check(request: &RenderRequest) -> PyResult<Checked> {
+    let RenderPlan {
+        mut options, size, ..
+    } = request
+        .check()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let threads = options.threads.take();
+    Ok(Checked {
+        options,
+        threads,
+        size,
+    })
+}
+
 /// Renders `state` with `checked`'s options and size, interruptibly.
 fn render_state(py: Python<'_>, state: &mut State, checked: &Checked) -> PyResult<Rendered> {
     let size = state.size_for(checked.size);
@@ -139,14 +165,12 @@ fn to_numpy<'py>(py: Python<'py>, frame: Frame) -> PyResult<Bound<'py, PyArray3<
 
 /// The size arguments of a call that only sizes the image.
 fn sized(width: Option<i64>, height: Option<i64>, threads: Option<i64>) -> PyResult<Checked> {
-    Request {
+    check(&RenderRequest {
         width,
         height,
         threads,
-        ..Request::default()
-    }
-    .check()
-    .map_err(|e| PyValueError::new_err(e.to_string()))
+        ..RenderRequest::default()
+    })
 }
 
 #[pymethods]
@@ -165,16 +189,21 @@ impl Session {
         height: Option<i64>,
         threads: Option<i64>,
     ) -> PyResult<Bound<'py, PyArray3<f32>>> {
-        let checked = Request {
+        let precision = precision
+            .as_deref()
+            .map(str::parse::<Precision>)
+            .transpose();
+        let checked = check(&RenderRequest {
             spp,
             adaptive,
-            precision,
+            precision: precision.clone().unwrap_or_default(),
             width,
             height,
             threads,
-        }
-        .check()
-        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+            ..RenderRequest::default()
+        })?;
+        // The precision is refused after the other arguments, as it always was.
+        precision.map_err(|e| PyValueError::new_err(format!("precision: {e}")))?;
         let mut guard = lock(py, &self.state);
         let rendered = render_state(py, &mut guard, &checked)?;
         drop(guard);
