@@ -5,8 +5,8 @@
 //! channels and each AOV `NAME.R`, `NAME.G`, `NAME.B` (tev lists channel groups by the part
 //! before the last dot). A re-render of the same size and layers only updates the pixels.
 
-use lumen_render::aov::{Aov, AovSet};
-use lumen_render::Frame;
+use lumen_render::aov::AovSet;
+use lumen_render::{Frame, LayerName};
 use lumen_tev::{Client, Rect, TevError};
 
 /// The channel names of a layer: `R`, `G`, `B` for the beauty image, `NAME.R`, ... otherwise.
@@ -91,16 +91,8 @@ pub fn image_name(scene: &std::path::Path) -> String {
 /// Every layer of `set` by the page's names: each AOV's values, then each light's terms as
 /// `TERM.LN`; what `serve --display-server` sends beside the beauty image.
 pub fn all_layers(set: &AovSet) -> Vec<(String, Frame)> {
-    let mut layers: Vec<(String, Frame)> = Aov::ALL
-        .iter()
-        .map(|&aov| (aov.name().to_string(), set.values(aov)))
-        .collect();
-    for light in 0..set.light_count {
-        for aov in Aov::ALL.into_iter().filter(|a| a.is_light_term()) {
-            if let Some(f) = set.light_values(aov, light) {
-                layers.push((format!("{}.L{light}", aov.name()), f));
-            }
-        }
-    }
-    layers
+    LayerName::all(set.light_count)
+        .into_iter()
+        .filter_map(|name| Some((name.to_string(), set.layer(name)?)))
+        .collect()
 }

@@ -9,7 +9,7 @@ use lumen_render::aov::{render_aovs, Aov};
 use lumen_render::output::{self, OutputFormat};
 use lumen_render::overlay::{draw_overlay, OverlayOptions};
 use lumen_render::probe::json::{light_name, object_name};
-use lumen_render::{Frame, Probe, RenderLights, RenderOptions, SceneView};
+use lumen_render::{Frame, LayerName, Probe, RenderLights, RenderOptions, SceneView};
 use lumen_shading::Light;
 
 use crate::CliError;
@@ -99,18 +99,10 @@ pub fn aov_images(
 ) -> Result<Vec<(String, Frame, Frame)>, CliError> {
     let view = view(world)?;
     let set = render_aovs(&view, options, per_light);
-    let mut images = Vec::new();
-    for &aov in aovs {
-        images.push((aov.name().to_string(), set.values(aov), set.preview(aov)));
-        if per_light && aov.is_light_term() {
-            for light in 0..set.light_count {
-                if let Some(f) = set.light_values(aov, light) {
-                    images.push((format!("{}.L{light}", aov.name()), f.clone(), f));
-                }
-            }
-        }
-    }
-    Ok(images)
+    Ok(LayerName::requested(aovs, per_light, set.light_count)
+        .into_iter()
+        .filter_map(|name| Some((name.to_string(), set.layer(name)?, set.layer_preview(name)?)))
+        .collect())
 }
 
 /// Writes AOV images next to `out`: `OUT.NAME.exr` (values) and `OUT.NAME.png` (picture).

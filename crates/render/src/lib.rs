@@ -16,6 +16,7 @@
 pub mod aov;
 pub mod double;
 mod frame;
+pub mod layer;
 mod materials;
 pub mod output;
 pub mod overlay;
@@ -32,6 +33,7 @@ pub mod single;
 pub mod systems;
 
 pub use frame::{Frame, RowFrame};
+pub use layer::{LayerName, UnknownLayer};
 pub use materials::{RenderLights, RenderMaterials};
 pub use pass::{run_pass, run_pass_rows, set_packet_tiles, Precision, RenderOptions, RenderStats};
 pub use probe::{probe, LightProbe, Occluder, Probe};

@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use lumen_render::aov::{Aov, AovSet};
 use lumen_render::output::{encode, OutputFormat};
-use lumen_render::Frame;
+use lumen_render::{Frame, LayerName};
 
 use crate::live::{lock, Shared};
 use crate::view;
@@ -348,15 +348,9 @@ fn aovs(shared: &Shared, generation: u64) -> Result<Arc<AovSet>, Answer> {
 }
 
 fn layer_of(set: &AovSet, name: &str) -> Option<Frame> {
-    if let Some((term, light)) = name.split_once(".L") {
-        let aov: Aov = term.parse().ok()?;
-        return set.light_values(aov, light.parse().ok()?);
+    match name.parse().ok()? {
+        // The clip layer is the marking itself (red: clipped, magenta: not finite).
+        LayerName::Aov(Aov::Clip) => Some(set.preview(Aov::Clip)),
+        name => set.layer(name),
     }
-    let aov: Aov = name.parse().ok()?;
-    // The clip layer is the marking itself (red: clipped, magenta: not finite).
-    Some(if aov == Aov::Clip {
-        set.preview(aov)
-    } else {
-        set.values(aov)
-    })
 }

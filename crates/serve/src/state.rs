@@ -4,7 +4,6 @@ use std::sync::Arc;
 
 use glam::DVec3;
 use lumen_geometry::double::PinholeCamera;
-use lumen_render::aov::Aov;
 use lumen_render::{Frame, RebuildCounts};
 use lumen_shading::double::Light;
 use serde_json::{json, Value};
@@ -147,14 +146,8 @@ fn kind(light: &Light) -> &'static str {
 
 /// The layers `/api/layer` serves: the beauty image, every AOV, and per light its terms.
 pub fn layer_names(lights: usize) -> Vec<String> {
-    let mut names = vec!["beauty".to_string()];
-    names.extend(Aov::ALL.iter().map(|a| a.name().to_string()));
-    for i in 0..lights {
-        for term in ["diffuse", "specular", "transmission"] {
-            names.push(format!("{term}.L{i}"));
-        }
-    }
-    names
+    let names = lumen_render::LayerName::all(lights);
+    names.iter().map(ToString::to_string).collect()
 }
 
 impl Published {

@@ -7,7 +7,7 @@ use std::sync::Mutex;
 use lumen_render::aov::{render_aovs, Aov};
 use lumen_render::output::{self, OutputFormat};
 use lumen_render::request::{RenderPlan, RenderRequest};
-use lumen_render::{Frame, Precision, RenderOptions};
+use lumen_render::{Frame, LayerName, Precision, RenderOptions};
 use lumen_session::edit::Edit;
 use lumen_session::{RenderFailure, Rendered};
 use numpy::ndarray::Array3;
@@ -235,17 +235,11 @@ impl Session {
         let images = interruptible(py, checked.threads, |_| {
             let view = lumen_render::view(session.world())?;
             let set = render_aovs(&view, &RenderOptions::default(), per_light);
-            let mut images = Vec::new();
-            for &aov in &aovs {
-                images.push((aov.name().to_string(), set.values(aov)));
-                if per_light && aov.is_light_term() {
-                    for light in 0..set.light_count {
-                        if let Some(f) = set.light_values(aov, light) {
-                            images.push((format!("{}.L{light}", aov.name()), f));
-                        }
-                    }
-                }
-            }
+            let names = LayerName::requested(&aovs, per_light, set.light_count);
+            let images: Vec<(String, Frame)> = names
+                .into_iter()
+                .filter_map(|name| Some((name.to_string(), set.layer(name)?)))
+                .collect();
             Some(images)
         })?
         .ok_or_else(|| PyRuntimeError::new_err("lumen: internal error: no render data"))?;
