@@ -131,6 +131,8 @@ mod geometry;
 mod packet;
 #[path = "kernel/ray.rs"]
 mod ray;
+#[path = "kernel/screen.rs"]
+mod screen;
 #[path = "kernel/shapes.rs"]
 mod shapes;
 #[path = "kernel/walk.rs"]
@@ -141,6 +143,7 @@ pub use ellipsoid::Ellipsoid;
 pub use geometry::{BuildTimes, Geometry, GeometryBuilder, OccluderHint};
 pub use packet::{ShadowOrigins, ShadowPacket, ShadowTarget, LANES};
 pub use ray::{Hit, Ray};
+pub use screen::{BinCounts, ScreenBins};
 #[cfg(test)]
 pub(crate) use shapes::lanes_against_scalar;
 pub use shapes::{Plane, Sphere, Triangle};
