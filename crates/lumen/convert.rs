@@ -37,15 +37,15 @@ pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
     let desc = lumen_scene::check(&scene, &args.scene)?;
     match lumen_gltf::WriteFormat::from_path(&args.output) {
         Some(format) => {
-            let bytes = lumen_gltf::write(&desc, format)
-                .map_err(|e| CliError::Render(format!("{}: {e}", args.output.display())))?;
+            let bytes = lumen_gltf::write(&desc, format).map_err(|source| CliError::Gltf {
+                path: args.output.clone(),
+                source,
+            })?;
             Ok(lumen_render::output::write_atomically(
                 &args.output,
                 &bytes,
             )?)
         }
-        None => {
-            lumen_scene::save(&scene, &args.output).map_err(|e| CliError::Render(e.to_string()))
-        }
+        None => Ok(lumen_scene::save(&scene, &args.output)?),
     }
 }

@@ -73,8 +73,8 @@ pub fn frame_path(output: &Path, frame: i64) -> PathBuf {
 /// Renders every frame of `frames` to its own file.
 pub fn render_frames(args: &RenderArgs, frames: Frames) -> Result<(), CliError> {
     if !args.aov.is_empty() {
-        return Err(CliError::Render(
-            "--aov cannot be combined with --frames (render the frames one by one)".into(),
+        return Err(CliError::Flags(
+            "--aov cannot be combined with --frames (render the frames one by one)",
         ));
     }
     let start = Instant::now();
@@ -109,7 +109,7 @@ pub fn render_frames(args: &RenderArgs, frames: Frames) -> Result<(), CliError> 
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
-            .map_err(|e| CliError::Render(format!("cannot start {threads} threads: {e}")))?;
+            .map_err(|source| CliError::Threads { threads, source })?;
         pool.install(|| {
             mine.par_iter()
                 .map(|&f| one(f, 1))

@@ -16,7 +16,7 @@ use crate::CliError;
 
 /// The render data of a world the schedule has run on.
 pub fn view(world: &World) -> Result<SceneView<'_>, CliError> {
-    lumen_render::view(world).ok_or_else(|| CliError::Render("the scene has no render data".into()))
+    lumen_render::view(world).ok_or(CliError::NoRenderData)
 }
 
 /// Parses `X,Y` into a pixel.
@@ -41,15 +41,13 @@ pub fn select_lights(world: &World, wanted: &[String]) -> Result<Vec<usize>, Cli
         .iter()
         .map(|w| {
             if let Ok(i) = w.parse::<usize>() {
-                return (i < count).then_some(i).ok_or_else(|| {
-                    CliError::Render(format!(
-                        "--lights: there is no light {i} (the scene has {count})"
-                    ))
-                });
+                return (i < count)
+                    .then_some(i)
+                    .ok_or(CliError::NoLight { index: i, count });
             }
             (0..count)
                 .find(|&i| light_name(world, i) == *w)
-                .ok_or_else(|| CliError::Render(format!("--lights: no light is named {w:?}")))
+                .ok_or_else(|| CliError::NoLightNamed(w.clone()))
         })
         .collect()
 }
@@ -62,13 +60,10 @@ pub fn write_debug(
     out: &Path,
 ) -> Result<(), CliError> {
     let view = view(world)?;
-    let rgb = draw_overlay(&view, frame, options).map_err(|e| CliError::Render(e.to_string()))?;
+    let rgb = draw_overlay(&view, frame, options)?;
     let format = OutputFormat::from_path(out)?;
     if format != OutputFormat::Png {
-        return Err(CliError::Render(format!(
-            "{}: the debug view is an 8-bit picture: write it as .png",
-            out.display()
-        )));
+        return Err(CliError::DebugNotPng(out.to_path_buf()));
     }
     let bytes = output::encode_rgb8(frame.width, frame.height, rgb).map_err(|source| {
         output::OutputError::Encode {

@@ -10,7 +10,7 @@ use lumen_render::output;
 use lumen_render::{RenderOptions, RenderSettings};
 use lumen_serve::watch::FileWatcher;
 use lumen_serve::{Loader, ServeOptions, Server, Session};
-use lumen_session::{ms, RenderFailure};
+use lumen_session::ms;
 
 use crate::display::{all_layers, image_name, Display};
 use crate::load::{load_all, InputArgs};
@@ -52,7 +52,7 @@ pub struct ServeArgs {
 /// meshes whose files did not change.
 fn loader(path: PathBuf, input: InputArgs) -> Loader {
     let meshes = std::sync::Arc::new(lumen_scene::MeshCache::new());
-    Box::new(move || load_all(&path, &input, &meshes).map_err(|e| e.to_string()))
+    Box::new(move || load_all(&path, &input, &meshes))
 }
 
 /// Runs the server until Ctrl-C.
@@ -80,8 +80,7 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
         .as_deref()
         .map(Display::connect)
         .transpose()?;
-    let mut server = Server::start(options, loader(args.scene.clone(), args.input.clone()))
-        .map_err(|e| CliError::Render(e.to_string()))?;
+    let mut server = Server::start(options, loader(args.scene.clone(), args.input.clone()))?;
     if let Some(mut display) = display {
         let name = image_name(&args.scene);
         server.display(Box::new(move |frame, set| {
@@ -100,9 +99,7 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
         open(&url);
     }
     let stop = crate::signals::stop_flag();
-    server
-        .run(&stop)
-        .map_err(|e| CliError::Render(e.to_string()))
+    Ok(server.run(&stop)?)
 }
 
 fn open(url: &str) {
@@ -122,8 +119,8 @@ fn open(url: &str) {
 /// files, through one world (only what changed is rebuilt), until Ctrl-C.
 pub fn render_watch(args: &RenderArgs, options: RenderOptions) -> Result<(), CliError> {
     if args.frames.is_some() {
-        return Err(CliError::Render(
-            "--watch writes one image (and its AOVs): drop --frames".into(),
+        return Err(CliError::Flags(
+            "--watch writes one image (and its AOVs): drop --frames",
         ));
     }
     let mut display = args
@@ -133,22 +130,21 @@ pub fn render_watch(args: &RenderArgs, options: RenderOptions) -> Result<(), Cli
         .transpose()?;
     let load = loader(args.scene.clone(), args.input.quiet(args.quiet));
     let start = Instant::now();
-    let loaded = load().map_err(CliError::Render)?;
+    let loaded = load()?;
     let mut session = Session::new(loaded, &args.scene, options, (args.width, args.height));
     let (tx, rx) = mpsc::channel();
     let mut watcher = FileWatcher::new(move || {
         let _ = tx.send(());
-    })
-    .map_err(|e| CliError::Render(e.to_string()))?;
-    watcher
-        .watch(session.files())
-        .map_err(|e| CliError::Render(e.to_string()))?;
+    })?;
+    watcher.watch(session.files())?;
     write_update(&mut session, args, start, display.as_mut())?;
     while rx.recv().is_ok() {
         // A burst of saves is one update.
         while rx.try_recv().is_ok() {}
         let start = Instant::now();
-        let reloaded = load().and_then(|l| session.reload(l, ms(start)));
+        let reloaded = load()
+            .map_err(CliError::from)
+            .and_then(|l| session.reload(l, ms(start)).map_err(CliError::from));
         match reloaded {
             Ok(report) if report.is_empty() => {}
             Ok(_) => {
@@ -175,12 +171,7 @@ fn write_update(
         .world()
         .get_resource::<lumen_render::RebuildCounts>()
         .copied();
-    let rendered = session
-        .render(&lumen_render::Progress::default())
-        .map_err(|e| match e {
-            RenderFailure::Cancelled => CliError::Render("the render was abandoned".into()),
-            RenderFailure::Scene(m) => CliError::Render(m),
-        })?;
+    let rendered = session.render(&lumen_render::Progress::default())?;
     output::write(&rendered.frame, &args.output)?;
     let mut aovs = Vec::new();
     if !args.aov.is_empty() {

@@ -72,7 +72,7 @@ pub fn load_all(
     path: &Path,
     input: &InputArgs,
     meshes: &std::sync::Arc<lumen_scene::MeshCache>,
-) -> Result<Loaded, CliError> {
+) -> Result<Loaded, lumen_load::LoadError> {
     let loaded = lumen_load::load_with(path, &input.options(0), meshes)?;
     input.report(&loaded.warnings);
     Ok(loaded)

@@ -187,8 +187,66 @@ pub enum CliError {
     Shard(#[from] shard::ShardError),
     #[error(transparent)]
     Display(#[from] lumen_tev::TevError),
+    #[error(transparent)]
+    Request(#[from] RequestError),
+    #[error(transparent)]
+    Serve(#[from] lumen_serve::ServeError),
+    #[error(transparent)]
+    Watch(#[from] lumen_serve::watch::WatchError),
+    #[error(transparent)]
+    Overlay(#[from] lumen_render::overlay::OverlayError),
+    #[error(transparent)]
+    Save(#[from] lumen_scene::SaveError),
+    /// The render failed: the scene's file and why.
+    #[error("{}: {source}", scene.display())]
+    Render {
+        scene: PathBuf,
+        source: lumen_render::RenderError,
+    },
+    #[error("{}: {source}", path.display())]
+    Gltf {
+        path: PathBuf,
+        source: lumen_gltf::WriteError,
+    },
+    #[error("cannot start {threads} threads: {source}")]
+    Threads {
+        threads: usize,
+        source: rayon::ThreadPoolBuildError,
+    },
+    #[error("the scene produced no image")]
+    NoImage,
+    #[error("the scene has no render data")]
+    NoRenderData,
+    #[error("the render was abandoned")]
+    Abandoned,
+    #[error("--lights: there is no light {index} (the scene has {count})")]
+    NoLight { index: usize, count: usize },
+    #[error("--lights: no light is named {0:?}")]
+    NoLightNamed(String),
+    #[error("--pixel {i},{j} is outside the {width}x{height} image")]
+    PixelOutside {
+        i: u32,
+        j: u32,
+        width: u32,
+        height: u32,
+    },
+    #[error("{}: the debug view is an 8-bit picture: write it as .png", .0.display())]
+    DebugNotPng(PathBuf),
+    /// Flags that do not go together (the message says which).
     #[error("{0}")]
-    Render(String),
+    Flags(&'static str),
+}
+
+impl From<lumen_session::RenderFailure> for CliError {
+    fn from(e: lumen_session::RenderFailure) -> CliError {
+        match e {
+            lumen_session::RenderFailure::Cancelled => CliError::Abandoned,
+            lumen_session::RenderFailure::Scene { origin, source } => CliError::Render {
+                scene: origin,
+                source,
+            },
+        }
+    }
 }
 
 fn main() -> ExitCode {
@@ -298,12 +356,13 @@ fn render_world(world: &mut World, scene: &Path, progress: bool) -> Result<Frame
     lumen_render::run(world);
     drop(bar);
     if let Some(e) = world.get_resource::<lumen_render::RenderError>() {
-        return Err(CliError::Render(format!("{}: {e}", scene.display())));
+        return Err(CliError::Render {
+            scene: scene.to_path_buf(),
+            source: e.clone(),
+        });
     }
     // Taken out rather than cloned: a second 1080p frame would be 25 MB more at the peak.
-    world
-        .remove_resource::<Frame>()
-        .ok_or_else(|| CliError::Render("the scene produced no image".into()))
+    world.remove_resource::<Frame>().ok_or(CliError::NoImage)
 }
 
 fn debug(args: &DebugArgs) -> Result<(), CliError> {
@@ -335,11 +394,12 @@ fn probe(args: &ProbeArgs) -> Result<(), CliError> {
     let cam = &view.camera.camera;
     let (i, j) = args.pixel;
     if i >= cam.width() || j >= cam.height() {
-        return Err(CliError::Render(format!(
-            "--pixel {i},{j} is outside the {}x{} image",
-            cam.width(),
-            cam.height()
-        )));
+        return Err(CliError::PixelOutside {
+            i,
+            j,
+            width: cam.width(),
+            height: cam.height(),
+        });
     }
     let p = lumen_render::probe(&view, i, j);
     let text = if args.json {
@@ -383,10 +443,10 @@ fn render_options(args: &RenderArgs) -> Result<lumen_render::RenderOptions, CliE
     };
     match request.check() {
         Ok(plan) => Ok(plan.options),
-        Err(RequestError::AovsInF64) => Err(CliError::Render(
-            "--aov images are computed in f32 only: drop --precision f64, or render the AOVs separately".into(),
+        Err(RequestError::AovsInF64) => Err(CliError::Flags(
+            "--aov images are computed in f32 only: drop --precision f64, or render the AOVs separately",
         )),
-        Err(e) => Err(CliError::Render(e.to_string())),
+        Err(e) => Err(e.into()),
     }
 }
 

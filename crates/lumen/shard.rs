@@ -260,11 +260,14 @@ pub fn render_part(args: &RenderArgs, (k, n): (u32, u32)) -> Result<(), CliError
     lumen_render::run(&mut world);
     drop(bar);
     if let Some(e) = world.get_resource::<lumen_render::RenderError>() {
-        return Err(CliError::Render(format!("{}: {e}", args.scene.display())));
+        return Err(CliError::Render {
+            scene: args.scene.clone(),
+            source: e.clone(),
+        });
     }
     let part = world
         .remove_resource::<RowFrame>()
-        .ok_or_else(|| CliError::Render("the scene produced no image".into()))?;
+        .ok_or(CliError::NoImage)?;
     shard::write_shard(&args.output, &meta, &part).map_err(ShardError::from)?;
     if !args.quiet {
         eprintln!(

@@ -158,7 +158,7 @@ impl RenderCamera {
         let at = crate::systems::anchor(c);
         let (eye, target) = (c.eye - at, c.look_at - at);
         let camera = geometry::PinholeCamera::new(eye, target, c.up, c.fov_y, c.width, c.height)
-            .map_err(|e| RenderError::Camera(e.to_string()))?;
+            .map_err(RenderError::CameraF64)?;
         Ok(RenderCamera {
             camera,
             ambient,

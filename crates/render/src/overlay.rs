@@ -8,7 +8,8 @@
 //! arrow in the corner.
 
 use glam::Vec3;
-use lumen_debug::{ArrowStyle, Color, Corner, MarkerShape, Overlay, OverlayError, VectorKind};
+pub use lumen_debug::OverlayError;
+use lumen_debug::{ArrowStyle, Color, Corner, MarkerShape, Overlay, VectorKind};
 use lumen_shading::Light;
 
 use crate::frame::Frame;

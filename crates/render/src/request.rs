@@ -177,8 +177,8 @@ impl FromStr for Precision {
 mod tests {
     use super::*;
 
-    fn check(r: RenderRequest) -> Result<RenderPlan, String> {
-        r.check().map_err(|e| e.to_string())
+    fn check(r: RenderRequest) -> Result<RenderPlan, RequestError> {
+        r.check()
     }
 
     #[test]
@@ -233,7 +233,7 @@ mod tests {
 
     #[test]
     fn bad_values_name_the_argument() {
-        let bad = |r: RenderRequest| check(r).unwrap_err();
+        let bad = |r: RenderRequest| check(r).unwrap_err().to_string();
         let r = RenderRequest::default;
         assert_eq!(
             bad(RenderRequest {

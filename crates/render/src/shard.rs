@@ -116,7 +116,49 @@ pub enum ShardError {
         /// The file.
         path: PathBuf,
         /// What is wrong.
-        why: String,
+        why: NotShard,
+    },
+}
+
+/// What makes an EXR not a lumen shard.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum NotShard {
+    /// The file has no parts.
+    #[error("no parts")]
+    NoParts,
+    /// Parts with different shard attributes.
+    #[error("its parts carry different attributes")]
+    MixedAttributes,
+    /// A part whose channels are not three of `f32`.
+    #[error("not three f32 channels")]
+    Channels,
+    /// Data windows that are not the rows of the part the attributes name.
+    #[error("its data windows are not the rows of part {k}/{n}")]
+    Windows {
+        /// The part.
+        k: u32,
+        /// Of how many.
+        n: u32,
+    },
+    /// Pixels that do not fill the rows.
+    #[error("its pixels do not fill its rows")]
+    Pixels,
+    /// No shard attribute.
+    #[error("no {} attribute", ATTRIBUTE)]
+    NoAttribute,
+    /// The shard attribute lacks an entry.
+    #[error("no {} in its {} attribute", .0, ATTRIBUTE)]
+    NoEntry(&'static str),
+    /// The part entry is not `k/n`.
+    #[error("{} is {:?}", PART, .0)]
+    Part(String),
+    /// The part is not below the count, or the display window is not at the origin.
+    #[error("{} is {part:?} in a display window at {position:?}", PART)]
+    Window {
+        /// The part entry.
+        part: String,
+        /// The display window's position.
+        position: Vec2<i32>,
     },
 }
 
@@ -267,16 +309,16 @@ pub fn read_meta(path: &Path) -> Result<ShardMeta, ShardError> {
             source,
         })?;
     let headers = &meta.headers;
-    let not = |why: String| ShardError::NotAShard {
+    let not = |why: NotShard| ShardError::NotAShard {
         path: path.to_path_buf(),
         why,
     };
-    let first = headers.first().ok_or_else(|| not("no parts".into()))?;
+    let first = headers.first().ok_or_else(|| not(NotShard::NoParts))?;
     let shard = meta_of(first).map_err(not)?;
     let expected = runs(&shard.rows());
     for header in headers.iter() {
         if meta_of(header).as_ref() != Ok(&shard) {
-            return Err(not("its parts carry different attributes".into()));
+            return Err(not(NotShard::MixedAttributes));
         }
         let f32_rgb = header.channels.list.len() == 3
             && header
@@ -285,7 +327,7 @@ pub fn read_meta(path: &Path) -> Result<ShardMeta, ShardError> {
                 .iter()
                 .all(|c| c.sample_type == SampleType::F32);
         if !f32_rgb {
-            return Err(not("not three f32 channels".into()));
+            return Err(not(NotShard::Channels));
         }
     }
     let found: Vec<(u32, u32)> = headers
@@ -303,10 +345,10 @@ pub fn read_meta(path: &Path) -> Result<ShardMeta, ShardError> {
         h.layer_size.width() == shard.width as usize && h.own_attributes.layer_position.x() == 0
     });
     if found != wanted || !widths_ok || (wanted.is_empty() && headers.len() != 1) {
-        return Err(not(format!(
-            "its data windows are not the rows of part {}/{}",
-            shard.k, shard.n
-        )));
+        return Err(not(NotShard::Windows {
+            k: shard.k,
+            n: shard.n,
+        }));
     }
     Ok(shard)
 }
@@ -322,7 +364,7 @@ fn is_empty_part(header: &Header) -> bool {
 }
 
 /// The shard attributes of one header.
-fn meta_of(header: &Header) -> Result<ShardMeta, String> {
+fn meta_of(header: &Header) -> Result<ShardMeta, NotShard> {
     let attrs = &header.shared_attributes;
     // The reader files custom attributes with the part's own ones.
     let key = Text::from(ATTRIBUTE);
@@ -332,24 +374,25 @@ fn meta_of(header: &Header) -> Result<ShardMeta, String> {
         .or_else(|| header.own_attributes.other.get(&key))
     {
         Some(AttributeValue::Text(t)) => t.to_string(),
-        _ => return Err(format!("no {ATTRIBUTE} attribute")),
+        _ => return Err(NotShard::NoAttribute),
     };
-    let text = |name: &str| -> Result<String, String> {
+    let text = |name: &'static str| -> Result<String, NotShard> {
         all.lines()
             .find_map(|line| line.strip_prefix(name)?.strip_prefix(": "))
             .map(str::to_string)
-            .ok_or_else(|| format!("no {name} in its {ATTRIBUTE} attribute"))
+            .ok_or(NotShard::NoEntry(name))
     };
     let part = text(PART)?;
-    let parse = |s: &str| s.parse::<u32>().map_err(|_| format!("{PART} is {part:?}"));
-    let (k, n) = part.split_once('/').ok_or(format!("{PART} is {part:?}"))?;
+    let bad_part = || NotShard::Part(part.clone());
+    let parse = |s: &str| s.parse::<u32>().map_err(|_| bad_part());
+    let (k, n) = part.split_once('/').ok_or_else(bad_part)?;
     let (k, n) = (parse(k)?, parse(n)?);
     let window = attrs.display_window;
     if window.position != Vec2(0, 0) || k >= n {
-        return Err(format!(
-            "{PART} is {part:?} in a display window at {:?}",
-            window.position
-        ));
+        return Err(NotShard::Window {
+            part,
+            position: window.position,
+        });
     }
     Ok(ShardMeta {
         scene: text(SCENE)?,
@@ -403,7 +446,7 @@ pub fn read_shard(path: &Path) -> Result<(ShardMeta, RowFrame), ShardError> {
     if pixels.len() != rows.len() * w {
         return Err(ShardError::NotAShard {
             path: path.to_path_buf(),
-            why: "its pixels do not fill its rows".into(),
+            why: NotShard::Pixels,
         });
     }
     let part = RowFrame {

@@ -74,13 +74,10 @@ pub enum RenderError {
     NoCamera,
     /// The camera is unusable.
     #[error("camera: {0}")]
-    Camera(String),
-}
-
-impl From<CameraError> for RenderError {
-    fn from(e: CameraError) -> Self {
-        RenderError::Camera(e.to_string())
-    }
+    Camera(#[from] CameraError),
+    /// The camera is unusable in double precision.
+    #[error("camera: {0}")]
+    CameraF64(#[from] lumen_geometry::double::CameraError),
 }
 
 /// The last render's ray counts.

@@ -7,11 +7,56 @@
 //! - `{"reset": true}`
 
 use lumen_session::edit::{CameraField, Edit, LightField, LightRef, MaterialField, Value};
+use lumen_session::EditError;
 use serde_json::Value as Json;
 
+/// Why a request's JSON is not an edit, or the edit was refused: the 400 answer's text.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum BadEdit {
+    /// Not a JSON object.
+    #[error("the edit must be a JSON object")]
+    NotAnObject,
+    /// `"muted"` is not a boolean.
+    #[error("\"muted\" must be true or false")]
+    Muted,
+    /// A light edit with neither `"muted"` nor `"field"`.
+    #[error("a light edit needs \"muted\" or a \"field\"")]
+    LightNeedsField,
+    /// A material edit without `"field"`.
+    #[error("a material edit needs a \"field\"")]
+    MaterialNeedsField,
+    /// `"material"` is not a string.
+    #[error("\"material\" must be a name")]
+    MaterialName,
+    /// `"camera"` is not a string.
+    #[error("\"camera\" must name a field, such as \"eye\"")]
+    CameraField,
+    /// A camera edit without `"value"`.
+    #[error("a camera edit needs a \"value\"")]
+    CameraNeedsValue,
+    /// A material or light edit of this field without `"value"`.
+    #[error("the edit of {0:?} needs a \"value\"")]
+    NeedsValue(String),
+    /// `"light"` or `"solo"` (the key) is neither an index nor a name.
+    #[error("\"{0}\" must be a light index (a whole number >= 0) or name")]
+    LightRef(&'static str),
+    /// A value that is neither a number nor a list of three.
+    #[error("the value must be a number or [x, y, z]")]
+    NotANumber,
+    /// A number beyond single precision (the render's).
+    #[error("{0} is too large")]
+    TooLarge(f64),
+    /// None of the known keys.
+    #[error("unknown edit: expected \"material\", \"light\", \"camera\", \"solo\" or \"reset\"")]
+    Unknown,
+    /// A field or value the session refuses.
+    #[error(transparent)]
+    Edit(#[from] EditError),
+}
+
 /// Reads an edit from the request's JSON, or says what is wrong with it.
-pub fn edit(v: &Json) -> Result<Edit, String> {
-    let obj = v.as_object().ok_or("the edit must be a JSON object")?;
+pub fn edit(v: &Json) -> Result<Edit, BadEdit> {
+    let obj = v.as_object().ok_or(BadEdit::NotAnObject)?;
     if obj.get("reset") == Some(&Json::Bool(true)) {
         return Ok(Edit::Reset);
     }
@@ -24,78 +69,71 @@ pub fn edit(v: &Json) -> Result<Edit, String> {
     if let Some(l) = obj.get("light") {
         let light = light_ref(l, "light")?;
         if let Some(muted) = obj.get("muted") {
-            let muted = muted.as_bool().ok_or("\"muted\" must be true or false")?;
+            let muted = muted.as_bool().ok_or(BadEdit::Muted)?;
             return Ok(Edit::Mute { light, muted });
         }
-        let (field, value) = field_and_value(obj, "a light edit needs \"muted\" or a \"field\"")?;
+        let (field, value) = field_and_value(obj, BadEdit::LightNeedsField)?;
         return Ok(Edit::Light {
             light,
             field: LightField::new(field, value)?,
         });
     }
     if let Some(m) = obj.get("material") {
-        let name = m.as_str().ok_or("\"material\" must be a name")?.to_string();
-        let (field, value) = field_and_value(obj, "a material edit needs a \"field\"")?;
+        let name = m.as_str().ok_or(BadEdit::MaterialName)?.to_string();
+        let (field, value) = field_and_value(obj, BadEdit::MaterialNeedsField)?;
         return Ok(Edit::Material {
             name,
             field: MaterialField::new(field, value)?,
         });
     }
     if let Some(c) = obj.get("camera") {
-        let field = c
-            .as_str()
-            .ok_or("\"camera\" must name a field, such as \"eye\"")?;
-        let value = value(
-            obj.get("value").ok_or("a camera edit needs a \"value\"")?,
-            field,
-        )?;
+        let field = c.as_str().ok_or(BadEdit::CameraField)?;
+        let value = value(obj.get("value").ok_or(BadEdit::CameraNeedsValue)?, field)?;
         return Ok(Edit::Camera(CameraField::new(field, value)?));
     }
-    Err("unknown edit: expected \"material\", \"light\", \"camera\", \"solo\" or \"reset\"".into())
+    Err(BadEdit::Unknown)
 }
 
 /// The `"field"` and `"value"` of a material or light edit.
-fn field_and_value<'a>(
-    obj: &'a serde_json::Map<String, Json>,
-    missing: &str,
-) -> Result<(&'a str, Value), String> {
+fn field_and_value(
+    obj: &serde_json::Map<String, Json>,
+    missing: BadEdit,
+) -> Result<(&str, Value), BadEdit> {
     let field = obj.get("field").and_then(Json::as_str).ok_or(missing)?;
     let v = obj
         .get("value")
-        .ok_or_else(|| format!("the edit of {field:?} needs a \"value\""))?;
+        .ok_or_else(|| BadEdit::NeedsValue(field.to_string()))?;
     Ok((field, value(v, field)?))
 }
 
 /// A light by index (a whole number >= 0) or by name.
-fn light_ref(v: &Json, what: &str) -> Result<LightRef, String> {
+fn light_ref(v: &Json, what: &'static str) -> Result<LightRef, BadEdit> {
     if let Some(name) = v.as_str() {
         return Ok(LightRef::Name(name.to_string()));
     }
     v.as_u64()
         .and_then(|i| usize::try_from(i).ok())
         .map(LightRef::Index)
-        .ok_or_else(|| format!("\"{what}\" must be a light index (a whole number >= 0) or name"))
+        .ok_or(BadEdit::LightRef(what))
 }
 
 /// A number or `[x, y, z]`, each finite (in single precision too, which the render uses).
-fn value(v: &Json, field: &str) -> Result<Value, String> {
+fn value(v: &Json, field: &str) -> Result<Value, BadEdit> {
     match v {
         Json::Array(items) => match items.as_slice() {
             [x, y, z] => Ok(Value::Triple((number(x)?, number(y)?, number(z)?))),
-            _ => Err(format!("{field} needs three numbers [x, y, z]")),
+            _ => Err(EditError::NeedsTriple(field.to_string()).into()),
         },
         v => Ok(Value::Number(number(v)?)),
     }
 }
 
-fn number(v: &Json) -> Result<f64, String> {
-    let x = v
-        .as_f64()
-        .ok_or("the value must be a number or [x, y, z]")?;
+fn number(v: &Json) -> Result<f64, BadEdit> {
+    let x = v.as_f64().ok_or(BadEdit::NotANumber)?;
     if (x as f32).is_finite() {
         Ok(x)
     } else {
-        Err(format!("{x} is too large"))
+        Err(BadEdit::TooLarge(x))
     }
 }
 
@@ -181,7 +219,7 @@ mod tests {
             ),
             (json!({"nothing": 0}), "unknown edit"),
         ] {
-            let e = edit(&bad).expect_err("refused");
+            let e = edit(&bad).expect_err("refused").to_string();
             assert!(e.contains(why), "{bad}: {e}");
         }
     }

@@ -164,9 +164,11 @@ fn post_edit(shared: &Shared, body: &[u8]) -> Answer {
         Ok(v) => v,
         Err(e) => return Answer::text(400, format!("the body is not JSON: {e}")),
     };
-    match crate::edit_json::edit(&value).and_then(|edit| shared.edit(&edit)) {
+    let edited = crate::edit_json::edit(&value)
+        .and_then(|edit| shared.edit(&edit).map_err(crate::edit_json::BadEdit::from));
+    match edited {
         Ok(state) => Answer::json(202, state),
-        Err(e) => Answer::text(400, e),
+        Err(e) => Answer::text(400, e.to_string()),
     }
 }
 

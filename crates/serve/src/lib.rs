@@ -60,23 +60,23 @@ pub struct ServeOptions {
 #[derive(Debug, thiserror::Error)]
 pub enum ServeError {
     /// The scene could not be loaded the first time.
-    #[error("{0}")]
-    Load(String),
+    #[error(transparent)]
+    Load(#[from] lumen_session::LoadError),
     /// The address could not be bound.
-    #[error("cannot listen on {addr}: {message}")]
+    #[error("cannot listen on {addr}: {source}")]
     Bind {
         /// The address.
         addr: SocketAddr,
         /// Why.
-        message: String,
+        source: std::io::Error,
     },
     /// The connections could not be served (the runtime could not start).
-    #[error("cannot serve on {addr}: {message}")]
+    #[error("cannot serve on {addr}: {source}")]
     Serve {
         /// The address.
         addr: SocketAddr,
         /// Why.
-        message: String,
+        source: std::io::Error,
     },
     /// The files could not be watched.
     #[error(transparent)]
@@ -98,7 +98,7 @@ use live::{lock, Shared};
 impl Server {
     /// Loads the scene, starts watching its files and listening, and starts the first render.
     pub fn start(options: ServeOptions, loader: Loader) -> Result<Server, ServeError> {
-        let loaded = loader().map_err(ServeError::Load)?;
+        let loaded = loader()?;
         let files = loaded.files.clone();
         let session = Session::new(loaded, &options.scene, options.render, (None, None));
         let info = state::scene_info(&session);
@@ -135,10 +135,7 @@ impl Server {
         watcher.watch(&files)?;
         let watcher = Arc::new(Mutex::new(watcher));
         let addr = SocketAddr::new(options.bind, options.port);
-        let bind_error = |e: std::io::Error| ServeError::Bind {
-            addr,
-            message: e.to_string(),
-        };
+        let bind_error = |source| ServeError::Bind { addr, source };
         let listener = TcpListener::bind(addr).map_err(bind_error)?;
         let addr = listener.local_addr().map_err(bind_error)?;
         let mut threads = Vec::new();
@@ -184,9 +181,9 @@ impl Server {
             let _ = t.join();
         }
         drop(lock(&self.shared.published));
-        served.map_err(|e| ServeError::Serve {
+        served.map_err(|source| ServeError::Serve {
             addr: self.addr,
-            message: e.to_string(),
+            source,
         })
     }
 }

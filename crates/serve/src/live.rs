@@ -13,7 +13,7 @@ use crate::sse::Hub;
 use crate::state::{scene_info, Published};
 use crate::watch::FileWatcher;
 use lumen_session::edit::Edit;
-use lumen_session::{ms, Loader, RenderFailure, Session};
+use lumen_session::{ms, EditError, Loader, RenderFailure, Session};
 
 /// A flag with a condition variable: "there is work", set by one thread, taken by another.
 #[derive(Default)]
@@ -102,12 +102,12 @@ impl Shared {
     /// good state stays.
     pub fn reload(&self, watcher: &Mutex<FileWatcher>) {
         let start = Instant::now();
-        let loaded = (self.loader)();
+        let loaded = (self.loader)().map_err(|e| e.to_string());
         let load_ms = ms(start);
         let result = loaded.and_then(|loaded| {
             let files = loaded.files.clone();
             let mut session = self.session_for_change();
-            let report = session.reload(loaded, load_ms)?;
+            let report = session.reload(loaded, load_ms).map_err(|e| e.to_string())?;
             let info = scene_info(&session);
             drop(session);
             // New includes or meshes are watched from now on; a failure keeps the old set.
@@ -138,7 +138,7 @@ impl Shared {
     }
 
     /// Applies an in-page edit; answers the new state JSON, or the reason it was refused.
-    pub fn edit(&self, edit: &Edit) -> Result<String, String> {
+    pub fn edit(&self, edit: &Edit) -> Result<String, EditError> {
         let mut session = self.session_for_change();
         let report = match session.edit(edit) {
             Ok(r) => r,
@@ -244,8 +244,8 @@ impl Shared {
             }
             // A newer state is on its way, and raised `dirty` again.
             Err(RenderFailure::Cancelled) => {}
-            Err(RenderFailure::Scene(message)) => {
-                lock(&self.published).error = Some(message);
+            Err(e @ RenderFailure::Scene { .. }) => {
+                lock(&self.published).error = Some(e.to_string());
                 self.announce();
             }
         }

@@ -5,6 +5,56 @@
 use std::collections::BTreeSet;
 
 use lumen_scene::format::{Light, Object, Scene, Triple};
+use lumen_scene::SceneError;
+
+/// Why an edit was refused (the scene is left as it was); its `Display` is the message every
+/// front end shows.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum EditError {
+    /// A field name the group (`material`, `light`, `camera`) does not have.
+    #[error("unknown {group} field {field:?} (expected one of {})", .known.join(", "))]
+    UnknownField {
+        /// `material`, `light` or `camera`.
+        group: &'static str,
+        /// The name given.
+        field: String,
+        /// The group's fields.
+        known: &'static [&'static str],
+    },
+    /// A field of three numbers given one.
+    #[error("{0} needs three numbers [x, y, z]")]
+    NeedsTriple(String),
+    /// A field of one number given three.
+    #[error("{0} needs one number")]
+    NeedsNumber(String),
+    /// A light index past the scene's lights.
+    #[error("there is no light {index} (the scene has {count})")]
+    NoLight {
+        /// The index given.
+        index: usize,
+        /// How many lights the scene has.
+        count: usize,
+    },
+    /// A light name no light has.
+    #[error("there is no light named {0:?}")]
+    NoLightNamed(String),
+    /// A material name the scene does not have.
+    #[error("there is no material {0:?}")]
+    NoMaterial(String),
+    /// A light field the light's kind has not (`cutoff` of a point light, say).
+    #[error("lights[{index}] is a {kind} light, which has no {field}")]
+    NotOfKind {
+        /// The light's index.
+        index: usize,
+        /// Its kind as the file writes it (`Point`).
+        kind: &'static str,
+        /// The field.
+        field: &'static str,
+    },
+    /// The edited scene is invalid, as a file with those values would be.
+    #[error(transparent)]
+    Invalid(#[from] SceneError),
+}
 
 /// One edit, as `POST /api/edit` and the Python package's attribute setters make it.
 #[derive(Clone, Debug, PartialEq)]
@@ -63,16 +113,16 @@ impl From<&str> for LightRef {
 
 impl LightRef {
     /// The index this names in `scene`, or why there is none.
-    pub fn resolve(&self, scene: &Scene) -> Result<usize, String> {
-        let lights = scene.lights.len();
+    pub fn resolve(&self, scene: &Scene) -> Result<usize, EditError> {
+        let count = scene.lights.len();
         match self {
-            LightRef::Index(i) if *i < lights => Ok(*i),
-            LightRef::Index(i) => Err(format!("there is no light {i} (the scene has {lights})")),
+            LightRef::Index(i) if *i < count => Ok(*i),
+            LightRef::Index(i) => Err(EditError::NoLight { index: *i, count }),
             LightRef::Name(name) => scene
                 .lights
                 .iter()
                 .position(|l| l.name() == Some(name.as_str()))
-                .ok_or_else(|| format!("there is no light named {name:?}")),
+                .ok_or_else(|| EditError::NoLightNamed(name.clone())),
         }
     }
 }
@@ -150,24 +200,24 @@ pub enum Value {
 }
 
 impl Value {
-    fn triple(self, field: &str) -> Result<Triple, String> {
+    fn triple(self, field: &str) -> Result<Triple, EditError> {
         match self {
             Value::Triple(t) => Ok(t),
-            Value::Number(_) => Err(format!("{field} needs three numbers [x, y, z]")),
+            Value::Number(_) => Err(EditError::NeedsTriple(field.to_string())),
         }
     }
 
-    fn number(self, field: &str) -> Result<f64, String> {
+    fn number(self, field: &str) -> Result<f64, EditError> {
         match self {
             Value::Number(x) => Ok(x),
-            Value::Triple(_) => Err(format!("{field} needs one number")),
+            Value::Triple(_) => Err(EditError::NeedsNumber(field.to_string())),
         }
     }
 }
 
 impl MaterialField {
     /// The field `name` set to `value`, or why that is not a material field.
-    pub fn new(name: &str, value: Value) -> Result<MaterialField, String> {
+    pub fn new(name: &str, value: Value) -> Result<MaterialField, EditError> {
         Ok(match name {
             "emission" => MaterialField::Emission(value.triple(name)?),
             "ambient" => MaterialField::Ambient(value.triple(name)?),
@@ -194,7 +244,7 @@ impl MaterialField {
 
 impl LightField {
     /// The field `name` set to `value`, or why that is not a light field.
-    pub fn new(name: &str, value: Value) -> Result<LightField, String> {
+    pub fn new(name: &str, value: Value) -> Result<LightField, EditError> {
         Ok(match name {
             "color" => LightField::Color(value.triple(name)?),
             "position" => LightField::Position(value.triple(name)?),
@@ -221,7 +271,7 @@ impl LightField {
 
 impl CameraField {
     /// The field `name` set to `value`, or why that is not a camera field.
-    pub fn new(name: &str, value: Value) -> Result<CameraField, String> {
+    pub fn new(name: &str, value: Value) -> Result<CameraField, EditError> {
         Ok(match name {
             "eye" => CameraField::Eye(value.triple(name)?),
             "look_at" => CameraField::LookAt(value.triple(name)?),
@@ -242,11 +292,12 @@ impl CameraField {
     }
 }
 
-fn unknown(group: &str, field: &str, known: &[&str]) -> String {
-    format!(
-        "unknown {group} field {field:?} (expected one of {})",
-        known.join(", ")
-    )
+fn unknown(group: &'static str, field: &str, known: &'static [&'static str]) -> EditError {
+    EditError::UnknownField {
+        group,
+        field: field.to_string(),
+        known,
+    }
 }
 
 /// A value set by an edit, in the order the edits came.
@@ -305,11 +356,11 @@ impl Edits {
 
     /// Records `edit`; refuses names and indices `scene` does not have, and light fields the
     /// light's kind has not. Values are checked when the edited scene is ([`Edits::apply`]).
-    pub fn add(&mut self, edit: &Edit, scene: &Scene) -> Result<(), String> {
+    pub fn add(&mut self, edit: &Edit, scene: &Scene) -> Result<(), EditError> {
         match edit {
             Edit::Material { name, field } => {
                 if !scene.materials.0.iter().any(|(n, _)| n == name) {
-                    return Err(format!("there is no material {name:?}"));
+                    return Err(EditError::NoMaterial(name.clone()));
                 }
                 self.set_value(Set::Material(name.clone(), *field));
             }
@@ -406,16 +457,16 @@ pub fn color_mut(light: &mut Light) -> &mut Triple {
 }
 
 /// Refuses a field the light's kind does not have (`cutoff` of a point light, say).
-fn has_field(light: &Light, i: usize, field: &LightField) -> Result<(), String> {
+fn has_field(light: &Light, i: usize, field: &LightField) -> Result<(), EditError> {
     let mut probe = light.clone();
     if set_light(&mut probe, field) {
         Ok(())
     } else {
-        Err(format!(
-            "lights[{i}] is a {} light, which has no {}",
-            light.kind(),
-            field.name()
-        ))
+        Err(EditError::NotOfKind {
+            index: i,
+            kind: light.kind(),
+            field: field.name(),
+        })
     }
 }
 

@@ -23,10 +23,12 @@ use lumen_render::{
 use lumen_scene::format::Scene;
 use lumen_scene::{Loaded, SceneDesc, SyncReport, SyncedScene};
 
+pub use crate::edit::EditError;
 use crate::edit::{Edit, Edits};
+pub use lumen_load::LoadError;
 
-/// Reads the scene's files anew; the error is the message to show, with `file:line:column`.
-pub type Loader = Box<dyn Fn() -> Result<Loaded, String> + Send + Sync>;
+/// Reads the scene's files anew; the error says where (`file:line:column`).
+pub type Loader = Box<dyn Fn() -> Result<Loaded, LoadError> + Send + Sync>;
 
 /// One timed step of an update: `load`, `sync`, `geometry`, `materials`, `lights`,
 /// `camera` or `render`, in milliseconds.
@@ -43,17 +45,6 @@ pub struct Rendered {
     pub timings: Vec<Timing>,
 }
 
-/// Why an edit was refused (the session is left as it was).
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum EditError {
-    /// The edit names what the scene does not have: a material, a light, a field of its kind.
-    #[error("{0}")]
-    Refused(String),
-    /// The edited scene is invalid, as a file with those values would be.
-    #[error(transparent)]
-    Invalid(#[from] lumen_scene::SceneError),
-}
-
 /// Why a render produced no image.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum RenderFailure {
@@ -61,8 +52,13 @@ pub enum RenderFailure {
     #[error("the render was abandoned for a newer state")]
     Cancelled,
     /// The scene cannot be rendered.
-    #[error("{0}")]
-    Scene(String),
+    #[error("{}: {source}", origin.display())]
+    Scene {
+        /// The scene's file (`<dict>` for a scene from memory).
+        origin: PathBuf,
+        /// Why.
+        source: RenderError,
+    },
 }
 
 /// The live scene: a world kept in step with the files and the edits.
@@ -146,29 +142,22 @@ impl Session {
 
     /// Replaces the scene by a new load of the files (edits stay); `load_ms` is what the
     /// load took. Fails, leaving the session as it was, if the edits no longer fit.
-    pub fn reload(&mut self, loaded: Loaded, load_ms: f64) -> Result<SyncReport, String> {
-        let desc = self
-            .desc_with(&loaded, &self.edits)
-            .map_err(|e| e.to_string())?;
+    pub fn reload(
+        &mut self,
+        loaded: Loaded,
+        load_ms: f64,
+    ) -> Result<SyncReport, lumen_scene::SceneError> {
+        let desc = self.desc_with(&loaded, &self.edits)?;
         self.loaded = loaded;
         self.pending.push(("load", load_ms));
         Ok(self.sync(desc))
     }
 
-    /// Applies an in-page edit; refused (and forgotten) if the edited scene is invalid.
-    pub fn edit(&mut self, edit: &Edit) -> Result<SyncReport, String> {
-        self.try_edit(edit).map_err(|e| e.to_string())
-    }
-
-    /// [`Session::edit`] with the reason typed: the checked scene's [`SceneError`]
-    /// (file, field) when the values are invalid.
-    ///
-    /// [`SceneError`]: lumen_scene::SceneError
-    pub fn try_edit(&mut self, edit: &Edit) -> Result<SyncReport, EditError> {
+    /// Applies an in-page edit; refused (and forgotten) if it names what the scene has not,
+    /// or if the edited scene is invalid ([`EditError::Invalid`]: file, field).
+    pub fn edit(&mut self, edit: &Edit) -> Result<SyncReport, EditError> {
         let mut edits = self.edits.clone();
-        edits
-            .add(edit, &self.loaded.scene)
-            .map_err(EditError::Refused)?;
+        edits.add(edit, &self.loaded.scene)?;
         let desc = self.desc_with(&self.loaded, &edits)?;
         self.edits = edits;
         Ok(self.sync(desc))
@@ -240,10 +229,10 @@ impl Session {
         lumen_render::run(&mut self.world);
         self.world.remove_resource::<Progress>();
         if let Some(e) = self.world.get_resource::<RenderError>() {
-            return Err(RenderFailure::Scene(format!(
-                "{}: {e}",
-                self.origin.display()
-            )));
+            return Err(RenderFailure::Scene {
+                origin: self.origin.clone(),
+                source: e.clone(),
+            });
         }
         let times = self
             .world

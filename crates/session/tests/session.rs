@@ -106,7 +106,7 @@ fn try_edit_types_its_refusals_and_values_keep_a_muted_lights_colour() {
         name: "m".into(),
         field: MaterialField::KTrans(2.0),
     };
-    match s.try_edit(&bad) {
+    match s.edit(&bad) {
         Err(EditError::Invalid(e)) => {
             assert_eq!(e.file, Path::new("scene.ron"));
             assert_eq!(
@@ -120,12 +120,11 @@ fn try_edit_types_its_refusals_and_values_keep_a_muted_lights_colour() {
         name: "nope".into(),
         field: MaterialField::KTrans(0.5),
     };
-    assert_eq!(
-        s.try_edit(&unknown).unwrap_err(),
-        EditError::Refused("there is no material \"nope\"".into())
-    );
+    let refused = s.edit(&unknown).unwrap_err();
+    assert_eq!(refused, EditError::NoMaterial("nope".into()));
+    assert_eq!(refused.to_string(), "there is no material \"nope\"");
     assert!(s.edits().is_empty(), "a refused edit was kept");
-    s.try_edit(&Edit::Mute {
+    s.edit(&Edit::Mute {
         light: 0.into(),
         muted: true,
     })

@@ -39,8 +39,8 @@ impl From<PyLightRef> for LightRef {
 
 /// A field name and value that do not make a field: what [`MaterialField::new`] and its
 /// siblings say, as a `SceneError` with no place.
-fn field<T>(py: Python<'_>, made: Result<T, String>) -> PyResult<T> {
-    made.map_err(|m| errors::refused(py, m))
+fn field<T>(py: Python<'_>, made: Result<T, EditError>) -> PyResult<T> {
+    made.map_err(|e| errors::edit_error(py, &e, false))
 }
 
 /// Applies `edit`; refused or invalid, the scene is left as it was and `SceneError` says why.
@@ -49,10 +49,9 @@ pub fn apply(py: Python<'_>, scene: &Session, edit: Edit) -> PyResult<()> {
     let state: &mut State = &mut guard;
     let dict = state.is_dict();
     let session = &mut state.session;
-    match detached(py, None, || session.try_edit(&edit))? {
+    match detached(py, None, || session.edit(&edit))? {
         Ok(_) => Ok(()),
-        Err(EditError::Refused(message)) => Err(errors::refused(py, message)),
-        Err(EditError::Invalid(e)) => Err(errors::invalid_scene(py, &e, dict)),
+        Err(e) => Err(errors::edit_error(py, &e, dict)),
     }
 }
 

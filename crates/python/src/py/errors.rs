@@ -5,6 +5,8 @@ use std::path::Path;
 
 use lumen_load::LoadError;
 use lumen_scene::SceneError as LibSceneError;
+use lumen_session::{EditError, RenderFailure};
+use pyo3::exceptions::PyRuntimeError;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -52,4 +54,24 @@ pub fn invalid_scene(py: Python<'_>, e: &LibSceneError, from_dict: bool) -> PyEr
 /// An error about the scene with no place in a file (a refused edit, say).
 pub fn refused(py: Python<'_>, message: String) -> PyErr {
     scene_error(py, message, None, None, None)
+}
+
+/// A refused or invalid edit; `from_dict` as for [`invalid_scene`].
+pub fn edit_error(py: Python<'_>, e: &EditError, from_dict: bool) -> PyErr {
+    match e {
+        EditError::Invalid(e) => invalid_scene(py, e, from_dict),
+        other => refused(py, other.to_string()),
+    }
+}
+
+/// A render that made no image; `file`: the scene's file, `None` for a scene from a dict
+/// (the message is then the reason alone).
+pub fn render_failure(py: Python<'_>, e: &RenderFailure, file: Option<&Path>) -> PyErr {
+    match e {
+        RenderFailure::Scene { source, .. } if file.is_none() => {
+            scene_error(py, source.to_string(), None, None, None)
+        }
+        RenderFailure::Scene { .. } => scene_error(py, e.to_string(), file, None, None),
+        RenderFailure::Cancelled => PyRuntimeError::new_err("the render was abandoned"),
+    }
 }

@@ -9,7 +9,7 @@ use lumen_render::output::{self, OutputFormat};
 use lumen_render::request::{RenderPlan, RenderRequest};
 use lumen_render::{Frame, LayerName, Precision, RenderOptions};
 use lumen_session::edit::Edit;
-use lumen_session::{RenderFailure, Rendered};
+use lumen_session::Rendered;
 use numpy::ndarray::Array3;
 use numpy::{PyArray3, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
@@ -127,19 +127,8 @@ fn render_state(py: Python<'_>, state: &mut State, checked: &Checked) -> PyResul
             state.timings = r.timings.clone();
             Ok(r)
         }
-        Err(RenderFailure::Scene(message)) => {
-            let file = state.origin.as_deref();
-            let message = match file {
-                Some(_) => message,
-                None => message
-                    .trim_start_matches(DICT)
-                    .trim_start_matches(": ")
-                    .to_string(),
-            };
-            Err(errors::scene_error(py, message, file, None, None))
-        }
-        // Only an interrupt cancels, and that returned above.
-        Err(RenderFailure::Cancelled) => Err(PyRuntimeError::new_err("the render was abandoned")),
+        // (Only an interrupt cancels, and that returned above.)
+        Err(e) => Err(errors::render_failure(py, &e, state.origin.as_deref())),
     }
 }
 

@@ -135,15 +135,19 @@ fn bad_edits_are_refused_with_a_reason() {
     let base = scene();
     assert!(MaterialField::new("shine", Value::Number(1.0))
         .unwrap_err()
+        .to_string()
         .contains("unknown material field"));
     assert!(MaterialField::new("diffuse", Value::Number(1.0))
         .unwrap_err()
+        .to_string()
         .contains("three numbers"));
     assert!(LightField::new("cutoff", Value::Triple((1.0, 2.0, 3.0)))
         .unwrap_err()
+        .to_string()
         .contains("one number"));
     assert!(CameraField::new("width", Value::Number(3.0))
         .unwrap_err()
+        .to_string()
         .contains("unknown camera field"));
     let mut edits = Edits::default();
     let k = MaterialField::KSpec(0.1);
@@ -155,9 +159,13 @@ fn bad_edits_are_refused_with_a_reason() {
             },
             &base,
         )
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
     assert_eq!(e, "there is no material \"zz\"");
-    let e = edits.add(&Edit::Solo(Some(3.into())), &base).unwrap_err();
+    let e = edits
+        .add(&Edit::Solo(Some(3.into())), &base)
+        .unwrap_err()
+        .to_string();
     assert_eq!(e, "there is no light 3 (the scene has 3)");
     let e = edits
         .add(
@@ -167,7 +175,8 @@ fn bad_edits_are_refused_with_a_reason() {
             },
             &base,
         )
-        .unwrap_err();
+        .unwrap_err()
+        .to_string();
     assert_eq!(e, "there is no light named \"sun\"");
     // A point light has no cutoff, a directional light no position.
     let cutoff = Edit::Light {
@@ -175,7 +184,7 @@ fn bad_edits_are_refused_with_a_reason() {
         field: LightField::Cutoff(10.0),
     };
     assert_eq!(
-        edits.add(&cutoff, &base).unwrap_err(),
+        edits.add(&cutoff, &base).unwrap_err().to_string(),
         "lights[0] is a Point light, which has no cutoff"
     );
     let position = Edit::Light {
@@ -185,6 +194,7 @@ fn bad_edits_are_refused_with_a_reason() {
     assert!(edits
         .add(&position, &base)
         .unwrap_err()
+        .to_string()
         .contains("Directional light, which has no position"));
     assert!(edits.is_empty());
 }
