@@ -145,7 +145,7 @@ pub fn probe_text(world: &World, lights: &[Light], p: &Probe) -> String {
             "light {} ({}, {})",
             e.light,
             light_name(world, e.light),
-            lumen_render::probe::json::light_kind(&lights[e.light])
+            lights[e.light].kind_name()
         );
         let Some(smp) = e.sample else {
             let _ = writeln!(s, ": exactly at P, contributes nothing");

@@ -59,7 +59,7 @@ pub fn scene_info(session: &Session) -> Value {
             let mut light = json!({
                 "index": i,
                 "name": l.name,
-                "kind": kind(&l.light),
+                "kind": l.light.kind_name(),
                 "muted": session.edits().muted(i),
                 "solo": session.edits().solo() == Some(i),
                 "position": position.map(arr),
@@ -133,14 +133,6 @@ fn shape_kind(shape: &Shape) -> &'static str {
         Shape::Plane(_) => "plane",
         Shape::Triangle(_) => "triangle",
         Shape::Mesh(_) => "mesh",
-    }
-}
-
-fn kind(light: &Light) -> &'static str {
-    match light {
-        Light::Directional(_) => "directional",
-        Light::Point(_) => "point",
-        Light::Spot(_) => "spot",
     }
 }
 

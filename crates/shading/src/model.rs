@@ -180,6 +180,15 @@ impl LightSample {
 }
 
 impl Light {
+    /// The kind's name as every front end writes it: `directional`, `point` or `spot`.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            Light::Directional(_) => "directional",
+            Light::Point(_) => "point",
+            Light::Spot(_) => "spot",
+        }
+    }
+
     /// The light's intensity `l`.
     pub fn color(&self) -> Rgb {
         match self {

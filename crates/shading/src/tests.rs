@@ -754,3 +754,14 @@ fn light_terms_is_zero() {
     )
     .is_zero());
 }
+
+#[test]
+fn each_kind_has_the_name_the_probe_and_the_page_write() {
+    let a = Attenuation::default();
+    let kinds = [
+        directional(Vec3::Y, Rgb::ONE).kind_name(),
+        point(Vec3::ZERO, Rgb::ONE, a).kind_name(),
+        spot_above(-Vec3::Y, 30.0, 1.0).kind_name(),
+    ];
+    assert_eq!(kinds, ["directional", "point", "spot"]);
+}

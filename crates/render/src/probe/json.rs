@@ -30,15 +30,6 @@ pub fn object_name(world: &World, index: u32) -> String {
         .unwrap_or_else(|| format!("object {index}"))
 }
 
-/// The kind of a light as the API names it.
-pub fn light_kind(light: &Light) -> &'static str {
-    match light {
-        Light::Directional(_) => "directional",
-        Light::Point(_) => "point",
-        Light::Spot(_) => "spot",
-    }
-}
-
 fn v3(v: Vec3) -> String {
     format!("[{}, {}, {}]", num(v.x), num(v.y), num(v.z))
 }
@@ -136,7 +127,7 @@ fn material_json(m: &Material) -> String {
 /// One light's object in the `"lights"` array (no line end).
 fn light_json(world: &World, lights: &[Light], l: &LightProbe) -> String {
     let e = &l.eval;
-    let kind = lights.get(e.light).map_or("unknown", light_kind);
+    let kind = lights.get(e.light).map_or("unknown", Light::kind_name);
     let mut s = format!(
         "    {{ \"index\": {}, \"name\": {}, \"kind\": \"{kind}\"",
         e.light,
