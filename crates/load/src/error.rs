@@ -18,14 +18,9 @@ pub enum LoadError {
     /// A glTF file could not be read.
     #[error(transparent)]
     Gltf(#[from] lumen_gltf::GltfError),
-    /// A file could not be read.
-    #[error("{}: cannot read the file: {why}", file.display())]
-    Read {
-        /// The file.
-        file: PathBuf,
-        /// Why.
-        why: String,
-    },
+    /// A file changed between its check and its read.
+    #[error("{}: cannot read the file: it changed while it was read", .0.display())]
+    Changed(PathBuf),
     /// A `-D` parameter is malformed.
     #[error("-D: {0}")]
     Param(#[from] lumen_script::ParamError),
@@ -39,8 +34,13 @@ pub enum LoadError {
     #[error("--light-scale must be a finite number >= 0, got {0}")]
     LightScale(f64),
     /// A file that validated did not parse the second time (it changed in between).
-    #[error("{0}")]
-    Syntax(String),
+    #[error("{}: {source}", file.display())]
+    Syntax {
+        /// The file.
+        file: PathBuf,
+        /// The RON reader's error (boxed: it is large).
+        source: Box<lumen_scene::format::SyntaxError>,
+    },
 }
 
 impl LoadError {
@@ -51,10 +51,11 @@ impl LoadError {
             LoadError::Script(e) => Some(&e.file),
             LoadError::Ray(e) => Some(&e.file),
             LoadError::Gltf(e) => Some(&e.file),
-            LoadError::Read { file: path, .. }
-            | LoadError::NotAScript(path)
-            | LoadError::NotGltf(path) => Some(path),
-            LoadError::Param(_) | LoadError::Syntax(_) | LoadError::LightScale(_) => None,
+            LoadError::Changed(path) | LoadError::NotAScript(path) | LoadError::NotGltf(path) => {
+                Some(path)
+            }
+            // (The RON reader's place is not given to callers, as before.)
+            LoadError::Syntax { .. } | LoadError::Param(_) | LoadError::LightScale(_) => None,
         }
     }
 

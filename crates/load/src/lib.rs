@@ -86,8 +86,11 @@ pub fn load_with(
             // One read for both, so that a save in between cannot make them differ.
             let text = read_text(path)?;
             let desc = lumen_scene::parse_with(&text, path, meshes)?;
-            let scene = lumen_scene::format::from_str(&text)
-                .map_err(|e| LoadError::Syntax(format!("{}: {e}", path.display())))?;
+            let scene =
+                lumen_scene::format::from_str(&text).map_err(|source| LoadError::Syntax {
+                    file: path.to_path_buf(),
+                    source: Box::new(source),
+                })?;
             (scene, desc, vec![path.to_path_buf()], Vec::new())
         }
         _ => {
@@ -143,8 +146,11 @@ pub fn load_format(path: &Path, options: &LoadOptions) -> Result<FormatScene, Lo
             refuse_defines(path, options, Kind::Ron)?;
             lumen_scene::load(path)?;
             let text = read_text(path)?;
-            let scene = lumen_scene::format::from_str(&text)
-                .map_err(|e| LoadError::Syntax(format!("{}: {e}", path.display())))?;
+            let scene =
+                lumen_scene::format::from_str(&text).map_err(|source| LoadError::Syntax {
+                    file: path.to_path_buf(),
+                    source: Box::new(source),
+                })?;
             Ok(FormatScene {
                 scene,
                 files: vec![path.to_path_buf()],
@@ -214,10 +220,7 @@ fn read_text(path: &Path) -> Result<String, LoadError> {
         Some(text) => Ok(text),
         None => Err(match lumen_scene::load(path) {
             Err(e) => LoadError::Scene(e),
-            Ok(_) => LoadError::Read {
-                file: path.to_path_buf(),
-                why: "it changed while it was read".into(),
-            },
+            Ok(_) => LoadError::Changed(path.to_path_buf()),
         }),
     }
 }

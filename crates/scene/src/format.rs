@@ -390,9 +390,12 @@ impl Object {
 /// Reads a scene file's text into the format types (syntax and types only, no validation).
 ///
 /// Errors carry ron's line and column; [`crate::parse`] turns them into a [`crate::SceneError`].
-pub fn from_str(text: &str) -> Result<Scene, ron::error::SpannedError> {
+pub fn from_str(text: &str) -> Result<Scene, SyntaxError> {
     ron::Options::default().from_str(text)
 }
+
+/// Why a text is not the RON format (with its line and column).
+pub use ron::error::SpannedError as SyntaxError;
 
 /// Writes a scene as pretty RON with the struct name `Scene(...)` on top, readable by
 /// [`from_str`] and [`crate::parse`].
