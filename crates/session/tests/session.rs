@@ -98,7 +98,7 @@ fn size_and_options_rebuild_only_the_camera_or_nothing() {
 }
 
 #[test]
-fn try_edit_types_its_refusals_and_values_keep_a_muted_lights_colour() {
+fn edit_types_its_refusals_and_values_keep_a_muted_lights_colour() {
     use lumen_session::edit::{Edit, MaterialField};
     use lumen_session::EditError;
     let mut s = session(SCENE);
