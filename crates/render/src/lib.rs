@@ -35,7 +35,10 @@ pub mod systems;
 pub use frame::{Frame, RowFrame};
 pub use layer::{LayerName, UnknownLayer};
 pub use materials::{RenderLights, RenderMaterials};
-pub use pass::{run_pass, run_pass_rows, set_packet_tiles, Precision, RenderOptions, RenderStats};
+pub use pass::{
+    run_pass, run_pass_rows, set_camera_binning, set_packet_tiles, CameraBinning, Precision,
+    RenderOptions, RenderStats,
+};
 pub use probe::{probe, LightProbe, Occluder, Probe};
 pub use request::{RenderPlan, RenderRequest, RequestError};
 pub use single::{

@@ -1,7 +1,7 @@
 //! The parts of the pass that do not depend on the float type: options, ray counts, and the
 //! parallel loop over the pixels.
 
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicU8, Ordering};
 use std::sync::Arc;
 
 use bevy_ecs::prelude::Resource;
@@ -280,12 +280,46 @@ where
             .reduce(RenderStats::default, RenderStats::add);
         (pixels, stats)
     };
+    in_pool(options, pass)
+}
+
+/// Runs `f` on a pool of `options.threads` threads (the global pool when that is `None`).
+pub(crate) fn in_pool<R: Send>(options: &RenderOptions, f: impl FnOnce() -> R + Send) -> R {
     match options.threads {
         Some(n) => match rayon::ThreadPoolBuilder::new().num_threads(n).build() {
-            Ok(pool) => pool.install(pass),
+            Ok(pool) => pool.install(f),
             // A pool that cannot be made (no threads left) still renders, on the global pool.
-            Err(_) => pass(),
+            Err(_) => f(),
         },
-        None => pass(),
+        None => f(),
+    }
+}
+
+/// When the beauty pass answers camera rays by screen binning instead of the tree (see
+/// [`set_camera_binning`]): the image is the same bit for bit either way.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CameraBinning {
+    /// Where it pays, by the rule of `kernel/trace.rs` (the default).
+    Auto,
+    /// Always (for tests and comparisons).
+    Always,
+    /// Never: every camera ray walks the tree.
+    Never,
+}
+
+/// The binning mode, as `CameraBinning as u8`.
+static CAMERA_BINNING: AtomicU8 = AtomicU8::new(CameraBinning::Auto as u8);
+
+/// Sets when the beauty pass bins camera rays (process-wide; for tests and benchmarks).
+pub fn set_camera_binning(mode: CameraBinning) {
+    CAMERA_BINNING.store(mode as u8, Ordering::Relaxed);
+}
+
+/// The binning mode [`set_camera_binning`] set.
+pub(crate) fn camera_binning() -> CameraBinning {
+    match CAMERA_BINNING.load(Ordering::Relaxed) {
+        x if x == CameraBinning::Always as u8 => CameraBinning::Always,
+        x if x == CameraBinning::Never as u8 => CameraBinning::Never,
+        _ => CameraBinning::Auto,
     }
 }

@@ -5,6 +5,7 @@ mod util {
     pub use lumen_testkit::*;
 }
 
+mod bins;
 mod debug;
 mod ecs;
 mod far;

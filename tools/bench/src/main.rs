@@ -355,6 +355,12 @@ fn child(scene: &Path, args: &Args) -> Result<String, String> {
     if std::env::var_os("LUMEN_BENCH_NO_PACKETS").is_some() {
         lumen_render::set_packet_tiles(false);
     }
+    // For same-binary comparisons: camera rays always or never by screen binning.
+    match std::env::var("LUMEN_BENCH_BINS").as_deref() {
+        Ok("always") => lumen_render::set_camera_binning(lumen_render::CameraBinning::Always),
+        Ok("never") => lumen_render::set_camera_binning(lumen_render::CameraBinning::Never),
+        _ => {}
+    }
     let mut f = Figures {
         scene: name,
         runs: args.runs,

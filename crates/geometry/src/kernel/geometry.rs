@@ -463,6 +463,12 @@ impl Geometry {
         self.prims.len()
     }
 
+    /// Number of triangles, degenerate ones included (one pass over the primitives).
+    pub fn triangle_count(&self) -> usize {
+        let triangle = |p: &&Prim| matches!(p, Prim::Triangle { .. });
+        self.prims.iter().filter(triangle).count()
+    }
+
     /// Nearest hit with t > 0 (t in (0, inf)).
     ///
     /// Ties in t go to the lowest PrimId, so the result does not depend on traversal order.

@@ -9,9 +9,12 @@
 use std::cell::Cell;
 
 use super::data::SceneView;
-use super::geometry::{Hit, OccluderHint, Ray, ShadowOrigins, ShadowPacket, ShadowTarget};
+use super::geometry::{
+    Hit, OccluderHint, Ray, ScreenBins, ShadowOrigins, ShadowPacket, ShadowTarget,
+};
 use super::shading::{face_forward, Light, LightLanes, Surfaces, TermSums, LANES};
-use super::{to_f32, Vec3};
+use super::trace::camera_hit;
+use super::{to_f32, Real, Vec3};
 use crate::pass::{RenderStats, Tile, TILE_PIXELS};
 
 const _: () = assert!(
@@ -49,11 +52,11 @@ fn shadow_target(light: &Light) -> ShadowTarget {
 /// The centre samples of one tile into `out` (row by row), counting its rays in `stats`.
 pub(super) fn centre_tile(
     view: &SceneView<'_>,
+    bins: Option<&ScreenBins>,
     tile: &Tile,
     stats: &mut RenderStats,
     out: &mut [glam::Vec3],
 ) {
-    let cam = &view.camera.camera;
     let geometry = &view.geometry.geometry;
     let tw = (tile.x1 - tile.x0) as usize;
     let n = tw * tile.n_rows;
@@ -62,12 +65,10 @@ pub(super) fn centre_tile(
         dir: Vec3::ZERO,
     }; TILE_PIXELS];
     let mut hits = [None; TILE_PIXELS];
-    for (k, ray) in rays[..n].iter_mut().enumerate() {
-        *ray = cam.pixel_ray(tile.x0 + (k % tw) as u32, tile.rows[k / tw]);
-    }
     let mut origins = ShadowOrigins::default();
-    for (ray, hit) in rays[..n].iter().zip(&mut hits[..n]) {
-        *hit = geometry.intersect(ray);
+    for (k, (ray, hit)) in rays[..n].iter_mut().zip(&mut hits[..n]).enumerate() {
+        let (i, j) = (tile.x0 + (k % tw) as u32, tile.rows[k / tw]);
+        (*ray, *hit) = camera_hit(view, bins, i as Real + 0.5, j as Real + 0.5);
         if let Some(h) = hit {
             origins.add(h);
         }

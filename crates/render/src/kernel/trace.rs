@@ -9,13 +9,14 @@
 use std::cell::Cell;
 
 use super::data::SceneView;
-use super::geometry::{Hit, OccluderHint, Ray};
+use super::geometry::{Hit, OccluderHint, Ray, ScreenBins};
 use super::shading::{face_forward, light_terms, reflect, shade, LightSample, LightTerms, Terms};
 use super::tile::centre_tile;
 use super::{to_f32, Real, Vec3};
 use crate::frame::Frame;
 use crate::pass::{
-    packet_tiles, run_pass, run_pass_rows, run_pass_tiles, Progress, RenderOptions, RenderStats,
+    camera_binning, in_pool, packet_tiles, run_pass, run_pass_rows, run_pass_tiles, CameraBinning,
+    Progress, RenderOptions, RenderStats,
 };
 use crate::sampling::{needs_more_rows, offsets, Sampling};
 
@@ -87,9 +88,20 @@ pub fn trace_observed(
     view: &SceneView<'_>,
     ray: &Ray,
     stats: &mut RenderStats,
-    mut observe: impl FnMut(&LightEval),
+    observe: impl FnMut(&LightEval),
 ) -> PixelTrace {
     let hit = view.geometry.geometry.intersect(ray);
+    trace_hit(view, ray, hit, stats, observe)
+}
+
+/// [`trace_observed`] from the camera ray's nearest hit, found already.
+fn trace_hit(
+    view: &SceneView<'_>,
+    ray: &Ray,
+    hit: Option<Hit>,
+    stats: &mut RenderStats,
+    mut observe: impl FnMut(&LightEval),
+) -> PixelTrace {
     stats.primary_rays += 1;
     let Some(hit) = hit else {
         return PixelTrace {
@@ -155,6 +167,7 @@ pub fn shade_pixel(view: &SceneView<'_>, i: u32, j: u32) -> Vec3 {
 /// [`packet_tiles`] is on (pixel by pixel otherwise): the same values either way.
 fn centre_rows(
     view: &SceneView<'_>,
+    bins: Option<&ScreenBins>,
     options: &RenderOptions,
     rows: &[u32],
     progress: Option<&Progress>,
@@ -162,13 +175,52 @@ fn centre_rows(
     let cam = &view.camera.camera;
     if packet_tiles() {
         run_pass_tiles(cam.width(), rows, options, progress, |tile, stats, out| {
-            centre_tile(view, tile, stats, out)
+            centre_tile(view, bins, tile, stats, out)
         })
     } else {
         run_pass_rows(cam.width(), rows, options, progress, |i, j, stats| {
-            to_f32(trace_observed(view, &cam.pixel_ray(i, j), stats, |_| {}).value)
+            let (x, y) = (i as Real + 0.5, j as Real + 0.5);
+            let (ray, hit) = camera_hit(view, bins, x, y);
+            to_f32(trace_hit(view, &ray, hit, stats, |_| {}).value)
         })
     }
+}
+
+/// The camera ray through image position `(x, y)` (as `ray_at` makes it) and its nearest
+/// hit, from the screen bins when there are some: the tree's hit, bit for bit, either way.
+#[inline]
+pub(super) fn camera_hit(
+    view: &SceneView<'_>,
+    bins: Option<&ScreenBins>,
+    x: Real,
+    y: Real,
+) -> (Ray, Option<Hit>) {
+    let geometry = &view.geometry.geometry;
+    match bins {
+        Some(bins) => bins.cast(geometry, x, y),
+        None => {
+            let ray = view.camera.camera.ray_at(x, y);
+            let hit = geometry.intersect(&ray);
+            (ray, hit)
+        }
+    }
+}
+
+/// The screen bins of the camera rays through `rows`, when binning pays ([`CameraBinning`]).
+///
+/// Measured (`docs/performance-notes.md`): binning is faster where spheres and ellipsoids
+/// make most of the scene (their tree tests are one primitive at a time, their footprints
+/// compact), slower on triangle meshes (the tree tests a leaf's four triangles at once, and
+/// a mesh's footprints overlap, so a pixel tests several candidates), hence the rule.
+fn camera_bins(view: &SceneView<'_>, options: &RenderOptions, rows: &[u32]) -> Option<ScreenBins> {
+    let geometry = &view.geometry.geometry;
+    let cam = &view.camera.camera;
+    let wanted = match camera_binning() {
+        CameraBinning::Always => true,
+        CameraBinning::Never => false,
+        CameraBinning::Auto => 2 * geometry.triangle_count() < geometry.prim_count(),
+    };
+    wanted.then(|| in_pool(options, || ScreenBins::build(geometry, cam, rows)))
 }
 
 /// Runs `per_pixel(i, j, stats)` for every pixel of the view's camera (column `i`, row `j`),
@@ -221,11 +273,14 @@ pub fn render_rows(
 ) -> (Vec<glam::Vec3>, RenderStats) {
     match options.sampling {
         Sampling::Center | Sampling::Stratified(0 | 1) => {
-            centre_rows(view, options, rows, progress)
+            let bins = camera_bins(view, options, rows);
+            centre_rows(view, bins.as_ref(), options, rows, progress)
         }
         Sampling::Stratified(n) => {
             let width = view.camera.camera.width();
-            run_pass_rows(width, rows, options, progress, stratified(view, n))
+            let bins = camera_bins(view, options, rows);
+            let per_pixel = stratified(view, bins.as_ref(), n);
+            run_pass_rows(width, rows, options, progress, per_pixel)
         }
         Sampling::Adaptive { max_spp, threshold } => {
             adaptive_rows(view, options, rows, progress, (max_spp, threshold))
@@ -236,16 +291,17 @@ pub fn render_rows(
 /// The value of a pixel as the mean of `n` stratified rays (see [`offsets`]).
 fn stratified<'a>(
     view: &'a SceneView<'_>,
+    bins: Option<&'a ScreenBins>,
     n: u32,
 ) -> impl Fn(u32, u32, &mut RenderStats) -> glam::Vec3 + Sync + 'a {
-    let cam = &view.camera.camera;
     let cells = offsets(n);
     let scale = 1.0 / cells.len() as Real;
     move |i, j, stats| {
         let mut sum = Vec3::ZERO;
         for &(dx, dy) in &cells {
-            let ray = cam.ray_at(i as Real + dx as Real, j as Real + dy as Real);
-            sum += trace_observed(view, &ray, stats, |_| {}).value;
+            let (x, y) = (i as Real + dx as Real, j as Real + dy as Real);
+            let (ray, hit) = camera_hit(view, bins, x, y);
+            sum += trace_hit(view, &ray, hit, stats, |_| {}).value;
         }
         to_f32(sum * scale)
     }
@@ -275,7 +331,9 @@ fn adaptive_rows(
         rows_done: Default::default(),
         cancel: p.cancel.clone(),
     });
-    let (first, stats) = centre_rows(view, options, &halo, quiet.as_ref());
+    // One set of bins for the halo's centre rays and the refined pixels' rays.
+    let bins = camera_bins(view, options, &halo);
+    let (first, stats) = centre_rows(view, bins.as_ref(), options, &halo, quiet.as_ref());
     let marks = needs_more_rows(&first, width, &halo, threshold);
     // Where each image row sits in the halo (every listed row and its neighbours are there).
     let mut at = vec![u32::MAX; height as usize];
@@ -283,7 +341,7 @@ fn adaptive_rows(
         at[j as usize] = r as u32;
     }
     let w = width as usize;
-    let refine = stratified(view, max_spp);
+    let refine = stratified(view, bins.as_ref(), max_spp);
     let (refined, more) = run_pass_rows(width, rows, options, progress, |i, j, s| {
         let k = at[j as usize] as usize * w + i as usize;
         if marks[k] {
