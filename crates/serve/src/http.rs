@@ -281,7 +281,7 @@ fn latest(shared: &Shared) -> Result<(u64, Arc<Frame>), Answer> {
         .frame
         .clone()
         .ok_or_else(|| Answer::text(503, "no image rendered yet"))?;
-    Ok((p.generation, frame))
+    Ok((p.summary.generation, frame))
 }
 
 fn image(shared: &Shared, format: OutputFormat) -> Result<Answer, Answer> {

@@ -101,13 +101,16 @@ impl Server {
         let loaded = loader().map_err(ServeError::Load)?;
         let files = loaded.files.clone();
         let session = Session::new(loaded, &options.scene, options.render, (None, None));
-        let info = state::scene_info(&session);
+        let summary = lumen_session::summary::Summary {
+            scene: options.scene.display().to_string(),
+            info: lumen_session::summary::SceneSummary::of(&session),
+            ..Default::default()
+        };
         let shared = Arc::new(Shared {
             session: Mutex::new(session),
             loader,
             published: Mutex::new(state::Published {
-                scene: options.scene.display().to_string(),
-                info,
+                summary,
                 ..Default::default()
             }),
             progress: Progress::default(),

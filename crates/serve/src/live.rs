@@ -10,9 +10,10 @@ use lumen_render::aov::{render_aovs, AovSet};
 use lumen_render::{Frame, Progress, RenderOptions};
 
 use crate::sse::Hub;
-use crate::state::{scene_info, Published};
+use crate::state::Published;
 use crate::watch::FileWatcher;
 use lumen_session::edit::Edit;
+use lumen_session::summary::{steps, SceneSummary};
 use lumen_session::{ms, Loader, RenderFailure, Session};
 
 /// A flag with a condition variable: "there is work", set by one thread, taken by another.
@@ -108,7 +109,7 @@ impl Shared {
             let files = loaded.files.clone();
             let mut session = self.session_for_change();
             let report = session.reload(loaded, load_ms)?;
-            let info = scene_info(&session);
+            let info = SceneSummary::of(&session);
             drop(session);
             // New includes or meshes are watched from now on; a failure keeps the old set.
             let _ = lock(watcher).watch(&files);
@@ -118,8 +119,8 @@ impl Shared {
             Ok((report, info)) => {
                 {
                     let mut p = lock(&self.published);
-                    p.error = None;
-                    p.info = info;
+                    p.summary.error = None;
+                    p.summary.info = info;
                 }
                 if report.is_empty() {
                     // Saved without a change: nothing to render, but a cleared error shows.
@@ -129,7 +130,7 @@ impl Shared {
                 self.dirty.raise();
             }
             Err(message) => {
-                lock(&self.published).error = Some(message);
+                lock(&self.published).summary.error = Some(message);
                 self.announce();
                 // A render abandoned for this failed change still has to finish.
                 self.dirty.raise();
@@ -148,9 +149,9 @@ impl Shared {
                 return Err(e);
             }
         };
-        let info = scene_info(&session);
+        let info = SceneSummary::of(&session);
         drop(session);
-        lock(&self.published).info = info;
+        lock(&self.published).summary.info = info;
         // Also when nothing changed: a render abandoned for the edit has to finish.
         let _ = report;
         self.dirty.raise();
@@ -160,7 +161,7 @@ impl Shared {
 
     /// Keeps a coarse image of the state being rendered and tells the SSE clients.
     pub fn publish_preview(&self, frame: Frame) {
-        let generation = lock(&self.published).generation + 1;
+        let generation = lock(&self.published).summary.generation + 1;
         *lock(&self.preview) = Some((generation, Arc::new(frame)));
         let data = format!("{{\"generation\":{generation}}}");
         self.hub.publish("preview", &data);
@@ -189,7 +190,7 @@ impl Shared {
         while !self.quit.load(Ordering::Relaxed) {
             let latest = {
                 let p = lock(&self.published);
-                p.frame.clone().map(|f| (p.generation, f))
+                p.frame.clone().map(|f| (p.summary.generation, f))
             };
             match latest {
                 Some((generation, frame)) if generation != shown => {
@@ -234,10 +235,10 @@ impl Shared {
         match result {
             Ok(r) => {
                 let mut p = lock(&self.published);
-                p.generation += 1;
+                p.summary.generation += 1;
                 p.frame = Some(Arc::new(r.frame));
-                p.rebuilds = r.rebuilds;
-                p.timings = r.timings;
+                p.summary.rebuilds = r.rebuilds.into();
+                p.summary.timings = steps(&r.timings);
                 drop(p);
                 self.announce();
                 self.shown.raise();
@@ -245,7 +246,7 @@ impl Shared {
             // A newer state is on its way, and raised `dirty` again.
             Err(RenderFailure::Cancelled) => {}
             Err(RenderFailure::Scene(message)) => {
-                lock(&self.published).error = Some(message);
+                lock(&self.published).summary.error = Some(message);
                 self.announce();
             }
         }

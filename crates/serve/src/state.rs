@@ -2,180 +2,30 @@
 
 use std::sync::Arc;
 
-use glam::DVec3;
-use lumen_geometry::double::PinholeCamera;
-use lumen_render::{Frame, RebuildCounts};
-use lumen_shading::double::Light;
-use serde_json::{json, Value};
-
-use lumen_scene::Shape;
-use lumen_session::{Session, Timing};
+use lumen_render::Frame;
+use lumen_session::summary::{SceneSummary, Summary};
+use lumen_session::Session;
+use serde_json::Value;
 
 /// The published state: the latest full image and everything `/api/state` says.
 #[derive(Clone, Debug, Default)]
 pub struct Published {
-    /// Full images rendered so far.
-    pub generation: u64,
     /// The latest full image.
     pub frame: Option<Arc<Frame>>,
-    /// Rebuild counts since the start.
-    pub rebuilds: RebuildCounts,
-    /// The steps of the latest update.
-    pub timings: Vec<Timing>,
-    /// The latest load's or edit's error.
-    pub error: Option<String>,
-    /// The scene as the command line named it.
-    pub scene: String,
-    /// Lights, materials, size, layers and whether there are edits.
-    pub info: Value,
+    /// Its generation, the update's rebuilds, timings and error, and the scene.
+    pub summary: Summary,
 }
 
-fn arr(v: DVec3) -> Value {
-    json!([v.x, v.y, v.z])
-}
-
-/// The scene-dependent part of the state: size, lights, materials, layers, edits.
+/// The scene-dependent part of the state as JSON: size, lights, materials, layers, edits.
 pub fn scene_info(session: &Session) -> Value {
-    let desc = session.desc();
-    let c = desc.camera;
-    let camera = PinholeCamera::new(c.eye, c.look_at, c.up, c.fov_y, c.width, c.height).ok();
-    let screen = |p: DVec3| {
-        camera
-            .as_ref()
-            .and_then(|cam| cam.project(p))
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
-            .map(|(x, y)| json!([x, y]))
-    };
-    let lights: Vec<Value> = desc
-        .lights
-        .iter()
-        .enumerate()
-        .map(|(i, l)| {
-            let (position, direction) = match l.light {
-                Light::Directional(d) => (None, Some(d.direction)),
-                Light::Point(p) => (Some(p.position), None),
-                Light::Spot(s) => (Some(s.position), Some(s.direction)),
-            };
-            let mut light = json!({
-                "index": i,
-                "name": l.name,
-                "kind": kind(&l.light),
-                "muted": session.edits().muted(i),
-                "solo": session.edits().solo() == Some(i),
-                "position": position.map(arr),
-                "direction": direction.map(arr),
-                "screen": position.and_then(screen),
-                "color": arr(l.light.color()),
-            });
-            // What the 3D view's gizmos need besides: the falloff and the spot's cone.
-            if let Light::Point(lumen_shading::double::PointLight { attenuation: a, .. })
-            | Light::Spot(lumen_shading::double::SpotLight { attenuation: a, .. }) = l.light
-            {
-                light["attenuation"] = json!([a.constant, a.linear, a.quadratic]);
-            }
-            if let Light::Spot(s) = l.light {
-                light["cutoff"] = json!(s.cutoff_degrees());
-                light["drop_off"] = json!(s.drop_off());
-            }
-            light
-        })
-        .collect();
-    // Objects in scene order (the order of /api/scene.glb's object nodes): for the 3D view's
-    // hover read-out.
-    let objects: Vec<Value> = desc
-        .objects
-        .iter()
-        .enumerate()
-        .map(|(i, o)| {
-            json!({
-                "index": i,
-                "name": o.name,
-                "kind": shape_kind(&o.shape),
-                "material": o.material.name,
-            })
-        })
-        .collect();
-    let materials: Vec<Value> = desc
-        .materials
-        .iter()
-        .map(|(name, m)| {
-            json!({
-                "name": name,
-                "emission": arr(m.emission),
-                "ambient": arr(m.ambient),
-                "diffuse": arr(m.diffuse),
-                "specular": arr(m.specular),
-                "k_spec": m.k_spec,
-                "k_trans": m.k_trans,
-            })
-        })
-        .collect();
-    json!({
-        "width": c.width,
-        "height": c.height,
-        "camera": {
-            "eye": arr(c.eye),
-            "look_at": arr(c.look_at),
-            "up": arr(c.up),
-            "fov_y": c.fov_y,
-        },
-        "lights": lights,
-        "objects": objects,
-        "materials": materials,
-        "layers": layer_names(desc.lights.len()),
-        "edited": !session.edits().is_empty(),
-    })
-}
-
-fn shape_kind(shape: &Shape) -> &'static str {
-    match shape {
-        Shape::Sphere(_) => "sphere",
-        Shape::Plane(_) => "plane",
-        Shape::Triangle(_) => "triangle",
-        Shape::Mesh(_) => "mesh",
-    }
-}
-
-fn kind(light: &Light) -> &'static str {
-    match light {
-        Light::Directional(_) => "directional",
-        Light::Point(_) => "point",
-        Light::Spot(_) => "spot",
-    }
-}
-
-/// The layers `/api/layer` serves: the beauty image, every AOV, and per light its terms.
-pub fn layer_names(lights: usize) -> Vec<String> {
-    let names = lumen_render::LayerName::all(lights);
-    names.iter().map(ToString::to_string).collect()
+    // Through `Value`, whose maps sort their keys, as the API has always written them.
+    serde_json::to_value(SceneSummary::of(session)).unwrap_or(Value::Null)
 }
 
 impl Published {
     /// The state JSON.
     pub fn to_json(&self) -> Value {
-        let timings: Vec<Value> = self
-            .timings
-            .iter()
-            .map(|(step, ms)| json!({"step": step, "ms": ms}))
-            .collect();
-        let mut v = json!({
-            "generation": self.generation,
-            "rebuilds": {
-                "geometry": self.rebuilds.geometry,
-                "materials": self.rebuilds.materials,
-                "lights": self.rebuilds.lights,
-                "camera": self.rebuilds.camera,
-            },
-            "timings": timings,
-            "error": self.error,
-            "scene": self.scene,
-        });
-        if let (Some(out), Some(info)) = (v.as_object_mut(), self.info.as_object()) {
-            for (k, x) in info {
-                out.insert(k.clone(), x.clone());
-            }
-        }
-        v
+        serde_json::to_value(&self.summary).unwrap_or(Value::Null)
     }
 }
 

@@ -10,6 +10,7 @@
 #![warn(missing_docs)]
 
 pub mod edit;
+pub mod summary;
 
 use std::path::{Path, PathBuf};
 

@@ -10,13 +10,7 @@ use lumen_tidy::{layers, size};
 /// Rules the workspace breaks today, each with the change that removes it. The test fails when
 /// this list is not exactly what is broken: a new violation fails it, and so does a fixed one
 /// left here (delete its line then).
-const KNOWN: &[&str] = &[
-    // lumen-serve's state.rs projects lights to the screen itself; issue 34 moves the scene
-    // summary into lumen-session (helper `core`'s branch), after which serve needs none of these.
-    "lumen-serve depends on bevy_ecs: `never lumen-serve: bevy_ecs`",
-    "lumen-serve depends on lumen-geometry: `never lumen-serve: lumen-geometry`",
-    "lumen-serve depends on lumen-shading: `never lumen-serve: lumen-shading`",
-];
+const KNOWN: &[&str] = &[];
 
 fn root() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))

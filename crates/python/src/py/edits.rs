@@ -7,11 +7,11 @@ use std::sync::Arc;
 use lumen_scene::format::Scene;
 use lumen_scene::{Loaded, MeshCache};
 use lumen_session::edit::{CameraField, Edit, LightField, LightRef, MaterialField};
+use lumen_session::summary;
 use lumen_session::EditError;
 use numpy::PyReadonlyArray2;
 use pyo3::exceptions::{PyKeyError, PyOSError, PyRuntimeError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
 
 use crate::paths;
 use crate::py::errors;
@@ -118,10 +118,10 @@ pub fn material_values<'py>(
     py: Python<'py>,
     scene: &Session,
     name: &str,
-) -> PyResult<Bound<'py, PyDict>> {
-    let edited = lock(py, &scene.state).session.edited_values();
-    match edited.materials.0.iter().find(|(n, _)| n == name) {
-        Some((_, m)) => values::material(py, m),
+) -> PyResult<Bound<'py, PyAny>> {
+    let values = summary::material_values(&lock(py, &scene.state).session, name);
+    match values {
+        Some(m) => values::to_py(py, &m),
         None => Err(PyKeyError::new_err(format!(
             "there is no material {name:?}"
         ))),
@@ -129,24 +129,15 @@ pub fn material_values<'py>(
 }
 
 /// Every light's fields, as edited, with `muted` and `soloed`.
-pub fn lights<'py>(py: Python<'py>, scene: &Session) -> PyResult<Bound<'py, PyList>> {
-    let guard = lock(py, &scene.state);
-    let edited = guard.session.edited_values();
-    let edits = guard.session.edits();
-    let list = PyList::empty(py);
-    for (i, l) in edited.lights.iter().enumerate() {
-        let d = values::light(py, l)?;
-        d.set_item("muted", edits.muted(i))?;
-        d.set_item("soloed", edits.solo() == Some(i))?;
-        list.append(d)?;
-    }
-    Ok(list)
+pub fn lights<'py>(py: Python<'py>, scene: &Session) -> PyResult<Bound<'py, PyAny>> {
+    let lights = summary::light_values(&lock(py, &scene.state).session);
+    values::to_py(py, &lights)
 }
 
 /// The camera's fields, as edited (width and height are the file's; see `size`).
-pub fn camera_values<'py>(py: Python<'py>, scene: &Session) -> PyResult<Bound<'py, PyDict>> {
-    let edited = lock(py, &scene.state).session.edited_values();
-    values::camera(py, &edited.camera)
+pub fn camera_values<'py>(py: Python<'py>, scene: &Session) -> PyResult<Bound<'py, PyAny>> {
+    let camera = summary::camera_values(&lock(py, &scene.state).session);
+    values::to_py(py, &camera)
 }
 
 /// The scene as rendered now (edits applied, muted lights dark), mirroring the RON format;

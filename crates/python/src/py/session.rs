@@ -14,13 +14,13 @@ use numpy::ndarray::Array3;
 use numpy::{PyArray3, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict, PyList};
+use pyo3::types::{PyBytes, PyDict};
 
 use crate::image::flatten;
 use crate::py::edits::{self, PyLightRef};
 use crate::py::errors;
 use crate::py::run::{interruptible, lock};
-use crate::py::values::PyValue;
+use crate::py::values::{self, PyValue};
 
 /// The name a scene from a dict has in the session (its messages drop it).
 pub const DICT: &str = "<dict>";
@@ -377,17 +377,17 @@ impl Session {
     }
 
     /// Every field of a material, as edited.
-    fn material<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyDict>> {
+    fn material<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
         edits::material_values(py, self, name)
     }
 
     /// Every light's fields, as edited, with `kind`, `name`, `muted` and `soloed`.
-    fn lights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+    fn lights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         edits::lights(py, self)
     }
 
     /// The camera's fields, as edited.
-    fn camera<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn camera<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         edits::camera_values(py, self)
     }
 
@@ -426,19 +426,14 @@ impl Session {
     /// How many times each piece of render data was built: geometry (the BVH), materials,
     /// lights, camera.
     #[getter]
-    fn rebuilds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn rebuilds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let counts = lock(py, &self.state)
             .session
             .world()
             .get_resource::<lumen_render::RebuildCounts>()
             .copied()
             .unwrap_or_default();
-        let d = PyDict::new(py);
-        d.set_item("geometry", counts.geometry)?;
-        d.set_item("materials", counts.materials)?;
-        d.set_item("lights", counts.lights)?;
-        d.set_item("camera", counts.camera)?;
-        Ok(d)
+        values::to_py(py, &lumen_session::summary::Rebuilds::from(counts))
     }
 
     /// The steps of the last render and their milliseconds (`sync`, `geometry`, ..., `render`).

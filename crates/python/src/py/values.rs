@@ -1,14 +1,14 @@
-//! Scene values as Python sees them: materials, lights and the camera as dicts of every
-//! field, edit values from Python numbers and tuples, meshes from numpy arrays.
+//! Scene values as Python sees them: the session's summary values (materials, lights, the
+//! camera) as dicts through serde, edit values from Python numbers and tuples, meshes from
+//! numpy arrays.
 
 use std::sync::Arc;
 
-use lumen_scene::format::{Camera, Light, MeshData, Object};
+use lumen_scene::format::{MeshData, Object};
 use lumen_session::edit::Value;
 use numpy::PyReadonlyArray2;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 
 /// An edit's value: one number, or three.
 #[derive(FromPyObject)]
@@ -28,73 +28,10 @@ impl From<PyValue> for Value {
     }
 }
 
-/// Every field of a material, defaults included.
-pub fn material<'py>(
-    py: Python<'py>,
-    m: &lumen_scene::format::Material,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("emission", m.emission)?;
-    d.set_item("ambient", m.ambient)?;
-    d.set_item("diffuse", m.diffuse)?;
-    d.set_item("specular", m.specular)?;
-    d.set_item("k_spec", m.k_spec)?;
-    d.set_item("k_trans", m.k_trans)?;
-    Ok(d)
-}
-
-/// Every field of a light, by its kind, with its `kind` and `name`.
-pub fn light<'py>(py: Python<'py>, l: &Light) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("kind", l.kind())?;
-    d.set_item("name", l.name())?;
-    match l {
-        Light::Directional {
-            direction, color, ..
-        } => {
-            d.set_item("direction", *direction)?;
-            d.set_item("color", *color)?;
-        }
-        Light::Point {
-            position,
-            color,
-            attenuation,
-            ..
-        } => {
-            d.set_item("position", *position)?;
-            d.set_item("color", *color)?;
-            d.set_item("attenuation", *attenuation)?;
-        }
-        Light::Spot {
-            position,
-            direction,
-            color,
-            attenuation,
-            cutoff,
-            drop_off,
-            ..
-        } => {
-            d.set_item("position", *position)?;
-            d.set_item("direction", *direction)?;
-            d.set_item("color", *color)?;
-            d.set_item("attenuation", *attenuation)?;
-            d.set_item("cutoff", *cutoff)?;
-            d.set_item("drop_off", *drop_off)?;
-        }
-    }
-    Ok(d)
-}
-
-/// Every field of the camera.
-pub fn camera<'py>(py: Python<'py>, c: &Camera) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("eye", c.eye)?;
-    d.set_item("look_at", c.look_at)?;
-    d.set_item("up", c.up)?;
-    d.set_item("fov_y", c.fov_y)?;
-    d.set_item("width", c.width)?;
-    d.set_item("height", c.height)?;
-    Ok(d)
+/// A summary value (`lumen_session::summary`) as Python sees it: structs as dicts, triples
+/// as tuples.
+pub fn to_py<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+    pythonize::pythonize(py, value).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
 /// Rows of an `(N, 3)` array as triples, or why it is not one (`what` names the argument).
