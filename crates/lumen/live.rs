@@ -8,9 +8,10 @@ use std::time::Instant;
 
 use lumen_render::output;
 use lumen_render::{RenderOptions, RenderSettings};
-use lumen_serve::watch::FileWatcher;
-use lumen_serve::{Loader, ServeOptions, Server, Session};
-use lumen_session::{ms, RenderFailure};
+use lumen_serve::{ServeOptions, Server};
+use lumen_session::live::{Event, Listener, Live};
+use lumen_session::summary::Rebuilds;
+use lumen_session::{ms, Loader, Session};
 
 use crate::display::{all_layers, image_name, Display};
 use crate::load::{load_all, InputArgs};
@@ -119,7 +120,7 @@ fn open(url: &str) {
 }
 
 /// `lumen render --watch`: renders, then re-renders `OUT` after every save of the scene's
-/// files, through one world (only what changed is rebuilt), until Ctrl-C.
+/// files, through one live session (only what changed is rebuilt), until Ctrl-C.
 pub fn render_watch(args: &RenderArgs, options: RenderOptions) -> Result<(), CliError> {
     if args.frames.is_some() {
         return Err(CliError::Render(
@@ -132,72 +133,74 @@ pub fn render_watch(args: &RenderArgs, options: RenderOptions) -> Result<(), Cli
         .map(Display::connect)
         .transpose()?;
     let load = loader(args.scene.clone(), args.input.quiet(args.quiet));
-    let start = Instant::now();
     let loaded = load().map_err(CliError::Render)?;
-    let mut session = Session::new(loaded, &args.scene, options, (args.width, args.height));
+    let session = Session::new(loaded, &args.scene, options, (args.width, args.height));
+    // The session's threads tell this one; the files are written here.
     let (tx, rx) = mpsc::channel();
-    let mut watcher = FileWatcher::new(move || {
-        let _ = tx.send(());
-    })
-    .map_err(|e| CliError::Render(e.to_string()))?;
-    watcher
-        .watch(session.files())
+    let listener: Listener = Box::new(move |event| {
+        let update = match event {
+            Event::Image { started, .. } => Ok(started),
+            Event::Error(message) => Err(message.to_string()),
+            _ => return,
+        };
+        let _ = tx.send(update);
+    });
+    let name = args.scene.display().to_string();
+    let live = Live::start(session, load, name, None, listener)
         .map_err(|e| CliError::Render(e.to_string()))?;
-    write_update(&mut session, args, start, display.as_mut())?;
-    while rx.recv().is_ok() {
-        // A burst of saves is one update.
-        while rx.try_recv().is_ok() {}
-        let start = Instant::now();
-        let reloaded = load().and_then(|l| session.reload(l, ms(start)));
-        match reloaded {
-            Ok(report) if report.is_empty() => {}
-            Ok(_) => {
-                let _ = watcher.watch(session.files());
-                if let Err(e) = write_update(&mut session, args, start, display.as_mut()) {
-                    eprintln!("lumen: error: {e}");
-                }
-            }
+    let mut before = Rebuilds::default();
+    let mut first = true;
+    while let Ok(update) = rx.recv() {
+        let written = update
+            .map_err(CliError::Render)
+            .and_then(|started| write_update(&live, args, started, &mut before, display.as_mut()));
+        match written {
+            Ok(()) => {}
+            // The first image must be written; after it, the watch goes on.
+            Err(e) if first => return Err(e),
             Err(e) => eprintln!("lumen: error: {e}"),
         }
+        first = false;
     }
     Ok(())
 }
 
-/// Renders what changed, writes `OUT` (and the `--aov` images) atomically, shows them in tev
-/// if asked, and prints one line: what was rebuilt and what each step took.
+/// Writes the latest image to `OUT` (and the `--aov` images) atomically, shows them in tev
+/// if asked, and prints one line: what was rebuilt since `before` and what each step took.
 fn write_update(
-    session: &mut Session,
+    live: &Live,
     args: &RenderArgs,
-    start: Instant,
+    started: Instant,
+    before: &mut Rebuilds,
     display: Option<&mut Display>,
 ) -> Result<(), CliError> {
-    let before = session
-        .world()
-        .get_resource::<lumen_render::RebuildCounts>()
-        .copied();
-    let rendered = session
-        .render(&lumen_render::Progress::default())
-        .map_err(|e| match e {
-            RenderFailure::Cancelled => CliError::Render("the render was abandoned".into()),
-            RenderFailure::Scene(m) => CliError::Render(m),
-        })?;
-    output::write(&rendered.frame, &args.output)?;
+    let (frame, summary) = {
+        let p = live.published();
+        let frame = p
+            .frame
+            .clone()
+            .ok_or_else(|| CliError::Render("no image".into()))?;
+        (frame, p.summary.clone())
+    };
+    output::write(&frame, &args.output)?;
     let mut aovs = Vec::new();
     if !args.aov.is_empty() {
+        let session = live.session();
         let options = session.world().resource::<RenderSettings>().options;
         aovs = inspect::aov_images(session.world(), &args.aov, args.aov_per_light, &options)?;
+        drop(session);
         inspect::write_aovs(&aovs, &args.output)?;
     }
     if let Some(display) = display {
-        let mut layers = vec![("beauty", &rendered.frame)];
+        let mut layers = vec![("beauty", &*frame)];
         layers.extend(aovs.iter().map(|(name, values, _)| (name.as_str(), values)));
         // tev closed or gone: the watch goes on; the next save tries again.
         if let Err(e) = display.show(&image_name(&args.scene), &layers) {
             eprintln!("lumen: warning: {e}");
         }
     }
-    let b = before.unwrap_or_default();
-    let r = rendered.rebuilds;
+    let (b, r) = (*before, summary.rebuilds);
+    *before = r;
     let rebuilt: Vec<&str> = [
         ("geometry", r.geometry > b.geometry),
         ("materials", r.materials > b.materials),
@@ -208,15 +211,15 @@ fn write_update(
     .filter(|(_, yes)| *yes)
     .map(|(n, _)| *n)
     .collect();
-    let steps: Vec<String> = rendered
+    let steps: Vec<String> = summary
         .timings
         .iter()
-        .map(|(step, t)| format!("{step} {t:.1}"))
+        .map(|s| format!("{} {:.1}", s.step, s.ms))
         .collect();
     println!(
         "lumen: wrote {} in {:.1} ms: rebuilt {} ({} ms)",
         args.output.display(),
-        ms(start),
+        ms(started),
         if rebuilt.is_empty() {
             "nothing".to_string()
         } else {

@@ -6,10 +6,11 @@ use lumen_render::aov::{Aov, AovSet};
 use lumen_render::output::{encode, OutputFormat};
 use lumen_render::{Frame, LayerName};
 
-use crate::live::{lock, Shared};
+use crate::live::Shared;
 use crate::view;
 use crate::wire::Request;
 use lumen_render::probe::json::probe_json;
+use lumen_session::live::lock;
 
 /// Largest request body accepted (an edit is a few dozen bytes).
 pub const MAX_BODY: usize = 64 << 10;
@@ -179,13 +180,13 @@ fn get(shared: &Shared, path: &str, query: &str) -> Result<Answer, Answer> {
         "/api/image.png" => image(shared, OutputFormat::Png)?,
         "/api/image.exr" => image(shared, OutputFormat::Exr)?,
         "/api/scene.glb" => {
-            let session = lock(&shared.session);
+            let session = shared.live.session();
             let bytes = lumen_gltf::write(session.desc(), lumen_gltf::WriteFormat::Glb)
                 .map_err(|e| Answer::text(500, format!("cannot write glTF: {e}")))?;
             Answer::new(200, "model/gltf-binary", bytes)
         }
         "/api/export.ron" => {
-            let scene = lock(&shared.session).edited_scene();
+            let scene = shared.live.session().edited_scene();
             let text = lumen_scene::format::to_string(&scene)
                 .map_err(|e| Answer::text(500, format!("cannot write RON: {e}")))?;
             Answer::new(200, "text/plain; charset=utf-8", text).header(
@@ -226,7 +227,7 @@ pub fn pixel(query: &str, width: u32, height: u32) -> Result<(u32, u32), Answer>
 }
 
 fn probe(shared: &Shared, query: &str) -> Result<Answer, Answer> {
-    let session = lock(&shared.session);
+    let session = shared.live.session();
     let world = session.world();
     let view = view(world).ok_or_else(|| Answer::text(503, "no image rendered yet"))?;
     let cam = &view.camera.camera;
@@ -251,7 +252,7 @@ fn arrows(shared: &Shared, query: &str) -> Result<Answer, Answer> {
             }
         },
     };
-    let session = lock(&shared.session);
+    let session = shared.live.session();
     let view = view(session.world()).ok_or_else(|| Answer::text(503, "no image rendered yet"))?;
     let cam = &view.camera.camera;
     let (x, y) = pixel(query, cam.width(), cam.height())?;
@@ -276,12 +277,9 @@ fn arrows(shared: &Shared, query: &str) -> Result<Answer, Answer> {
 }
 
 fn latest(shared: &Shared) -> Result<(u64, Arc<Frame>), Answer> {
-    let p = lock(&shared.published);
-    let frame = p
-        .frame
-        .clone()
-        .ok_or_else(|| Answer::text(503, "no image rendered yet"))?;
-    Ok((p.summary.generation, frame))
+    shared
+        .latest()
+        .ok_or_else(|| Answer::text(503, "no image rendered yet"))
 }
 
 fn image(shared: &Shared, format: OutputFormat) -> Result<Answer, Answer> {
@@ -307,9 +305,9 @@ fn image(shared: &Shared, format: OutputFormat) -> Result<Answer, Answer> {
 
 /// The latest coarse image, as a layer; its generation is that of the full image to come.
 fn preview(shared: &Shared) -> Result<Answer, Answer> {
-    let (generation, frame) = lock(&shared.preview)
-        .clone()
-        .ok_or_else(|| Answer::text(404, "no coarse image made yet"))?;
+    let preview = shared.live.published().preview.clone();
+    let (generation, frame) =
+        preview.ok_or_else(|| Answer::text(404, "no coarse image made yet"))?;
     Ok(layer_answer(&frame, generation))
 }
 

@@ -1,9 +1,9 @@
 //! `lumen serve`: a live lighting debugger on a local web page.
 //!
-//! The scene's files are watched ([`watch`]); after a save the loader the caller gave re-reads
-//! them and the difference is applied to the existing world ([`lumen_session`], through
-//! [`lumen_scene::sync`]), so that only what changed is rebuilt. One worker thread renders
-//! the newest state, abandoning a render in progress when a newer state arrives ([`live`]).
+//! A [`lumen_session::live::Live`] watches the scene's files, re-reads them with the loader
+//! the caller gave after a save, applies the difference to the world (only what changed is
+//! rebuilt) and renders the newest state, abandoning a render in progress when a newer state
+//! arrives; this crate tells the page what it publishes ([`live`]).
 //! The page and scripts use a small HTTP API ([`http`]; the contract is in the README):
 //! the state, pixel probes, layers, the image, in-memory edits and Server-Sent Events,
 //! served by hyper on a small tokio runtime ([`conn`]).
@@ -15,12 +15,11 @@
 
 use std::net::{IpAddr, SocketAddr, TcpListener};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use lumen_render::preview::PreviewSink;
-use lumen_render::{Progress, RenderOptions};
+use lumen_render::RenderOptions;
 
 mod assets;
 pub mod conn;
@@ -29,7 +28,6 @@ pub mod http;
 pub mod live;
 pub mod sse;
 pub mod state;
-pub mod watch;
 pub mod wire;
 
 pub use live::DisplayHook;
@@ -80,7 +78,7 @@ pub enum ServeError {
     },
     /// The files could not be watched.
     #[error(transparent)]
-    Watch(#[from] watch::WatchError),
+    Watch(#[from] lumen_session::watch::WatchError),
 }
 
 /// A running server: threads for loading, rendering and watching, and the listener.
@@ -90,53 +88,31 @@ pub struct Server {
     hosts: Arc<http::Hosts>,
     addr: SocketAddr,
     threads: Vec<std::thread::JoinHandle<()>>,
-    _watcher: Arc<Mutex<watch::FileWatcher>>,
 }
 
-use live::{lock, Shared};
+use live::Shared;
+use lumen_session::live::{Live, Signal};
 
 impl Server {
     /// Loads the scene, starts watching its files and listening, and starts the first render.
     pub fn start(options: ServeOptions, loader: Loader) -> Result<Server, ServeError> {
         let loaded = loader().map_err(ServeError::Load)?;
-        let files = loaded.files.clone();
         let session = Session::new(loaded, &options.scene, options.render, (None, None));
-        let summary = lumen_session::summary::Summary {
-            scene: options.scene.display().to_string(),
-            info: lumen_session::summary::SceneSummary::of(&session),
-            ..Default::default()
-        };
-        let shared = Arc::new(Shared {
-            session: Mutex::new(session),
+        let (hub, shown) = (Arc::new(sse::Hub::default()), Arc::new(Signal::default()));
+        let live = Live::start(
+            session,
             loader,
-            published: Mutex::new(state::Published {
-                summary,
-                ..Default::default()
-            }),
-            progress: Progress::default(),
-            files_changed: live::Signal::default(),
-            dirty: live::Signal::default(),
-            hub: sse::Hub::default(),
-            quit: AtomicBool::new(false),
+            options.scene.display().to_string(),
+            options.preview_after,
+            live::listener(&hub, &shown),
+        )?;
+        let shared = Arc::new(Shared {
+            live,
+            hub,
             layers: Mutex::new(None),
             png: Mutex::new(None),
-            shown: live::Signal::default(),
-            preview: Mutex::new(None),
+            shown,
         });
-        if let Some(after) = options.preview_after {
-            // Weak: the sink lives in the session, which lives in `shared`.
-            let weak = Arc::downgrade(&shared);
-            let sink = PreviewSink(Arc::new(move |frame: lumen_render::Frame| {
-                if let Some(shared) = weak.upgrade() {
-                    shared.publish_preview(frame);
-                }
-            }));
-            lock(&shared.session).set_preview(after, sink);
-        }
-        let notify = Arc::clone(&shared);
-        let mut watcher = watch::FileWatcher::new(move || notify.files_changed.raise())?;
-        watcher.watch(&files)?;
-        let watcher = Arc::new(Mutex::new(watcher));
         let addr = SocketAddr::new(options.bind, options.port);
         let bind_error = |e: std::io::Error| ServeError::Bind {
             addr,
@@ -144,19 +120,13 @@ impl Server {
         };
         let listener = TcpListener::bind(addr).map_err(bind_error)?;
         let addr = listener.local_addr().map_err(bind_error)?;
-        let mut threads = Vec::new();
-        let s = Arc::clone(&shared);
-        threads.push(std::thread::spawn(move || s.render_thread()));
-        let (s, w) = (Arc::clone(&shared), Arc::clone(&watcher));
-        threads.push(std::thread::spawn(move || s.loader_thread(&w)));
-        shared.dirty.raise();
+        let threads = Vec::new();
         Ok(Server {
             listener,
             hosts: Arc::new(http::Hosts::new(options.bind, addr.port())),
             shared,
             addr,
             threads,
-            _watcher: watcher,
         })
     }
 
@@ -181,12 +151,11 @@ impl Server {
     /// Answers requests until `stop` is set, then stops every thread.
     pub fn run(self, stop: &AtomicBool) -> Result<(), ServeError> {
         let served = conn::serve(self.listener, Arc::clone(&self.shared), self.hosts, stop);
-        self.shared.quit.store(true, Ordering::Relaxed);
-        self.shared.progress.cancel.store(true, Ordering::Relaxed);
+        self.shared.live.stop();
+        self.shared.shown.raise();
         for t in self.threads {
             let _ = t.join();
         }
-        drop(lock(&self.shared.published));
         served.map_err(|e| ServeError::Serve {
             addr: self.addr,
             message: e.to_string(),

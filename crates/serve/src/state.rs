@@ -1,32 +1,13 @@
-//! What the server shows: the last full image and the state JSON of `/api/state`.
+//! The scene part of `/api/state`'s JSON, made from [`lumen_session::summary`].
 
-use std::sync::Arc;
-
-use lumen_render::Frame;
-use lumen_session::summary::{SceneSummary, Summary};
+use lumen_session::summary::SceneSummary;
 use lumen_session::Session;
 use serde_json::Value;
-
-/// The published state: the latest full image and everything `/api/state` says.
-#[derive(Clone, Debug, Default)]
-pub struct Published {
-    /// The latest full image.
-    pub frame: Option<Arc<Frame>>,
-    /// Its generation, the update's rebuilds, timings and error, and the scene.
-    pub summary: Summary,
-}
 
 /// The scene-dependent part of the state as JSON: size, lights, materials, layers, edits.
 pub fn scene_info(session: &Session) -> Value {
     // Through `Value`, whose maps sort their keys, as the API has always written them.
     serde_json::to_value(SceneSummary::of(session)).unwrap_or(Value::Null)
-}
-
-impl Published {
-    /// The state JSON.
-    pub fn to_json(&self) -> Value {
-        serde_json::to_value(&self.summary).unwrap_or(Value::Null)
-    }
 }
 
 #[cfg(test)]

@@ -10,7 +10,9 @@
 #![warn(missing_docs)]
 
 pub mod edit;
+pub mod live;
 pub mod summary;
+pub mod watch;
 
 use std::path::{Path, PathBuf};
 
