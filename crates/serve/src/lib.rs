@@ -9,7 +9,7 @@
 //! served by hyper on a small tokio runtime ([`conn`]).
 //!
 //! This crate knows HTTP; the scene and render crates do not, and it does not know the scene
-//! formats other than RON: the binary passes in a [`Loader`].
+//! formats other than RON: the binary passes in a [`lumen_session::Loader`].
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -31,8 +31,6 @@ pub mod state;
 pub mod wire;
 
 pub use live::DisplayHook;
-pub use lumen_scene::Loaded;
-pub use lumen_session::{Loader, Session};
 
 pub use conn::MAX_CONNECTIONS;
 
@@ -92,6 +90,7 @@ pub struct Server {
 
 use live::Shared;
 use lumen_session::live::{Live, Signal};
+use lumen_session::{Loader, Session};
 
 impl Server {
     /// Loads the scene, starts watching its files and listening, and starts the first render.
