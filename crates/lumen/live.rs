@@ -3,16 +3,17 @@
 
 use std::net::IpAddr;
 use std::path::PathBuf;
-use std::sync::mpsc;
+use std::sync::{mpsc, Arc};
 use std::time::Instant;
 
 use lumen_render::output;
 use lumen_render::{RenderOptions, RenderSettings};
-use lumen_serve::{ServeOptions, Server};
-use lumen_session::live::{Event, Listener, Live};
+use lumen_serve::{Notifier, ServeOptions, Server};
+use lumen_session::live::{Event, Listener, Live, Signal};
 use lumen_session::summary::Rebuilds;
 use lumen_session::{ms, Loader, Session};
 
+use crate::backend::{self, LiveBackend};
 use crate::display::{all_layers, image_name, Display};
 use crate::load::{load_all, InputArgs};
 use crate::{inspect, CliError, RenderArgs};
@@ -64,35 +65,47 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
             "lumen: warning: listening on {bind}: other machines may reach this server and its scene"
         );
     }
-    let options = ServeOptions {
-        bind,
-        port: args.port,
-        scene: args.scene.clone(),
-        render: RenderOptions {
-            threads: args.threads.map(|n| n as usize),
-            ..RenderOptions::default()
-        },
-        preview_after: (!args.no_preview)
-            .then(|| std::time::Duration::from_millis(args.preview_after)),
+    let options = RenderOptions {
+        threads: args.threads.map(|n| n as usize),
+        ..RenderOptions::default()
     };
+    let preview_after =
+        (!args.no_preview).then(|| std::time::Duration::from_millis(args.preview_after));
     // Connected before the first render, so that a wrong address fails at once.
     let display = args
         .display_server
         .as_deref()
         .map(Display::connect)
         .transpose()?;
-    let mut server = Server::start(options, loader(args.scene.clone(), args.input.clone()))
+    let load = loader(args.scene.clone(), args.input.clone());
+    let loaded = load().map_err(CliError::Render)?;
+    let session = Session::new(loaded, &args.scene, options, (None, None));
+    let (notifier, shown) = (Notifier::default(), Arc::new(Signal::default()));
+    let listener = backend::listener(notifier.clone(), Arc::clone(&shown));
+    let name = args.scene.display().to_string();
+    let live = Live::start(session, load, name, preview_after, listener)
         .map_err(|e| CliError::Render(e.to_string()))?;
+    let backend = Arc::new(LiveBackend::new(live));
+    let serve_options = ServeOptions {
+        bind,
+        port: args.port,
+    };
+    let server = Server::start(&serve_options, Arc::clone(&backend) as Arc<_>, &notifier)
+        .map_err(|e| CliError::Render(e.to_string()))?;
+    let mut threads = Vec::new();
     if let Some(mut display) = display {
         let name = image_name(&args.scene);
-        server.display(Box::new(move |frame, set| {
-            let layers = all_layers(set);
-            let mut shown = vec![("beauty", frame)];
-            shown.extend(layers.iter().map(|(n, f)| (n.as_str(), f)));
-            // tev closed or gone: the page goes on; the next image tries again.
-            if let Err(e) = display.show(&name, &shown) {
-                eprintln!("lumen: warning: {e}");
-            }
+        let (b, shown) = (Arc::clone(&backend), Arc::clone(&shown));
+        threads.push(std::thread::spawn(move || {
+            b.display(&shown, |frame, set| {
+                let layers = all_layers(set);
+                let mut shown = vec![("beauty", frame)];
+                shown.extend(layers.iter().map(|(n, f)| (n.as_str(), f)));
+                // tev closed or gone: the page goes on; the next image tries again.
+                if let Err(e) = display.show(&name, &shown) {
+                    eprintln!("lumen: warning: {e}");
+                }
+            })
         }));
     }
     let url = server.url();
@@ -101,9 +114,13 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
         open(&url);
     }
     let stop = crate::signals::stop_flag();
-    server
-        .run(&stop)
-        .map_err(|e| CliError::Render(e.to_string()))
+    let served = server.run(&stop);
+    backend.live.stop();
+    shown.raise();
+    for t in threads {
+        let _ = t.join();
+    }
+    served.map_err(|e| CliError::Render(e.to_string()))
 }
 
 fn open(url: &str) {

@@ -24,8 +24,8 @@ use tokio::io::{AsyncRead, AsyncWrite, ReadBuf};
 use tokio::net::{TcpListener, TcpStream};
 use tokio::sync::oneshot;
 
+use crate::backend::Shared;
 use crate::http::{self, Hosts, Plan};
-use crate::live::Shared;
 use crate::sse::Events;
 use crate::wire::{self, Request, IO_TIMEOUT, MAX_HEAD, MAX_HEADERS};
 

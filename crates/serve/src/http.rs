@@ -1,16 +1,7 @@
 //! The HTTP API: request checks (Host, Origin, sizes, queries) and the routes.
 
-use std::sync::Arc;
-
-use lumen_render::aov::{Aov, AovSet};
-use lumen_render::output::{encode, OutputFormat};
-use lumen_render::{Frame, LayerName};
-
-use crate::live::Shared;
-use crate::view;
+use crate::backend::{ImageFormat, Layer, Pixel, Refusal, Shared};
 use crate::wire::Request;
-use lumen_render::probe::json::probe_json;
-use lumen_session::live::lock;
 
 /// Largest request body accepted (an edit is a few dozen bytes).
 pub const MAX_BODY: usize = 64 << 10;
@@ -165,37 +156,39 @@ fn post_edit(shared: &Shared, body: &[u8]) -> Answer {
         Ok(v) => v,
         Err(e) => return Answer::text(400, format!("the body is not JSON: {e}")),
     };
-    match crate::edit_json::edit(&value).and_then(|edit| shared.edit(&edit)) {
+    match shared.backend.edit(&value) {
         Ok(state) => Answer::json(202, state),
         Err(e) => Answer::text(400, e),
     }
 }
 
 fn get(shared: &Shared, path: &str, query: &str) -> Result<Answer, Answer> {
+    let backend = &shared.backend;
     Ok(match path {
-        "/api/probe" => probe(shared, query)?,
+        "/api/probe" => Answer::json(200, backend.probe(Pixel::new(query))?),
         "/api/arrows" => arrows(shared, query)?,
-        "/api/layer" => layer(shared, query)?,
-        "/api/preview" => preview(shared)?,
-        "/api/image.png" => image(shared, OutputFormat::Png)?,
-        "/api/image.exr" => image(shared, OutputFormat::Exr)?,
-        "/api/scene.glb" => {
-            let session = shared.live.session();
-            let bytes = lumen_gltf::write(session.desc(), lumen_gltf::WriteFormat::Glb)
-                .map_err(|e| Answer::text(500, format!("cannot write glTF: {e}")))?;
-            Answer::new(200, "model/gltf-binary", bytes)
+        "/api/layer" => {
+            let name = query_value(query, "name")
+                .ok_or_else(|| Answer::text(400, "the query needs name=LAYER"))?;
+            layer_answer(backend.layer(name)?)
         }
-        "/api/export.ron" => {
-            let scene = shared.live.session().edited_scene();
-            let text = lumen_scene::format::to_string(&scene)
-                .map_err(|e| Answer::text(500, format!("cannot write RON: {e}")))?;
-            Answer::new(200, "text/plain; charset=utf-8", text).header(
+        "/api/preview" => layer_answer(backend.preview()?),
+        "/api/image.png" => image(shared, ImageFormat::Png)?,
+        "/api/image.exr" => image(shared, ImageFormat::Exr)?,
+        "/api/scene.glb" => Answer::new(200, "model/gltf-binary", backend.scene_glb()?),
+        "/api/export.ron" => Answer::new(200, "text/plain; charset=utf-8", backend.export_ron()?)
+            .header(
                 "Content-Disposition",
                 "inline; filename=\"scene.ron\"".into(),
-            )
-        }
+            ),
         _ => return Err(Answer::text(404, format!("no {path}"))),
     })
+}
+
+impl From<Refusal> for Answer {
+    fn from(r: Refusal) -> Answer {
+        Answer::text(r.status, r.message)
+    }
 }
 
 /// The value of `name` in a query string (`a=1&b=2`); no endpoint needs escapes.
@@ -208,15 +201,15 @@ pub fn query_value<'q>(query: &'q str, name: &str) -> Option<&'q str> {
 }
 
 /// The pixel `x`, `y` of the query, inside a `width` x `height` image.
-pub fn pixel(query: &str, width: u32, height: u32) -> Result<(u32, u32), Answer> {
-    let coord = |name: &str, limit: u32| -> Result<u32, Answer> {
+pub fn pixel(query: &str, width: u32, height: u32) -> Result<(u32, u32), Refusal> {
+    let coord = |name: &str, limit: u32| -> Result<u32, Refusal> {
         let v = query_value(query, name)
-            .ok_or_else(|| Answer::text(400, format!("the query needs {name}=N")))?;
+            .ok_or_else(|| Refusal::new(400, format!("the query needs {name}=N")))?;
         let n: u32 = v
             .parse()
-            .map_err(|_| Answer::text(400, format!("{name}={v:?} is not a pixel index")))?;
+            .map_err(|_| Refusal::new(400, format!("{name}={v:?} is not a pixel index")))?;
         if n >= limit {
-            return Err(Answer::text(
+            return Err(Refusal::new(
                 400,
                 format!("{name}={n} is outside the {width}x{height} image"),
             ));
@@ -224,19 +217,6 @@ pub fn pixel(query: &str, width: u32, height: u32) -> Result<(u32, u32), Answer>
         Ok(n)
     };
     Ok((coord("x", width)?, coord("y", height)?))
-}
-
-fn probe(shared: &Shared, query: &str) -> Result<Answer, Answer> {
-    let session = shared.live.session();
-    let world = session.world();
-    let view = view(world).ok_or_else(|| Answer::text(503, "no image rendered yet"))?;
-    let cam = &view.camera.camera;
-    let (x, y) = pixel(query, cam.width(), cam.height())?;
-    let p = lumen_render::probe(&view, x, y);
-    let mut text = probe_json(world, view.lights, &p);
-    // `lumen probe --json` prints it with a line end.
-    text.push('\n');
-    Ok(Answer::json(200, text))
 }
 
 fn arrows(shared: &Shared, query: &str) -> Result<Answer, Answer> {
@@ -252,103 +232,29 @@ fn arrows(shared: &Shared, query: &str) -> Result<Answer, Answer> {
             }
         },
     };
-    let session = shared.live.session();
-    let view = view(session.world()).ok_or_else(|| Answer::text(503, "no image rendered yet"))?;
-    let cam = &view.camera.camera;
-    let (x, y) = pixel(query, cam.width(), cam.height())?;
-    let segment =
-        |s: Option<[(f32, f32); 2]>| s.map(|[a, b]| serde_json::json!([[a.0, a.1], [b.0, b.1]]));
-    let body = match lumen_render::overlay::pixel_arrows(&view, x, y, length) {
-        None => serde_json::json!({"x": x, "y": y, "n": null, "flipped": false, "lights": []}),
-        Some(a) => serde_json::json!({
-            "x": x,
-            "y": y,
-            "n": segment(a.n),
-            "flipped": a.flipped,
-            "lights": a.lights.iter().map(|l| serde_json::json!({
-                "index": l.index,
-                "ld": segment(l.ld),
-                "dr": segment(l.dr),
-                "occluded": l.occluded,
-            })).collect::<Vec<_>>(),
-        }),
-    };
+    let body = shared.backend.arrows(Pixel::new(query), length)?;
     Ok(Answer::json(200, body.to_string()))
 }
 
-fn latest(shared: &Shared) -> Result<(u64, Arc<Frame>), Answer> {
-    shared
-        .latest()
-        .ok_or_else(|| Answer::text(503, "no image rendered yet"))
-}
-
-fn image(shared: &Shared, format: OutputFormat) -> Result<Answer, Answer> {
-    let (generation, frame) = latest(shared)?;
-    let fail = |e: image::ImageError| Answer::text(500, format!("cannot encode: {e}"));
-    let (bytes, kind) = match format {
-        OutputFormat::Png => {
-            let mut cache = lock(&shared.png);
-            let bytes = match &*cache {
-                Some((g, b)) if *g == generation => Arc::clone(b),
-                _ => {
-                    let b = Arc::new(encode(&frame, OutputFormat::Png).map_err(fail)?);
-                    *cache = Some((generation, Arc::clone(&b)));
-                    b
-                }
-            };
-            ((*bytes).clone(), "image/png")
-        }
-        OutputFormat::Exr => (encode(&frame, format).map_err(fail)?, "image/x-exr"),
+fn image(shared: &Shared, format: ImageFormat) -> Result<Answer, Answer> {
+    let (generation, bytes) = shared.backend.image(format)?;
+    let kind = match format {
+        ImageFormat::Png => "image/png",
+        ImageFormat::Exr => "image/x-exr",
     };
     Ok(Answer::new(200, kind, bytes).header("X-Generation", generation.to_string()))
 }
 
-/// The latest coarse image, as a layer; its generation is that of the full image to come.
-fn preview(shared: &Shared) -> Result<Answer, Answer> {
-    let preview = shared.live.published().preview.clone();
-    let (generation, frame) =
-        preview.ok_or_else(|| Answer::text(404, "no coarse image made yet"))?;
-    Ok(layer_answer(&frame, generation))
-}
-
-fn layer(shared: &Shared, query: &str) -> Result<Answer, Answer> {
-    let name = query_value(query, "name")
-        .ok_or_else(|| Answer::text(400, "the query needs name=LAYER"))?;
-    let (generation, frame) = latest(shared)?;
-    let values = if name == "beauty" {
-        (*frame).clone()
-    } else {
-        let set = aovs(shared, generation)?;
-        layer_of(&set, name).ok_or_else(|| Answer::text(400, format!("no layer {name:?}")))?
-    };
-    Ok(layer_answer(&values, generation))
-}
-
-/// A frame as little-endian f32 RGB with its size and generation in headers.
-fn layer_answer(values: &Frame, generation: u64) -> Answer {
-    let body: Vec<u8> = values
-        .pixels
+/// A layer as little-endian f32 RGB with its size and generation in headers.
+fn layer_answer(layer: Layer) -> Answer {
+    let body: Vec<u8> = layer
+        .rgb
         .iter()
-        .flat_map(|p| p.to_array())
-        .flat_map(f32::to_le_bytes)
+        .flatten()
+        .flat_map(|v| v.to_le_bytes())
         .collect();
     Answer::new(200, "application/octet-stream", body)
-        .header("X-Width", values.width.to_string())
-        .header("X-Height", values.height.to_string())
-        .header("X-Generation", generation.to_string())
-}
-
-/// The AOVs of the latest image, or 503 before the first.
-fn aovs(shared: &Shared, generation: u64) -> Result<Arc<AovSet>, Answer> {
-    shared
-        .aovs(generation)
-        .ok_or_else(|| Answer::text(503, "no image rendered yet"))
-}
-
-fn layer_of(set: &AovSet, name: &str) -> Option<Frame> {
-    match name.parse().ok()? {
-        // The clip layer is the marking itself (red: clipped, magenta: not finite).
-        LayerName::Aov(Aov::Clip) => Some(set.preview(Aov::Clip)),
-        name => set.layer(name),
-    }
+        .header("X-Width", layer.width.to_string())
+        .header("X-Height", layer.height.to_string())
+        .header("X-Generation", layer.generation.to_string())
 }

@@ -10,6 +10,7 @@
 #![warn(missing_docs)]
 
 pub mod edit;
+pub mod edit_json;
 pub mod live;
 pub mod summary;
 pub mod watch;

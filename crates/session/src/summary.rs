@@ -441,16 +441,21 @@ mod tests {
         objects: [ Sphere(name: "ball", center: (0.0, 0.0, 0.0), radius: 0.5, material: "m") ],
     )"#;
 
-    fn session() -> Session {
+    /// A session on the scene `text` (from `scene.ron`), rendered at `size`.
+    pub(super) fn session_of(text: &str, size: (Option<u32>, Option<u32>)) -> Session {
         let origin = Path::new("scene.ron");
         let loaded = Loaded {
-            scene: lumen_scene::format::from_str(SCENE).unwrap(),
-            desc: lumen_scene::parse(SCENE, origin).unwrap(),
+            scene: lumen_scene::format::from_str(text).unwrap(),
+            desc: lumen_scene::parse(text, origin).unwrap(),
             files: vec![origin.to_path_buf()],
             meshes: Default::default(),
             warnings: Vec::new(),
         };
-        Session::new(loaded, origin, RenderOptions::default(), (Some(200), None))
+        Session::new(loaded, origin, RenderOptions::default(), size)
+    }
+
+    fn session() -> Session {
+        session_of(SCENE, (Some(200), None))
     }
 
     #[test]
@@ -497,5 +502,60 @@ mod tests {
         assert_eq!((camera.width, camera.height), (100, 50));
         assert_eq!(material_values(&session, "m").unwrap().k_spec, 0.25);
         assert_eq!(material_values(&session, "n"), None);
+    }
+}
+
+/// serve's `/api/state` JSON of the scene, as it was tested in lumen-serve.
+#[cfg(test)]
+mod json {
+    use super::SceneSummary;
+    use crate::Session;
+
+    fn scene_info(session: &Session) -> serde_json::Value {
+        serde_json::to_value(SceneSummary::of(session)).unwrap()
+    }
+
+    const SCENE: &str = r#"Scene(
+        camera: (eye: (0.0, 1.0, 5.0), look_at: (0.0, 0.5, 0.0), up: (0.0, 1.0, 0.0), fov_y: 40.0, width: 96, height: 64),
+        materials: { "m": (diffuse: (0.7, 0.5, 0.3)) },
+        lights: [
+            Spot(name: "s", position: (0.0, 4.0, 0.0), direction: (0.0, -2.0, 0.0), color: (1.0, 0.5, 0.25),
+                 attenuation: (1.0, 0.5, 0.25), cutoff: 30.0, drop_off: 0.25),
+            Directional(direction: (0.0, -1.0, 0.0), color: (1.0, 1.0, 1.0)),
+        ],
+        objects: [
+            Sphere(name: "ball", center: (0.0, 0.5, 0.0), radius: 0.5, material: "m"),
+            Plane(point: (0.0, 0.0, 0.0), normal: (0.0, 1.0, 0.0), material: "m"),
+        ],
+    )"#;
+
+    fn session() -> Session {
+        super::tests::session_of(SCENE, (None, None))
+    }
+
+    #[test]
+    fn the_state_gives_the_camera_objects_and_what_the_gizmos_need() {
+        let info = scene_info(&session());
+        let camera = &info["camera"];
+        assert_eq!(camera["eye"], serde_json::json!([0.0, 1.0, 5.0]));
+        assert_eq!(camera["look_at"], serde_json::json!([0.0, 0.5, 0.0]));
+        assert_eq!(camera["up"], serde_json::json!([0.0, 1.0, 0.0]));
+        assert_eq!(camera["fov_y"], 40.0);
+        let spot = &info["lights"][0];
+        assert_eq!(spot["color"], serde_json::json!([1.0, 0.5, 0.25]));
+        assert_eq!(spot["attenuation"], serde_json::json!([1.0, 0.5, 0.25]));
+        assert!((spot["cutoff"].as_f64().unwrap() - 30.0).abs() < 1e-9);
+        assert!((spot["drop_off"].as_f64().unwrap() - 0.25).abs() < 1e-12);
+        // Directions are unit length once checked.
+        assert_eq!(spot["direction"], serde_json::json!([0.0, -1.0, 0.0]));
+        let sun = &info["lights"][1];
+        assert!(sun.get("attenuation").is_none() && sun.get("cutoff").is_none());
+        let objects = info["objects"].as_array().unwrap();
+        assert_eq!(objects.len(), 2);
+        assert_eq!(objects[0]["name"], "ball");
+        assert_eq!(objects[0]["kind"], "sphere");
+        assert_eq!(objects[0]["material"], "m");
+        assert_eq!(objects[1]["name"], serde_json::Value::Null);
+        assert_eq!(objects[1]["kind"], "plane");
     }
 }

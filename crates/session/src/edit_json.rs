@@ -1,4 +1,4 @@
-//! `POST /api/edit`'s JSON read into a [`lumen_session::edit::Edit`]:
+//! An edit as JSON, as the page posts it to `/api/edit`, read into an [`Edit`]:
 //!
 //! - `{"material": "red", "field": "diffuse", "value": [1, 0, 0]}`
 //! - `{"light": 1, "field": "position", "value": [1.0, 1.5, -2.0]}` (index or name)
@@ -6,7 +6,7 @@
 //! - `{"camera": "eye", "value": [0.0, 2.0, 8.0]}`
 //! - `{"reset": true}`
 
-use lumen_session::edit::{CameraField, Edit, LightField, LightRef, MaterialField, Value};
+use crate::edit::{CameraField, Edit, LightField, LightRef, MaterialField, Value};
 use serde_json::Value as Json;
 
 /// Reads an edit from the request's JSON, or says what is wrong with it.
