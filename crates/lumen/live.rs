@@ -3,15 +3,17 @@
 
 use std::net::IpAddr;
 use std::path::PathBuf;
-use std::sync::mpsc;
+use std::sync::{mpsc, Arc};
 use std::time::Instant;
 
 use lumen_render::output;
 use lumen_render::{RenderOptions, RenderSettings};
-use lumen_serve::watch::FileWatcher;
-use lumen_serve::{Loader, ServeOptions, Server, Session};
-use lumen_session::ms;
+use lumen_serve::{Notifier, ServeOptions, Server};
+use lumen_session::live::{Event, Listener, Live, Signal};
+use lumen_session::summary::Rebuilds;
+use lumen_session::{ms, Loader, Session};
 
+use crate::backend::{self, LiveBackend};
 use crate::display::{all_layers, image_name, Display};
 use crate::load::{load_all, InputArgs};
 use crate::{inspect, CliError, RenderArgs};
@@ -63,34 +65,45 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
             "lumen: warning: listening on {bind}: other machines may reach this server and its scene"
         );
     }
-    let options = ServeOptions {
-        bind,
-        port: args.port,
-        scene: args.scene.clone(),
-        render: RenderOptions {
-            threads: args.threads.map(|n| n as usize),
-            ..RenderOptions::default()
-        },
-        preview_after: (!args.no_preview)
-            .then(|| std::time::Duration::from_millis(args.preview_after)),
+    let options = RenderOptions {
+        threads: args.threads.map(|n| n as usize),
+        ..RenderOptions::default()
     };
+    let preview_after =
+        (!args.no_preview).then(|| std::time::Duration::from_millis(args.preview_after));
     // Connected before the first render, so that a wrong address fails at once.
     let display = args
         .display_server
         .as_deref()
         .map(Display::connect)
         .transpose()?;
-    let mut server = Server::start(options, loader(args.scene.clone(), args.input.clone()))?;
+    let load = loader(args.scene.clone(), args.input.clone());
+    let loaded = load()?;
+    let session = Session::new(loaded, &args.scene, options, (None, None));
+    let (notifier, shown) = (Notifier::default(), Arc::new(Signal::default()));
+    let listener = backend::listener(notifier.clone(), Arc::clone(&shown));
+    let name = args.scene.display().to_string();
+    let live = Live::start(session, load, name, preview_after, listener)?;
+    let backend = Arc::new(LiveBackend::new(live));
+    let serve_options = ServeOptions {
+        bind,
+        port: args.port,
+    };
+    let server = Server::start(&serve_options, Arc::clone(&backend) as Arc<_>, &notifier)?;
+    let mut threads = Vec::new();
     if let Some(mut display) = display {
         let name = image_name(&args.scene);
-        server.display(Box::new(move |frame, set| {
-            let layers = all_layers(set);
-            let mut shown = vec![("beauty", frame)];
-            shown.extend(layers.iter().map(|(n, f)| (n.as_str(), f)));
-            // tev closed or gone: the page goes on; the next image tries again.
-            if let Err(e) = display.show(&name, &shown) {
-                eprintln!("lumen: warning: {e}");
-            }
+        let (b, shown) = (Arc::clone(&backend), Arc::clone(&shown));
+        threads.push(std::thread::spawn(move || {
+            b.display(&shown, |frame, set| {
+                let layers = all_layers(set);
+                let mut shown = vec![("beauty", frame)];
+                shown.extend(layers.iter().map(|(n, f)| (n.as_str(), f)));
+                // tev closed or gone: the page goes on; the next image tries again.
+                if let Err(e) = display.show(&name, &shown) {
+                    eprintln!("lumen: warning: {e}");
+                }
+            })
         }));
     }
     let url = server.url();
@@ -99,7 +112,13 @@ pub fn serve(args: &ServeArgs) -> Result<(), CliError> {
         open(&url);
     }
     let stop = crate::signals::stop_flag();
-    Ok(server.run(&stop)?)
+    let served = server.run(&stop);
+    backend.live.stop();
+    shown.raise();
+    for t in threads {
+        let _ = t.join();
+    }
+    Ok(served?)
 }
 
 fn open(url: &str) {
@@ -116,7 +135,7 @@ fn open(url: &str) {
 }
 
 /// `lumen render --watch`: renders, then re-renders `OUT` after every save of the scene's
-/// files, through one world (only what changed is rebuilt), until Ctrl-C.
+/// files, through one live session (only what changed is rebuilt), until Ctrl-C.
 pub fn render_watch(args: &RenderArgs, options: RenderOptions) -> Result<(), CliError> {
     if args.frames.is_some() {
         return Err(CliError::Flags(
@@ -129,66 +148,70 @@ pub fn render_watch(args: &RenderArgs, options: RenderOptions) -> Result<(), Cli
         .map(Display::connect)
         .transpose()?;
     let load = loader(args.scene.clone(), args.input.quiet(args.quiet));
-    let start = Instant::now();
     let loaded = load()?;
-    let mut session = Session::new(loaded, &args.scene, options, (args.width, args.height));
+    let session = Session::new(loaded, &args.scene, options, (args.width, args.height));
+    // The session's threads tell this one; the files are written here.
     let (tx, rx) = mpsc::channel();
-    let mut watcher = FileWatcher::new(move || {
-        let _ = tx.send(());
-    })?;
-    watcher.watch(session.files())?;
-    write_update(&mut session, args, start, display.as_mut())?;
-    while rx.recv().is_ok() {
-        // A burst of saves is one update.
-        while rx.try_recv().is_ok() {}
-        let start = Instant::now();
-        let reloaded = load()
-            .map_err(CliError::from)
-            .and_then(|l| session.reload(l, ms(start)).map_err(CliError::from));
-        match reloaded {
-            Ok(report) if report.is_empty() => {}
-            Ok(_) => {
-                let _ = watcher.watch(session.files());
-                if let Err(e) = write_update(&mut session, args, start, display.as_mut()) {
-                    eprintln!("lumen: error: {e}");
-                }
-            }
+    let listener: Listener = Box::new(move |event| {
+        let update = match event {
+            Event::Image { started, .. } => Ok(started),
+            Event::Error(message) => Err(message.to_string()),
+            _ => return,
+        };
+        let _ = tx.send(update);
+    });
+    let name = args.scene.display().to_string();
+    let live = Live::start(session, load, name, None, listener)?;
+    let mut before = Rebuilds::default();
+    let mut first = true;
+    while let Ok(update) = rx.recv() {
+        let written = update
+            .map_err(CliError::Watched)
+            .and_then(|started| write_update(&live, args, started, &mut before, display.as_mut()));
+        match written {
+            Ok(()) => {}
+            // The first image must be written; after it, the watch goes on.
+            Err(e) if first => return Err(e),
             Err(e) => eprintln!("lumen: error: {e}"),
         }
+        first = false;
     }
     Ok(())
 }
 
-/// Renders what changed, writes `OUT` (and the `--aov` images) atomically, shows them in tev
-/// if asked, and prints one line: what was rebuilt and what each step took.
+/// Writes the latest image to `OUT` (and the `--aov` images) atomically, shows them in tev
+/// if asked, and prints one line: what was rebuilt since `before` and what each step took.
 fn write_update(
-    session: &mut Session,
+    live: &Live,
     args: &RenderArgs,
-    start: Instant,
+    started: Instant,
+    before: &mut Rebuilds,
     display: Option<&mut Display>,
 ) -> Result<(), CliError> {
-    let before = session
-        .world()
-        .get_resource::<lumen_render::RebuildCounts>()
-        .copied();
-    let rendered = session.render(&lumen_render::Progress::default())?;
-    output::write(&rendered.frame, &args.output)?;
+    let (frame, summary) = {
+        let p = live.published();
+        let frame = p.frame.clone().ok_or(CliError::NoImage)?;
+        (frame, p.summary.clone())
+    };
+    output::write(&frame, &args.output)?;
     let mut aovs = Vec::new();
     if !args.aov.is_empty() {
+        let session = live.session();
         let options = session.world().resource::<RenderSettings>().options;
         aovs = inspect::aov_images(session.world(), &args.aov, args.aov_per_light, &options)?;
+        drop(session);
         inspect::write_aovs(&aovs, &args.output)?;
     }
     if let Some(display) = display {
-        let mut layers = vec![("beauty", &rendered.frame)];
+        let mut layers = vec![("beauty", &*frame)];
         layers.extend(aovs.iter().map(|(name, values, _)| (name.as_str(), values)));
         // tev closed or gone: the watch goes on; the next save tries again.
         if let Err(e) = display.show(&image_name(&args.scene), &layers) {
             eprintln!("lumen: warning: {e}");
         }
     }
-    let b = before.unwrap_or_default();
-    let r = rendered.rebuilds;
+    let (b, r) = (*before, summary.rebuilds);
+    *before = r;
     let rebuilt: Vec<&str> = [
         ("geometry", r.geometry > b.geometry),
         ("materials", r.materials > b.materials),
@@ -199,15 +222,15 @@ fn write_update(
     .filter(|(_, yes)| *yes)
     .map(|(n, _)| *n)
     .collect();
-    let steps: Vec<String> = rendered
+    let steps: Vec<String> = summary
         .timings
         .iter()
-        .map(|(step, t)| format!("{step} {t:.1}"))
+        .map(|s| format!("{} {:.1}", s.step, s.ms))
         .collect();
     println!(
         "lumen: wrote {} in {:.1} ms: rebuilt {} ({} ms)",
         args.output.display(),
-        ms(start),
+        ms(started),
         if rebuilt.is_empty() {
             "nothing".to_string()
         } else {

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Instant;
 
+mod backend;
 mod convert;
 mod display;
 mod frames;
@@ -192,7 +193,7 @@ pub enum CliError {
     #[error(transparent)]
     Serve(#[from] lumen_serve::ServeError),
     #[error(transparent)]
-    Watch(#[from] lumen_serve::watch::WatchError),
+    Watch(#[from] lumen_session::watch::WatchError),
     #[error(transparent)]
     Overlay(#[from] lumen_render::overlay::OverlayError),
     #[error(transparent)]
@@ -232,6 +233,9 @@ pub enum CliError {
     },
     #[error("{}: the debug view is an 8-bit picture: write it as .png", .0.display())]
     DebugNotPng(PathBuf),
+    /// What the live session published when a reload or render of `--watch` failed.
+    #[error("{0}")]
+    Watched(String),
     /// Flags that do not go together (the message says which).
     #[error("{0}")]
     Flags(&'static str),

@@ -10,6 +10,10 @@
 #![warn(missing_docs)]
 
 pub mod edit;
+pub mod edit_json;
+pub mod live;
+pub mod summary;
+pub mod watch;
 
 use std::path::{Path, PathBuf};
 
