@@ -17,9 +17,11 @@ render. See docs/python.md for a walkthrough.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import numbers
 import os
+import weakref
 from collections.abc import Iterator, Mapping, Sequence
 from typing import Any, Optional, Tuple, Union
 
@@ -27,8 +29,9 @@ import numpy as np
 
 from . import _lumen
 from ._lumen import SceneError, write_image
+from ._progress import progress_callback
 
-__all__ = ["Scene", "SceneError", "load", "write_image", "AOVS", "__version__"]
+__all__ = ["Scene", "SceneError", "Inspector", "load", "write_image", "AOVS", "__version__"]
 __version__: str = _lumen.__version__
 
 # Raised by lumen with these set; the class defaults keep them readable on any instance.
@@ -143,7 +146,8 @@ class Material:
     def __setattr__(self, field: str, value: Any) -> None:
         if field not in _MATERIAL_TRIPLES and field not in _MATERIAL_NUMBERS:
             raise AttributeError(f"a material has no field {field!r}")
-        self._scene._native.edit_material(self.name, field, _value(field, value, _MATERIAL_TRIPLES))
+        with self._scene._editing():
+            self._scene._native.edit_material(self.name, field, _value(field, value, _MATERIAL_TRIPLES))
 
     def to_dict(self) -> dict:
         """Every field, as edited."""
@@ -202,9 +206,11 @@ class Light:
     def __setattr__(self, field: str, value: Any) -> None:
         native = self._scene._native
         if field == "muted":
-            native.mute(self.index, bool(value))
+            with self._scene._editing():
+                native.mute(self.index, bool(value))
         elif field in _LIGHT_TRIPLES or field in _LIGHT_NUMBERS:
-            native.edit_light(self.index, field, _value(field, value, _LIGHT_TRIPLES))
+            with self._scene._editing():
+                native.edit_light(self.index, field, _value(field, value, _LIGHT_TRIPLES))
         elif field in ("kind", "name", "soloed", "index"):
             raise AttributeError(f"a light's {field} cannot be set")
         else:
@@ -212,7 +218,8 @@ class Light:
 
     def solo(self) -> None:
         """Lights only this light (``scene.lights.unsolo()`` lights them all again)."""
-        self._scene._native.solo(self.index)
+        with self._scene._editing():
+            self._scene._native.solo(self.index)
 
     def to_dict(self) -> dict:
         """Every field of its kind, as edited, with ``kind``, ``name``, ``muted``, ``soloed``."""
@@ -252,7 +259,8 @@ class Lights(Sequence):
 
     def unsolo(self) -> None:
         """Lights every unmuted light again after ``Light.solo()``."""
-        self._scene._native.solo(None)
+        with self._scene._editing():
+            self._scene._native.solo(None)
 
     def __repr__(self) -> str:
         return f"Lights({self._scene._native.lights()})"
@@ -275,7 +283,8 @@ class Camera:
     def __setattr__(self, field: str, value: Any) -> None:
         if field not in _CAMERA_TRIPLES and field != "fov_y":
             raise AttributeError(f"the camera has no field {field!r} that can be set")
-        self._scene._native.edit_camera(field, _value(field, value, _CAMERA_TRIPLES))
+        with self._scene._editing():
+            self._scene._native.edit_camera(field, _value(field, value, _CAMERA_TRIPLES))
 
     def to_dict(self) -> dict:
         """Every field, as edited (width and height as the file has them)."""
@@ -305,7 +314,7 @@ class Scene:
     BVH. Jupyter shows a scene as its image (``_repr_png_``).
     """
 
-    __slots__ = ("_native",)
+    __slots__ = ("_native", "_inspectors", "_edits", "__weakref__")
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         raise TypeError("make a Scene with lumen_rt.load(path) or Scene.from_dict(d)")
@@ -314,7 +323,41 @@ class Scene:
     def _wrap(cls, native: Any) -> "Scene":
         scene = object.__new__(cls)
         scene._native = native
+        scene._inspectors = weakref.WeakSet()
+        scene._edits = 0
         return scene
+
+    def _watch(self, inspector: Any) -> None:
+        self._inspectors.add(inspector)
+
+    def _unwatch(self, inspector: Any) -> None:
+        self._inspectors.discard(inspector)
+
+    @contextlib.contextmanager
+    def _editing(self) -> Iterator[None]:
+        # Before: an inspector's unfinished render lets go of the scene; after: each renders
+        # the edited scene (a refused edit only costs a render of the same scene).
+        for inspector in list(self._inspectors):
+            inspector._invalidate()
+        try:
+            yield
+            self._edits += 1
+        finally:
+            for inspector in list(self._inspectors):
+                inspector._invalidate()
+
+    def inspect(self, *, view: str = "image", layer: str = "beauty") -> "Inspector":
+        """``lumen serve``'s debugger on this scene as a notebook widget: ``Inspector(self,
+        view=view, layer=layer)``."""
+        from .inspector import Inspector
+
+        return Inspector(self, view=view, layer=layer)
+
+    @property
+    def layers(self) -> list:
+        """The layer names an inspector shows: ``beauty``, the AOVs, and per light its terms
+        (``diffuse.L0``, ...), as ``lumen serve``'s layer switch lists them."""
+        return self._native.layer_names()
 
     load = staticmethod(load)
 
@@ -350,7 +393,8 @@ class Scene:
 
     @width.setter
     def width(self, value: Optional[int]) -> None:
-        self._native.set_size(_int_or_none("width", value), self._native.size_override[1])
+        with self._editing():
+            self._native.set_size(_int_or_none("width", value), self._native.size_override[1])
 
     @property
     def height(self) -> int:
@@ -359,7 +403,8 @@ class Scene:
 
     @height.setter
     def height(self, value: Optional[int]) -> None:
-        self._native.set_size(self._native.size_override[0], _int_or_none("height", value))
+        with self._editing():
+            self._native.set_size(self._native.size_override[0], _int_or_none("height", value))
 
     def render(
         self,
@@ -370,20 +415,30 @@ class Scene:
         width: Optional[int] = None,
         height: Optional[int] = None,
         threads: Optional[int] = None,
+        progress: Any = False,
     ) -> np.ndarray:
         """Renders the image: numpy float32 (H, W, 3), linear luminance, row 0 at the top, bit
         for bit the EXR ``lumen render`` writes with the same options (``--spp``,
         ``--adaptive``, ``--precision``, ``--width``, ``--height``, ``--threads``). The GIL is
         released meanwhile; Ctrl-C raises KeyboardInterrupt within a second and the scene
-        stays usable. The array owns the render's buffer (no copy)."""
-        return self._native.render(
-            spp=_int_or_none("spp", spp),
-            adaptive=None if adaptive is None else _number("adaptive", adaptive),
-            precision=precision,
-            width=_int_or_none("width", width),
-            height=_int_or_none("height", height),
-            threads=_int_or_none("threads", threads),
-        )
+        stays usable. The array owns the render's buffer (no copy).
+
+        ``progress=True`` shows tqdm's bar of the rows done (its widget bar in a notebook);
+        ``progress=f`` calls ``f(done, total)`` (rows) a few times a second; an exception it
+        raises stops the render, as Ctrl-C does."""
+        report, finish = progress_callback(progress)
+        try:
+            return self._native.render(
+                spp=_int_or_none("spp", spp),
+                adaptive=None if adaptive is None else _number("adaptive", adaptive),
+                precision=precision,
+                width=_int_or_none("width", width),
+                height=_int_or_none("height", height),
+                threads=_int_or_none("threads", threads),
+                progress=report,
+            )
+        finally:
+            finish()
 
     def render_aovs(
         self,
@@ -456,11 +511,14 @@ class Scene:
         if f.size and (f.min() < 0 or f.max() >= 2**32):
             raise ValueError(f"faces: indices must be in 0..{len(v)}")
         n = None if normals is None else _array("normals", normals)
-        self._native.add_mesh(v, f.astype(np.int64), str(material), n, None if name is None else str(name))
+        with self._editing():
+            self._native.add_mesh(v, f.astype(np.int64), str(material), n, None if name is None else str(name))
 
     def reset(self) -> None:
         """Drops every edit: the scene as loaded."""
-        self._native.reset()
+        with self._editing():
+            self._native.reset()
+        self._edits = 0
 
     @property
     def rebuilds(self) -> dict:
@@ -512,3 +570,12 @@ def _array(name: str, value: Any) -> np.ndarray:
     if a.ndim != 2 or a.shape[1] != 3:
         raise ValueError(f"{name} must have shape (N, 3), got {a.shape}")
     return a
+
+
+def __getattr__(name: str) -> Any:
+    # The inspector needs anywidget (the `notebook` extra): imported when first asked for.
+    if name == "Inspector":
+        from .inspector import Inspector
+
+        return Inspector
+    raise AttributeError(f"module 'lumen_rt' has no attribute {name!r}")

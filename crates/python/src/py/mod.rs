@@ -3,6 +3,8 @@
 
 mod edits;
 mod errors;
+mod inspect;
+mod page;
 mod run;
 mod session;
 mod values;
@@ -17,6 +19,7 @@ fn _lumen(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(edits::load, m)?)?;
     m.add_function(wrap_pyfunction!(edits::from_dict, m)?)?;
     m.add_function(wrap_pyfunction!(session::write_image, m)?)?;
+    m.add_function(wrap_pyfunction!(page::page_files, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

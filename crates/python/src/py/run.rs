@@ -77,12 +77,29 @@ impl Done {
     }
 }
 
+/// A Python callable told `(done, total)` rows while a render runs (`render(progress=...)`).
+pub struct Report<'py> {
+    /// Called with two ints; an exception it raises cancels the render, as Ctrl-C does.
+    pub call: Bound<'py, PyAny>,
+    /// The rows of the whole render.
+    pub total: u64,
+}
+
+impl Report<'_> {
+    fn tell(&self, progress: &Progress) -> PyResult<()> {
+        let done = progress.rows_done.load(Ordering::Relaxed).min(self.total);
+        self.call.call1((done, self.total)).map(drop)
+    }
+}
+
 /// Runs `f(progress)` on the pool of `threads` threads, on a worker thread, while this thread
-/// waits without the GIL and checks for signals; a KeyboardInterrupt (or any exception a
-/// signal handler raises) cancels `progress`, waits for the worker and is returned.
+/// waits without the GIL and checks for signals (and tells `report` the rows done); a
+/// KeyboardInterrupt (or any exception a signal handler or `report` raises) cancels
+/// `progress`, waits for the worker and is returned.
 pub fn interruptible<T: Send>(
     py: Python<'_>,
     threads: Option<usize>,
+    report: Option<&Report<'_>>,
     f: impl FnOnce(&Progress) -> T + Send,
 ) -> PyResult<T> {
     let pool = pool::pool(threads).map_err(pool_error)?;
@@ -96,13 +113,17 @@ pub fn interruptible<T: Send>(
         });
         let mut interrupted = None;
         while !py.detach(|| done.wait(POLL)) {
-            if let Err(e) = py.check_signals() {
+            let told = report.map_or(Ok(()), |r| r.tell(&progress));
+            if let Err(e) = py.check_signals().and(told) {
                 progress.cancel.store(true, Ordering::Relaxed);
                 interrupted = Some(e);
                 break;
             }
         }
         let out = py.detach(|| worker.join());
+        if let (None, Some(r)) = (&interrupted, report) {
+            interrupted = r.tell(&progress).err();
+        }
         match (interrupted, out) {
             (Some(e), _) => Err(e),
             (None, Ok(out)) => Ok(out),

@@ -18,9 +18,9 @@ use pyo3::types::{PyBytes, PyDict, PyList};
 
 use crate::image::flatten;
 use crate::py::edits::{self, PyLightRef};
-use crate::py::errors;
-use crate::py::run::{interruptible, lock};
+use crate::py::run::{interruptible, lock, Report};
 use crate::py::values::PyValue;
+use crate::py::{errors, inspect};
 
 /// The name a scene from a dict has in the session (its messages drop it).
 pub const DICT: &str = "<dict>";
@@ -115,9 +115,14 @@ fn check(request: &RenderRequest) -> PyResult<Checked> {
 }
 
 /// Renders `state` with `checked`'s options and size, interruptibly.
-fn render_state(py: Python<'_>, state: &mut State, checked: &Checked) -> PyResult<Rendered> {
+fn render_state(
+    py: Python<'_>,
+    state: &mut State,
+    checked: &Checked,
+    report: Option<&Report<'_>>,
+) -> PyResult<Rendered> {
     let size = state.size_for(checked.size);
-    let rendered = interruptible(py, checked.threads, |progress| {
+    let rendered = interruptible(py, checked.threads, report, |progress| {
         state.session.set_size(size);
         state.session.set_options(checked.options);
         state.session.render(progress)
@@ -150,7 +155,7 @@ fn update_view(py: Python<'_>, state: &mut State, checked: &Checked) -> PyResult
     state.session.set_size(size);
     state.session.set_options(RenderOptions::default());
     if state.session.is_stale() || lumen_render::view(state.session.world()).is_none() {
-        render_state(py, state, checked)?;
+        render_state(py, state, checked, None)?;
     }
     Ok(())
 }
@@ -177,7 +182,8 @@ fn sized(width: Option<i64>, height: Option<i64>, threads: Option<i64>) -> PyRes
 impl Session {
     /// The beauty image as float32 (H, W, 3), linear, row 0 at the top: the EXR `lumen
     /// render` writes with the same options, bit for bit.
-    #[pyo3(signature = (*, spp=None, adaptive=None, precision=None, width=None, height=None, threads=None))]
+    /// `progress`, when given, is called with `(rows done, rows)` while it renders.
+    #[pyo3(signature = (*, spp=None, adaptive=None, precision=None, width=None, height=None, threads=None, progress=None))]
     #[allow(clippy::too_many_arguments)]
     fn render<'py>(
         &self,
@@ -188,6 +194,7 @@ impl Session {
         width: Option<i64>,
         height: Option<i64>,
         threads: Option<i64>,
+        progress: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray3<f32>>> {
         let precision = precision
             .as_deref()
@@ -205,7 +212,16 @@ impl Session {
         // The precision is refused after the other arguments, as it always was.
         precision.map_err(|e| PyValueError::new_err(format!("precision: {e}")))?;
         let mut guard = lock(py, &self.state);
-        let rendered = render_state(py, &mut guard, &checked)?;
+        let report = progress.map(|call| Report {
+            call,
+            total: u64::from(
+                guard
+                    .size_for(checked.size)
+                    .1
+                    .unwrap_or(guard.image_size().1),
+            ),
+        });
+        let rendered = render_state(py, &mut guard, &checked, report.as_ref())?;
         drop(guard);
         to_numpy(py, rendered.frame)
     }
@@ -232,7 +248,7 @@ impl Session {
         let state: &mut State = &mut guard;
         update_view(py, state, &checked)?;
         let session = &state.session;
-        let images = interruptible(py, checked.threads, |_| {
+        let images = interruptible(py, checked.threads, None, |_| {
             let view = lumen_render::view(session.world())?;
             let set = render_aovs(&view, &RenderOptions::default(), per_light);
             let names = LayerName::requested(&aovs, per_light, set.light_count);
@@ -282,6 +298,37 @@ impl Session {
         ))
     }
 
+    /// The `n`, `ld` and `dr` arrows of a pixel in screen space, as `lumen serve`'s
+    /// `/api/arrows` gives them (JSON), for arrows `length` pixels long.
+    #[pyo3(signature = (x, y, length=40.0))]
+    fn arrows_json(&self, py: Python<'_>, x: i64, y: i64, length: f32) -> PyResult<String> {
+        let checked = sized(None, None, None)?;
+        let mut guard = lock(py, &self.state);
+        let state: &mut State = &mut guard;
+        update_view(py, state, &checked)?;
+        let view = lumen_render::view(state.session.world())
+            .ok_or_else(|| PyRuntimeError::new_err("lumen: internal error: no render data"))?;
+        inspect::arrows_json(&view, x, y, length).map_err(PyValueError::new_err)
+    }
+
+    /// The layers an inspector lists: `beauty`, the AOVs and each light's terms.
+    fn layer_names(&self, py: Python<'_>) -> Vec<String> {
+        let lights = lock(py, &self.state).session.desc().lights.len();
+        LayerName::all(lights)
+            .iter()
+            .map(ToString::to_string)
+            .collect()
+    }
+
+    /// The scene with its edits as glTF binary: the bytes `lumen serve`'s `/api/scene.glb`
+    /// gives (what the inspector's 3D view loads).
+    fn scene_glb<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let guard = lock(py, &self.state);
+        let bytes = lumen_gltf::write(guard.session.desc(), lumen_gltf::WriteFormat::Glb)
+            .map_err(|e| PyRuntimeError::new_err(format!("cannot write glTF: {e}")))?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
     /// The PNG (or, with `format="exr"`, EXR) bytes `lumen render` writes.
     #[pyo3(signature = (format="png", *, width=None, height=None, threads=None))]
     fn encode<'py>(
@@ -302,7 +349,7 @@ impl Session {
         };
         let checked = sized(width, height, threads)?;
         let mut guard = lock(py, &self.state);
-        let frame = render_state(py, &mut guard, &checked)?.frame;
+        let frame = render_state(py, &mut guard, &checked, None)?.frame;
         drop(guard);
         let bytes =
             crate::py::run::detached(py, checked.threads, || output::encode(&frame, format))?

@@ -1,0 +1,336 @@
+"""The notebook inspector: ``lumen serve``'s debugger as an anywidget, fed over the widget's comm.
+
+The front end (``inspector.js``) mounts the page's own modules (crates/serve/assets, built into
+the native module) and asks the kernel for what the page asks ``lumen serve`` over HTTP: the
+state, layers, probes, arrows, edits and the scene as GLB. Every request and every render runs
+on the inspector's own thread, so the kernel's main thread stays free while an image renders;
+an edit (from Python or from the widget) abandons an unfinished render and starts the next.
+"""
+
+from __future__ import annotations
+
+import collections
+import hashlib
+import json
+import pathlib
+import threading
+from typing import Any, Callable, List, Optional
+
+import anywidget
+import numpy as np
+import traitlets
+
+from . import _lumen
+from ._lumen import SceneError
+
+VIEWS = ("image", "3d", "split")
+
+_FILES: Optional[list] = None
+_FILES_KEY = ""
+
+
+def _page_files() -> list:
+    """The page's files (path, bytes), read once per process."""
+    global _FILES, _FILES_KEY
+    if _FILES is None:
+        _FILES = _lumen.page_files()
+        digest = hashlib.sha256()
+        for path, data in _FILES:
+            digest.update(path.encode())
+            digest.update(data)
+        _FILES_KEY = digest.hexdigest()[:16]
+    return _FILES
+
+
+class _Superseded(Exception):
+    """Raised into a render by its progress callback when a newer request waits."""
+
+
+def _light_state(index: int, light: dict) -> dict:
+    """One light of the state JSON the page's app reads (``lumen serve``'s ``/api/state``)."""
+    out = {
+        "index": index,
+        "name": light.get("name"),
+        "kind": light["kind"].lower(),
+        "muted": bool(light.get("muted")),
+        "solo": bool(light.get("soloed")),
+        "position": light.get("position"),
+        "direction": light.get("direction"),
+        "screen": None,
+        "color": light.get("color"),
+    }
+    for key in ("attenuation", "cutoff", "drop_off"):
+        if light.get(key) is not None:
+            out[key] = light[key]
+    return out
+
+
+def _object_state(index: int, obj: dict) -> dict:
+    (kind, fields), = obj.items()
+    return {"index": index, "name": fields.get("name"), "kind": kind.lower(),
+            "material": fields.get("material")}
+
+
+class Inspector(anywidget.AnyWidget):
+    """``lumen serve``'s debugger on a scene, in the notebook: ``Inspector(scene, view="image",
+    layer="beauty")`` (or ``scene.inspect()``). A click pins a pixel; edits made in Python
+    re-render every inspector of the scene, and edits made in the widget change the scene.
+
+    Synced state: ``pins`` (list of ``(x, y)``), ``layer``, ``view`` (``"image"``, ``"3d"``,
+    ``"split"``), ``generation`` (images rendered so far) and ``error`` (the last render's or
+    edit's error, ``""`` if none); ``probes`` and ``image`` are read from the scene."""
+
+    _esm = pathlib.Path(__file__).with_name("inspector.js")
+    _files_key = traitlets.Unicode("").tag(sync=True)
+    pins = traitlets.List(traitlets.List(traitlets.Int(), minlen=2, maxlen=2)).tag(sync=True)
+    layer = traitlets.Unicode("beauty").tag(sync=True)
+    view = traitlets.Unicode("image").tag(sync=True)
+    generation = traitlets.Int(0).tag(sync=True)
+    error = traitlets.Unicode("").tag(sync=True)
+
+    def __init__(self, scene: Any, *, view: str = "image", layer: str = "beauty", **kwargs: Any) -> None:
+        if view not in VIEWS:
+            raise ValueError(f"view must be one of {', '.join(VIEWS)}, got {view!r}")
+        names = scene.layers
+        if layer not in names:
+            raise ValueError(f"no layer {layer!r}: the scene has {', '.join(names)}")
+        _page_files()
+        super().__init__(view=view, layer=layer, _files_key=_FILES_KEY, **kwargs)
+        self._scene = scene
+        self._image: Optional[np.ndarray] = None
+        self._aovs: dict = {}
+        self._wake = threading.Condition()
+        self._requests: collections.deque = collections.deque()
+        self._dirty = True
+        self._working = False
+        self._edit_refused = False
+        self._closed = False
+        self.on_msg(self._on_msg)
+        scene._watch(self)
+        self._thread = threading.Thread(target=self._work, name="lumen-inspector", daemon=True)
+        self._thread.start()
+
+    # ---- what a script reads -----------------------------------------------------------------
+
+    @property
+    def scene(self) -> Any:
+        """The scene shown."""
+        return self._scene
+
+    @property
+    def image(self) -> Optional[np.ndarray]:
+        """The beauty image shown (float32 (H, W, 3), ``scene.render()``'s values), or None
+        before the first."""
+        return self._image
+
+    @property
+    def probes(self) -> List[dict]:
+        """One dict per pin, ``scene.probe(x, y)`` of the scene as it is now."""
+        return [self._scene.probe(x, y) for x, y in self.pins]
+
+    def wait(self, timeout: float = 30.0) -> bool:
+        """Waits until no render is pending (True) or ``timeout`` seconds pass (False)."""
+        with self._wake:
+            return self._wake.wait_for(lambda: self._closed or (not self._dirty and not self._busy()), timeout)
+
+    # ---- the scene's side --------------------------------------------------------------------
+
+    def _invalidate(self) -> None:
+        """The scene changed (or is about to): render again, abandoning a render under way."""
+        with self._wake:
+            self._dirty = True
+            self._wake.notify_all()
+
+    @traitlets.validate("view")
+    def _check_view(self, proposal: Any) -> str:
+        if proposal["value"] not in VIEWS:
+            raise traitlets.TraitError(f"view must be one of {', '.join(VIEWS)}")
+        return proposal["value"]
+
+    @traitlets.validate("pins")
+    def _check_pins(self, proposal: Any) -> list:
+        w, h = self._scene.width, self._scene.height
+        pins = [[int(x), int(y)] for x, y in proposal["value"]]
+        for x, y in pins:
+            if not (0 <= x < w and 0 <= y < h):
+                raise traitlets.TraitError(f"pixel {x},{y} is outside the {w}x{h} image")
+        return pins
+
+    def close(self) -> None:
+        """Stops the inspector's thread and closes the widget."""
+        if not hasattr(self, "_wake"):  # refused by __init__ before it started
+            return super().close()
+        with self._wake:
+            self._closed = True
+            self._wake.notify_all()
+        self._scene._unwatch(self)
+        thread = getattr(self, "_thread", None)
+        if thread is not None and thread is not threading.current_thread():
+            thread.join(timeout=5)
+        self._image = None
+        self._aovs = {}
+        super().close()
+
+    # ---- the comm ----------------------------------------------------------------------------
+
+    def _on_msg(self, _widget: Any, content: Any, buffers: Any) -> None:
+        if not isinstance(content, dict) or "id" not in content:
+            return
+        if content.get("method") == "files":
+            files = _page_files()
+            self.send({"id": content["id"], "ok": True, "value": [p for p, _ in files]}, [d for _, d in files])
+            return
+        with self._wake:
+            self._requests.append(content)
+            self._wake.notify_all()
+
+    def _busy(self) -> bool:
+        return bool(self._requests) or self._working
+
+    def _reply(self, request: dict, value: Any, buffers: Optional[list] = None) -> None:
+        self.send({"id": request["id"], "ok": True, "value": value}, buffers or [])
+
+    def _refuse(self, request: dict, message: str) -> None:
+        self.send({"id": request["id"], "ok": False, "message": message})
+
+    # ---- the thread --------------------------------------------------------------------------
+
+    def _work(self) -> None:
+        while True:
+            with self._wake:
+                self._wake.wait_for(lambda: self._closed or self._dirty or self._requests)
+                if self._closed:
+                    return
+                self._working = True
+                # Requests first: a queued edit makes the render under way stale anyway, and
+                # a render abandoned for each request would otherwise never finish.
+                if self._requests:
+                    request = self._requests.popleft()
+                else:
+                    self._dirty = False
+                    request = None
+            try:
+                if request is None:
+                    self._render()
+                else:
+                    self._answer(request)
+            except Exception as e:  # the thread must live on; the widget shows the message
+                if request is not None:
+                    self._refuse(request, str(e))
+            with self._wake:
+                self._working = False
+                self._wake.notify_all()
+
+    def _check_newer(self, _done: int, _total: int) -> None:
+        if self._closed or self._dirty or self._requests:
+            raise _Superseded()
+
+    def _render(self) -> None:
+        try:
+            image = self._scene._native.render(progress=self._check_newer)
+        except _Superseded:
+            with self._wake:
+                self._dirty = True
+            return
+        except SceneError as e:
+            # The last good image stays; the widget shows the message.
+            self.error = str(e)
+            self._publish()
+            return
+        self._image = image
+        self._aovs = {}
+        if not self._edit_refused:
+            self.error = ""
+        self.generation += 1
+        self._publish()
+
+    def _publish(self) -> None:
+        self.send({"event": "state", "state": self._state()})
+
+    def _state(self) -> dict:
+        """The state JSON the page's app reads, as ``lumen serve``'s ``/api/state`` gives it."""
+        scene = self._scene
+        native = scene._native
+        lights = native.lights()
+        return {
+            "generation": self.generation,
+            "rebuilds": native.rebuilds,
+            "timings": [{"step": k, "ms": v} for k, v in native.timings.items()],
+            "error": self.error or None,
+            "scene": str(scene.path) if scene.path is not None else "scene from a dict",
+            "width": scene.width,
+            "height": scene.height,
+            "camera": native.camera(),
+            "lights": [_light_state(i, light) for i, light in enumerate(lights)],
+            "objects": [_object_state(i, o) for i, o in enumerate(scene.to_dict().get("objects", []))],
+            "materials": [dict(name=n, **native.material(n)) for n in native.material_names()],
+            "layers": scene.layers,
+            "edited": scene._edits > 0,
+        }
+
+    def _answer(self, request: dict) -> None:
+        method, args = request.get("method"), request.get("args") or {}
+        if method == "state":
+            self._reply(request, self._state())
+        elif method == "probe":
+            self._reply(request, self._scene.probe(int(args["x"]), int(args["y"])))
+        elif method == "arrows":
+            self._reply(request, json.loads(self._scene._native.arrows_json(int(args["x"]), int(args["y"]))))
+        elif method == "layer":
+            self._layer(request, str(args["name"]))
+        elif method == "scene_glb":
+            self._reply(request, None, [self._scene._native.scene_glb()])
+        elif method == "edit":
+            try:
+                _apply_edit(self._scene, args.get("body"))
+            except (SceneError, TypeError, ValueError, KeyError, IndexError, AttributeError) as e:
+                message = e.args[0] if isinstance(e, KeyError) and e.args else str(e)
+                self.error = str(message)
+                self._edit_refused = True
+                self._refuse(request, str(message))
+                return
+            self._edit_refused = False
+            self.error = ""
+            self._reply(request, self._state())
+        else:
+            self._refuse(request, f"no method {method!r}")
+
+    def _layer(self, request: dict, name: str) -> None:
+        if self._image is None:
+            self._render()
+        if self._image is None:
+            self._refuse(request, self.error or "no image rendered yet")
+            return
+        if name == "beauty":
+            values = self._image
+        else:
+            if name not in self._aovs:
+                self._aovs[name] = self._scene.render_aovs([name.split(".")[0]], per_light="." in name)[name]
+            values = self._aovs[name]
+        h, w = values.shape[:2]
+        data = np.ascontiguousarray(values, dtype="<f4").tobytes()
+        self._reply(request, {"width": w, "height": h, "generation": self.generation}, [data])
+
+
+def _apply_edit(scene: Any, body: Any) -> None:
+    """An edit of the page's ``/api/edit`` form, made through the Python API (so checked and
+    refused with the messages ``SceneError`` gives)."""
+    if not isinstance(body, dict):
+        raise TypeError("an edit is an object")
+    if body.get("reset"):
+        scene.reset()
+    elif "solo" in body:
+        if body["solo"] is None:
+            scene.lights.unsolo()
+        else:
+            scene.lights[body["solo"]].solo()
+    elif "light" in body and "muted" in body:
+        scene.lights[body["light"]].muted = bool(body["muted"])
+    elif "light" in body:
+        setattr(scene.lights[body["light"]], str(body["field"]), body["value"])
+    elif "material" in body:
+        setattr(scene.materials[str(body["material"])], str(body["field"]), body["value"])
+    elif "camera" in body:
+        setattr(scene.camera, str(body["camera"]), body["value"])
+    else:
+        raise ValueError(f"not an edit: {json.dumps(body)}")
