@@ -337,13 +337,14 @@ class Scene:
     def _editing(self) -> Iterator[None]:
         # Before: an inspector's unfinished render lets go of the scene; after: each renders
         # the edited scene (a refused edit only costs a render of the same scene).
-        for inspector in list(self._inspectors):
-            inspector._invalidate()
+        inspectors = list(self._inspectors)
+        for inspector in inspectors:
+            inspector._hold()
         try:
             yield
             self._edits += 1
         finally:
-            for inspector in list(self._inspectors):
+            for inspector in inspectors:
                 inspector._invalidate()
 
     def inspect(self, *, view: str = "image", layer: str = "beauty") -> "Inspector":

@@ -27,19 +27,23 @@ function resolve(from, spec) {
 // `from "x"`, `from'x'`, `import "x"`: the static import and re-export specifiers.
 const SPECIFIER = /(\bfrom\s*|\bimport\s*)(["'])([^"'\n]+)\2/g;
 
-/** Blob URLs of the files (path → text), each module's imports rewritten to its deps' URLs. */
+/**
+ * Blob URLs of the files (path → text), each module's imports rewritten to its deps' URLs.
+ * The page's modules import no cycle; a match that would close one is in a comment (three's
+ * addons quote their own import line in their doc comments) and is left as it is.
+ */
 function link(files) {
   const urls = new Map();
   const visiting = new Set();
   function url(path) {
     if (urls.has(path)) return urls.get(path);
-    if (visiting.has(path)) throw new Error(`lumen inspector: import cycle at ${path}`);
     visiting.add(path);
     const text = files.get(path).replace(SPECIFIER, (all, head, q, spec) => {
       const dep = resolve(path, spec);
-      return files.has(dep) ? `${head}${q}${url(dep)}${q}` : all;
+      return files.has(dep) && !visiting.has(dep) ? `${head}${q}${url(dep)}${q}` : all;
     });
     const u = URL.createObjectURL(new Blob([text], { type: "text/javascript" }));
+    visiting.delete(path);
     urls.set(path, u);
     return u;
   }

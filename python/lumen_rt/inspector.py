@@ -103,6 +103,7 @@ class Inspector(anywidget.AnyWidget):
         self._requests: collections.deque = collections.deque()
         self._dirty = True
         self._working = False
+        self._held = 0
         self._edit_refused = False
         self._closed = False
         self.on_msg(self._on_msg)
@@ -135,9 +136,16 @@ class Inspector(anywidget.AnyWidget):
 
     # ---- the scene's side --------------------------------------------------------------------
 
-    def _invalidate(self) -> None:
-        """The scene changed (or is about to): render again, abandoning a render under way."""
+    def _hold(self) -> None:
+        """An edit of the scene begins: abandon a render under way, start none until it ends."""
         with self._wake:
+            self._held += 1
+            self._wake.notify_all()
+
+    def _invalidate(self) -> None:
+        """An edit of the scene ended: render again."""
+        with self._wake:
+            self._held = max(0, self._held - 1)
             self._dirty = True
             self._wake.notify_all()
 
@@ -198,7 +206,7 @@ class Inspector(anywidget.AnyWidget):
     def _work(self) -> None:
         while True:
             with self._wake:
-                self._wake.wait_for(lambda: self._closed or self._dirty or self._requests)
+                self._wake.wait_for(lambda: self._closed or self._requests or (self._dirty and not self._held))
                 if self._closed:
                     return
                 self._working = True
@@ -222,7 +230,7 @@ class Inspector(anywidget.AnyWidget):
                 self._wake.notify_all()
 
     def _check_newer(self, _done: int, _total: int) -> None:
-        if self._closed or self._dirty or self._requests:
+        if self._closed or self._dirty or self._requests or self._held:
             raise _Superseded()
 
     def _render(self) -> None:
