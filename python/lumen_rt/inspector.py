@@ -46,31 +46,6 @@ class _Superseded(Exception):
     """Raised into a render by its progress callback when a newer request waits."""
 
 
-def _light_state(index: int, light: dict) -> dict:
-    """One light of the state JSON the page's app reads (``lumen serve``'s ``/api/state``)."""
-    out = {
-        "index": index,
-        "name": light.get("name"),
-        "kind": light["kind"].lower(),
-        "muted": bool(light.get("muted")),
-        "solo": bool(light.get("soloed")),
-        "position": light.get("position"),
-        "direction": light.get("direction"),
-        "screen": None,
-        "color": light.get("color"),
-    }
-    for key in ("attenuation", "cutoff", "drop_off"):
-        if light.get(key) is not None:
-            out[key] = light[key]
-    return out
-
-
-def _object_state(index: int, obj: dict) -> dict:
-    (kind, fields), = obj.items()
-    return {"index": index, "name": fields.get("name"), "kind": kind.lower(),
-            "material": fields.get("material")}
-
-
 class Inspector(anywidget.AnyWidget):
     """``lumen serve``'s debugger on a scene, in the notebook: ``Inspector(scene, view="image",
     layer="beauty")`` (or ``scene.inspect()``). A click pins a pixel; edits made in Python
@@ -256,25 +231,21 @@ class Inspector(anywidget.AnyWidget):
         self.send({"event": "state", "state": self._state()})
 
     def _state(self) -> dict:
-        """The state JSON the page's app reads, as ``lumen serve``'s ``/api/state`` gives it."""
+        """The state JSON the page's app reads: ``lumen serve``'s ``/api/state``, its scene part
+        the session's own summary (``lumen_session::summary``, as the server's)."""
         scene = self._scene
         native = scene._native
-        lights = native.lights()
-        return {
-            "generation": self.generation,
-            "rebuilds": native.rebuilds,
-            "timings": [{"step": k, "ms": v} for k, v in native.timings.items()],
-            "error": self.error or None,
-            "scene": str(scene.path) if scene.path is not None else "scene from a dict",
-            "width": scene.width,
-            "height": scene.height,
-            "camera": native.camera(),
-            "lights": [_light_state(i, light) for i, light in enumerate(lights)],
-            "objects": [_object_state(i, o) for i, o in enumerate(scene.to_dict().get("objects", []))],
-            "materials": [dict(name=n, **native.material(n)) for n in native.material_names()],
-            "layers": scene.layers,
-            "edited": scene._edits > 0,
-        }
+        state = native.scene_summary()
+        state.update(
+            generation=self.generation,
+            rebuilds=native.rebuilds,
+            timings=[{"step": k, "ms": v} for k, v in native.timings.items()],
+            error=self.error or None,
+            scene=str(scene.path) if scene.path is not None else "scene from a dict",
+            width=scene.width,
+            height=scene.height,
+        )
+        return state
 
     def _answer(self, request: dict) -> None:
         method, args = request.get("method"), request.get("args") or {}

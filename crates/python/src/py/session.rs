@@ -14,12 +14,12 @@ use numpy::ndarray::Array3;
 use numpy::{PyArray3, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict, PyList};
+use pyo3::types::{PyBytes, PyDict};
 
 use crate::image::flatten;
 use crate::py::edits::{self, PyLightRef};
 use crate::py::run::{interruptible, lock, Report};
-use crate::py::values::PyValue;
+use crate::py::values::{self, PyValue};
 use crate::py::{errors, inspect};
 
 /// The name a scene from a dict has in the session (its messages drop it).
@@ -311,6 +311,14 @@ impl Session {
         inspect::arrows_json(&view, x, y, length).map_err(PyValueError::new_err)
     }
 
+    /// The scene part of `lumen serve`'s `/api/state` (`lumen_session::summary::SceneSummary`),
+    /// what the inspector's page reads: size, camera, lights (with where they are on screen),
+    /// objects, materials, layers, whether edited.
+    fn scene_summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let summary = lumen_session::summary::SceneSummary::of(&lock(py, &self.state).session);
+        values::to_py(py, &summary)
+    }
+
     /// The layers an inspector lists: `beauty`, the AOVs and each light's terms.
     fn layer_names(&self, py: Python<'_>) -> Vec<String> {
         let lights = lock(py, &self.state).session.desc().lights.len();
@@ -424,17 +432,17 @@ impl Session {
     }
 
     /// Every field of a material, as edited.
-    fn material<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyDict>> {
+    fn material<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyAny>> {
         edits::material_values(py, self, name)
     }
 
     /// Every light's fields, as edited, with `kind`, `name`, `muted` and `soloed`.
-    fn lights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+    fn lights<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         edits::lights(py, self)
     }
 
     /// The camera's fields, as edited.
-    fn camera<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn camera<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         edits::camera_values(py, self)
     }
 
@@ -473,19 +481,14 @@ impl Session {
     /// How many times each piece of render data was built: geometry (the BVH), materials,
     /// lights, camera.
     #[getter]
-    fn rebuilds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn rebuilds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let counts = lock(py, &self.state)
             .session
             .world()
             .get_resource::<lumen_render::RebuildCounts>()
             .copied()
             .unwrap_or_default();
-        let d = PyDict::new(py);
-        d.set_item("geometry", counts.geometry)?;
-        d.set_item("materials", counts.materials)?;
-        d.set_item("lights", counts.lights)?;
-        d.set_item("camera", counts.camera)?;
-        Ok(d)
+        values::to_py(py, &lumen_session::summary::Rebuilds::from(counts))
     }
 
     /// The steps of the last render and their milliseconds (`sync`, `geometry`, ..., `render`).
