@@ -58,6 +58,10 @@ async function startJupyter(app) {
   const dir = h.copyScenes();
   fs.writeFileSync(path.join(dir, "inspect.ipynb"), notebook());
   const home = fs.mkdtempSync(path.join(os.tmpdir(), "lumen-jupyter-"));
+  // No news: the announcements plugin would ask whether to fetch them from the network.
+  fs.mkdirSync(path.join(home, "config/labconfig"), { recursive: true });
+  fs.writeFileSync(path.join(home, "config/labconfig/page_config.json"),
+    JSON.stringify({ disabledExtensions: { "@jupyterlab/apputils-extension:announcements": true } }));
   const port = await freePort();
   const token = crypto.randomBytes(16).toString("hex");
   const env = {
@@ -197,8 +201,13 @@ async function lab() {
       for (const [p, v] of want) assert.deepEqual(fields[p], v, `panel field ${p}`);
       assert.deepEqual(Object.keys(fields).sort(), want.map(([p]) => p).sort());
       if (SHOT) {
-        const area = page.locator(".jp-OutputArea-output").first();
-        await area.screenshot({ path: SHOT });
+        // The widget's top (bar, image, the pin's panel) as the notebook shows it.
+        await page.evaluate(() => document.querySelector(".lumen-inspector").scrollIntoView({ block: "start" }));
+        await h.hoverPixel(page, x, y).catch(() => {});
+        await page.waitForTimeout(300);
+        const b = await page.locator(HOST).boundingBox();
+        const top = Math.max(0, b.y - 8);
+        await page.screenshot({ path: SHOT, clip: { x: Math.max(0, b.x - 8), y: top, width: Math.min(b.width + 16, 1400), height: Math.min(b.height + 16, 1000 - top, 720) } });
         console.log(`wrote ${SHOT} (${fs.statSync(SHOT).size} bytes)`);
       }
     });
