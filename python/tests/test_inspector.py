@@ -3,9 +3,10 @@ and render(progress=...). The front end in a real JupyterLab: tests/browser/note
 
 from __future__ import annotations
 
-import json
+import _thread
 import os
 import resource
+import signal
 import threading
 import time
 
@@ -147,6 +148,31 @@ def test_progress_calls_back_with_rows_and_an_exception_stops_the_render(scene):
     np.testing.assert_array_equal(scene.render(width=160, height=90), scene.render(width=160, height=90))
     with pytest.raises(TypeError, match="progress is True, False or a callable"):
         scene.render(progress="yes")
+
+
+def test_ctrl_c_stops_a_render_with_a_progress_bar_within_a_second(scene):
+    before = signal.getsignal(signal.SIGINT)
+    signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a terminal (see test_runtime)
+    sent = []
+    calls = []
+
+    def interrupt():
+        time.sleep(0.5)
+        sent.append(time.perf_counter())
+        _thread.interrupt_main()
+
+    try:
+        threading.Thread(target=interrupt).start()
+        with pytest.raises(KeyboardInterrupt):
+            scene.render(width=1920, height=1080, spp=16, progress=lambda d, t: calls.append(d))
+        stopped = time.perf_counter()
+    finally:
+        signal.signal(signal.SIGINT, before)
+    assert sent, "the render ended before the interrupt"
+    assert stopped - sent[0] < 1.0
+    assert calls and calls[-1] < 1080, "the render was not stopped part way"
+    small = scene.render(width=96, height=54)
+    np.testing.assert_array_equal(small, lumen.load(SHOWCASE).render(width=96, height=54))
 
 
 def test_progress_true_draws_tqdms_bar(scene, capsys):
