@@ -33,8 +33,10 @@ const CELLS = [
   `print(json.dumps(scene.probe(${PIXEL[0]}, ${PIXEL[1]})))`,
   // 3: a light moved in Python
   `scene.lights["lamp"].position = (-2.0, 1.0, 1.5)`,
+  // 5 (below): SceneError's message for a bad cutoff
   // 4: the light the widget's gizmo moved, as Python reads it
   `print(json.dumps({"position": list(scene.lights[1].position), "rebuilds": scene.rebuilds}))`,
+  `try:\n    scene.lights["spot"].cutoff = -5.0\nexcept lumen.SceneError as e:\n    print(json.dumps(str(e)))`,
 ];
 
 function notebook() {
@@ -148,7 +150,7 @@ function leaves(obj, prefix = "", out = []) {
 
 async function openNotebook(page, jupyter, pathPart) {
   await page.goto(`${jupyter.url}/${pathPart}/inspect.ipynb?token=${jupyter.token}`);
-  await page.waitForFunction(() => window.jupyterapp?.shell?.currentWidget?.content?.widgets?.length >= 5
+  await page.waitForFunction(() => window.jupyterapp?.shell?.currentWidget?.content?.widgets?.length >= 6
     && window.jupyterapp.shell.currentWidget.sessionContext?.session?.kernel?.connectionStatus === "connected", null, { timeout: 90000 });
   await page.waitForFunction(() => window.jupyterapp.shell.currentWidget.sessionContext.session.kernel.status === "idle", null, { timeout: 90000 });
 }
@@ -224,6 +226,14 @@ async function lab() {
       assert.ok(took <= 1000, `the new image took ${took} ms after the cell finished`);
     });
 
+    await test("lab: a bad edit from the widget is refused with SceneError's message, shown in the widget", async () => {
+      const took = await page.evaluate(() => document.querySelector(".lumen-inspector").lumen.edit({ light: 2, field: "cutoff", value: -5 }));
+      assert.equal(took, false);
+      const python = JSON.parse((await run(page, 5)).trim());
+      const status = await inShadow(page, "return root.querySelector('#status').textContent");
+      assert.equal(status, `edit refused: ${python}`);
+    });
+
     await test("lab: the 3D view draws, and dragging the lamp's gizmo moves scene.lights[1]", async () => {
       await inShadow(page, "root.querySelector('#tabs [data-view=\"3d\"]').click()");
       await page.evaluate(() => document.querySelector(".lumen-inspector").lumen.view3d.ready());
@@ -236,6 +246,7 @@ async function lab() {
       const from = await hook("handleClient", 1, "position");
       assert.deepEqual(await hook("pick", ...from), { light: 1, part: "position" });
       const to = [from[0] - 60, from[1] + 25];
+      const stage0 = await page.locator(`${HOST} #stage3d canvas`).first().boundingBox();
       await page.mouse.move(...from);
       await page.mouse.down();
       for (let k = 1; k <= 8; k++) await page.mouse.move(from[0] + ((to[0] - from[0]) * k) / 8, from[1] + ((to[1] - from[1]) * k) / 8);
@@ -243,8 +254,11 @@ async function lab() {
       await waitFor(page, () => generation(page), (g) => g > g0, 10000);
       // The light went where the mouse let go of it (before a cell runs and scrolls the page).
       const shown = await page.evaluate(() => document.querySelector(".lumen-inspector").lumen.state().lights[1].position);
+      // In the stage's own coordinates: the notebook may have moved it since (the status line).
       const at = await hook("clientOf", shown);
-      assert.ok(Math.hypot(at[0] - to[0], at[1] - to[1]) < 2, `the lamp is drawn at ${at}, the mouse let go at ${to}`);
+      const stage1 = await page.locator(`${HOST} #stage3d canvas`).first().boundingBox();
+      const dx = at[0] - stage1.x - (to[0] - stage0.x), dy = at[1] - stage1.y - (to[1] - stage0.y);
+      assert.ok(Math.hypot(dx, dy) < 2, `the lamp is drawn at ${at}, the mouse let go at ${to}`);
       const { position, rebuilds } = JSON.parse((await run(page, 4)).trim());
       assert.deepEqual(position, shown, "Python's scene.lights[1].position is not the dragged one");
       assert.ok(Math.hypot(position[0] + 2.0, position[1] - 1.0, position[2] - 1.5) > 1e-3, `scene.lights[1].position is still ${position}`);
