@@ -340,12 +340,14 @@ class Scene:
         inspectors = list(self._inspectors)
         for inspector in inspectors:
             inspector._hold()
+        changed = False
         try:
             yield
             self._edits += 1
+            changed = True
         finally:
             for inspector in inspectors:
-                inspector._invalidate()
+                inspector._invalidate(changed)
 
     def inspect(self, *, view: str = "image", layer: str = "beauty") -> "Inspector":
         """``lumen serve``'s debugger on this scene as a notebook widget: ``Inspector(self,

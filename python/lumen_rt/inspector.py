@@ -117,11 +117,12 @@ class Inspector(anywidget.AnyWidget):
             self._held += 1
             self._wake.notify_all()
 
-    def _invalidate(self) -> None:
-        """An edit of the scene ended: render again."""
+    def _invalidate(self, changed: bool = True) -> None:
+        """An edit of the scene ended: render again if it changed the scene (a render it
+        abandoned has asked for the next itself)."""
         with self._wake:
             self._held = max(0, self._held - 1)
-            self._dirty = True
+            self._dirty = self._dirty or changed
             self._wake.notify_all()
 
     @traitlets.validate("view")

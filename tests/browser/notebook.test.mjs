@@ -241,6 +241,7 @@ async function lab() {
       const stats = await hook("stats");
       assert.ok(stats.width > 0 && stats.painted > stats.width * stats.height * 0.05 && stats.colours > 20, JSON.stringify(stats));
       const g0 = await generation(page);
+      const lamp0 = await page.evaluate(() => document.querySelector(".lumen-inspector").lumen.state().lights[1].position);
       await hook("orbitView");
       await page.locator(`${HOST} #stage3d`).scrollIntoViewIfNeeded();
       const from = await hook("handleClient", 1, "position");
@@ -251,7 +252,8 @@ async function lab() {
       await page.mouse.down();
       for (let k = 1; k <= 8; k++) await page.mouse.move(from[0] + ((to[0] - from[0]) * k) / 8, from[1] + ((to[1] - from[1]) * k) / 8);
       await page.mouse.up();
-      await waitFor(page, () => generation(page), (g) => g > g0, 10000);
+      await waitFor(page, async () => [await generation(page), await page.evaluate(() => document.querySelector(".lumen-inspector").lumen.state().lights[1].position)],
+        ([g, p]) => g > g0 && Math.hypot(p[0] - lamp0[0], p[1] - lamp0[1], p[2] - lamp0[2]) > 1e-6, 10000);
       // The light went where the mouse let go of it (before a cell runs and scrolls the page).
       const shown = await page.evaluate(() => document.querySelector(".lumen-inspector").lumen.state().lights[1].position);
       // In the stage's own coordinates: the notebook may have moved it since (the status line).
