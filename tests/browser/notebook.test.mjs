@@ -25,8 +25,8 @@ async function test(name, fn) {
 }
 
 const CELLS = [
-  // 0: the README's three lines
-  `import lumen_rt as lumen\nscene = lumen.load("scenes/showcase.ron")\nscene.inspect()`,
+  // 0: the README's three lines, the inspector kept in a variable
+  `import lumen_rt as lumen\nscene = lumen.load("scenes/showcase.ron")\ninspector = scene.inspect()\ninspector`,
   // 1: what the cells below print with
   `import json`,
   // 2: a probe, as Python computes it (of the pixel the click pinned)
@@ -37,6 +37,8 @@ const CELLS = [
   // 4: the light the widget's gizmo moved, as Python reads it
   `print(json.dumps({"position": list(scene.lights[1].position), "rebuilds": scene.rebuilds}))`,
   `try:\n    scene.lights["spot"].cutoff = -5.0\nexcept lumen.SceneError as e:\n    print(json.dumps(str(e)))`,
+  // 6: the synced pins, read and set from Python
+  `print(json.dumps(inspector.pins))`,
 ];
 
 function notebook() {
@@ -150,7 +152,7 @@ function leaves(obj, prefix = "", out = []) {
 
 async function openNotebook(page, jupyter, pathPart) {
   await page.goto(`${jupyter.url}/${pathPart}/inspect.ipynb?token=${jupyter.token}`);
-  await page.waitForFunction(() => window.jupyterapp?.shell?.currentWidget?.content?.widgets?.length >= 6
+  await page.waitForFunction(() => window.jupyterapp?.shell?.currentWidget?.content?.widgets?.length >= 7
     && window.jupyterapp.shell.currentWidget.sessionContext?.session?.kernel?.connectionStatus === "connected", null, { timeout: 90000 });
   await page.waitForFunction(() => window.jupyterapp.shell.currentWidget.sessionContext.session.kernel.status === "idle", null, { timeout: 90000 });
 }
@@ -171,7 +173,7 @@ async function lab() {
   try {
     await openNotebook(page, jupyter, "lab/tree");
 
-    await test("lab: a cell ending in scene.inspect() draws the render", async () => {
+    await test("lab: a cell showing scene.inspect() draws the render", async () => {
       await showInspector(page);
       // Pixels read back from the canvas: the showcase is lit, not a blank canvas.
       const lit = await inShadow(page, `const c = root.querySelector('#image');
@@ -212,6 +214,15 @@ async function lab() {
         await page.screenshot({ path: SHOT, clip: { x: Math.max(0, b.x - 8), y: top, width: Math.min(b.width + 16, 1400), height: Math.min(b.height + 16, 1000 - top, 720) } });
         console.log(`wrote ${SHOT} (${fs.statSync(SHOT).size} bytes)`);
       }
+    });
+
+    await test("lab: inspector.pins reads the clicked pin, and pins set in Python show in the widget", async () => {
+      const clicked = await page.evaluate(() => document.querySelector(".lumen-inspector").lumen.pins().map((p) => [p.x, p.y]));
+      assert.deepEqual(JSON.parse((await run(page, 6)).trim()), clicked);
+      await run(page, 6, "inspector.pins = [[10, 300], [600, 40]]\nprint(json.dumps(inspector.pins))");
+      await page.waitForSelector(`${HOST} .pin[data-pin="10,300"][data-generation]`, { timeout: 10000 });
+      await page.waitForSelector(`${HOST} .pin[data-pin="600,40"][data-generation]`, { timeout: 10000 });
+      assert.equal(await page.locator(`${HOST} .pin[data-pin]`).count(), 2);
     });
 
     await test("lab: a light moved in Python changes the widget's image within 1 s", async () => {
