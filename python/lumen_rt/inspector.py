@@ -216,7 +216,7 @@ class Inspector(anywidget.AnyWidget):
             with self._wake:
                 self._dirty = True
             return
-        except SceneError as e:
+        except (SceneError, ValueError) as e:
             # The last good image stays; the widget shows the message.
             self.error = str(e)
             self._publish()
