@@ -278,7 +278,12 @@ def test_jupyter_kernel_interrupt_stops_a_render_and_shows_the_scene(tmp_path):
         run_lumen("render", SHOWCASE, "-o", png, "--quiet")
         assert base64.b64decode(results[0]["content"]["data"]["image/png"]) == png.read_bytes()
 
-        long = kc.execute(f"scene.render(width={LONG['width']}, height={LONG['height']}, spp={LONG['spp']})")
+        # stop_on_error=False: ipykernel aborts requests that arrive just after a failed cell
+        # (the interrupt is one), which would race with the check below.
+        long = kc.execute(
+            f"scene.render(width={LONG['width']}, height={LONG['height']}, spp={LONG['spp']})",
+            stop_on_error=False,
+        )
         time.sleep(INTERRUPT_AFTER + 1.0)
         sent = time.perf_counter()
         km.interrupt_kernel()
