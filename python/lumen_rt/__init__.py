@@ -40,18 +40,7 @@ SceneError.line = None
 SceneError.column = None
 
 #: The AOV names ``render_aovs`` takes, in the order ``lumen render --aov`` lists them.
-AOVS = (
-    "emission",
-    "ambient",
-    "diffuse",
-    "specular",
-    "transmission",
-    "normal",
-    "depth",
-    "shadow",
-    "object",
-    "clip",
-)
+AOVS: Tuple[str, ...] = tuple(_lumen.AOVS)
 
 Triple = Tuple[float, float, float]
 PathLike = Union[str, "os.PathLike[str]"]
@@ -113,11 +102,10 @@ def _triple(field: str, value: Any) -> Triple:
     return (items[0], items[1], items[2])
 
 
-_MATERIAL_TRIPLES = ("emission", "ambient", "diffuse", "specular")
-_MATERIAL_NUMBERS = ("k_spec", "k_trans")
-_LIGHT_TRIPLES = ("color", "position", "direction", "attenuation")
-_LIGHT_NUMBERS = ("cutoff", "drop_off")
-_CAMERA_TRIPLES = ("eye", "look_at", "up")
+# The edit fields by group, (three numbers, one number), as the native session parses them.
+_MATERIAL_TRIPLES, _MATERIAL_NUMBERS = _lumen.MATERIAL_FIELDS
+_LIGHT_TRIPLES, _LIGHT_NUMBERS = _lumen.LIGHT_FIELDS
+_CAMERA_TRIPLES, _CAMERA_NUMBERS = _lumen.CAMERA_FIELDS
 
 
 def _value(field: str, value: Any, triples: Sequence[str]) -> Union[float, Triple]:
@@ -276,12 +264,12 @@ class Camera:
         object.__setattr__(self, "_scene", scene)
 
     def __getattr__(self, field: str) -> Any:
-        if field in _CAMERA_TRIPLES or field == "fov_y":
+        if field in _CAMERA_TRIPLES or field in _CAMERA_NUMBERS:
             return self._scene._native.camera()[field]
         raise AttributeError(f"the camera has no field {field!r}")
 
     def __setattr__(self, field: str, value: Any) -> None:
-        if field not in _CAMERA_TRIPLES and field != "fov_y":
+        if field not in _CAMERA_TRIPLES and field not in _CAMERA_NUMBERS:
             raise AttributeError(f"the camera has no field {field!r} that can be set")
         with self._scene._editing():
             self._scene._native.edit_camera(field, _value(field, value, _CAMERA_TRIPLES))

@@ -16,6 +16,13 @@ class SceneError(ValueError):
     line: Optional[int]
     column: Optional[int]
 
+#: The AOV names, in ``lumen render --aov`` order.
+AOVS: list[str]
+#: Each edit group's fields: (those that take three numbers, those that take one).
+MATERIAL_FIELDS: Tuple[list[str], list[str]]
+LIGHT_FIELDS: Tuple[list[str], list[str]]
+CAMERA_FIELDS: Tuple[list[str], list[str]]
+
 def load(path: Union[str, os.PathLike[str]], defines: list[str] = ..., frame: int = 0, strict: bool = False) -> Session: ...
 def from_dict(d: Any, base: Union[str, os.PathLike[str]]) -> Session: ...
 def write_image(path: Union[str, os.PathLike[str]], image: npt.NDArray[np.float32]) -> None: ...

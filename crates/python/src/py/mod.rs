@@ -4,6 +4,7 @@
 mod edits;
 mod errors;
 mod inspect;
+mod names;
 mod page;
 mod run;
 mod session;
@@ -20,6 +21,7 @@ fn _lumen(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(edits::from_dict, m)?)?;
     m.add_function(wrap_pyfunction!(session::write_image, m)?)?;
     m.add_function(wrap_pyfunction!(page::page_files, m)?)?;
+    names::add(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
