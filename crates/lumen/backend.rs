@@ -11,7 +11,7 @@ use lumen_render::{view, Frame, LayerName, RenderOptions};
 use lumen_serve::{Backend, ImageFormat, Layer, Notifier, Pixel, Refusal};
 use lumen_session::live::{lock, Event, Listener, Live, Signal};
 use lumen_session::summary::Summary;
-use serde_json::{json, Value};
+use serde_json::Value;
 
 /// The live session and the caches of its latest image's encodings.
 pub struct LiveBackend {
@@ -144,24 +144,7 @@ impl Backend for LiveBackend {
         let view = view(session.world()).ok_or_else(no_image)?;
         let cam = &view.camera.camera;
         let (x, y) = at.within(cam.width(), cam.height())?;
-        let segment = |s: Option<[(f32, f32); 2]>| s.map(|[a, b]| json!([[a.0, a.1], [b.0, b.1]]));
-        Ok(
-            match lumen_render::overlay::pixel_arrows(&view, x, y, length) {
-                None => json!({"x": x, "y": y, "n": null, "flipped": false, "lights": []}),
-                Some(a) => json!({
-                    "x": x,
-                    "y": y,
-                    "n": segment(a.n),
-                    "flipped": a.flipped,
-                    "lights": a.lights.iter().map(|l| json!({
-                        "index": l.index,
-                        "ld": segment(l.ld),
-                        "dr": segment(l.dr),
-                        "occluded": l.occluded,
-                    })).collect::<Vec<_>>(),
-                }),
-            },
-        )
+        Ok(lumen_session::arrows::arrows_json(&view, x, y, length))
     }
 
     fn layer(&self, name: &str) -> Result<Layer, Refusal> {

@@ -9,6 +9,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod arrows;
 pub mod edit;
 pub mod edit_json;
 pub mod live;

@@ -2,7 +2,6 @@
 //! arrows, in the JSON `lumen serve`'s `/api/arrows` answers.
 
 use lumen_render::SceneView;
-use serde_json::{json, Value};
 
 /// The arrows of pixel `x`, `y` as JSON, or the message of a pixel outside the image or a
 /// length outside (0, 10000].
@@ -15,21 +14,5 @@ pub fn arrows_json(view: &SceneView<'_>, x: i64, y: i64, length: f32) -> Result<
     let (Some(i), Some(j)) = (inside(x, w), inside(y, h)) else {
         return Err(format!("pixel {x},{y} is outside the {w}x{h} image"));
     };
-    let segment = |s: Option<[(f32, f32); 2]>| s.map(|[a, b]| json!([[a.0, a.1], [b.0, b.1]]));
-    let body: Value = match lumen_render::overlay::pixel_arrows(view, i, j, length) {
-        None => json!({"x": i, "y": j, "n": null, "flipped": false, "lights": []}),
-        Some(a) => json!({
-            "x": i,
-            "y": j,
-            "n": segment(a.n),
-            "flipped": a.flipped,
-            "lights": a.lights.iter().map(|l| json!({
-                "index": l.index,
-                "ld": segment(l.ld),
-                "dr": segment(l.dr),
-                "occluded": l.occluded,
-            })).collect::<Vec<_>>(),
-        }),
-    };
-    Ok(body.to_string())
+    Ok(lumen_session::arrows::arrows_json(view, i, j, length).to_string())
 }
