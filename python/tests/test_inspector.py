@@ -87,6 +87,33 @@ def test_bad_arguments_are_refused(scene):
         ins.close()
 
 
+def test_a_render_that_fails_shows_its_error_and_keeps_the_last_good_image(scene):
+    ins = Recording(scene)
+    try:
+        assert ins.wait()
+        good, generation = ins.image.copy(), ins.generation
+        # One edit: a look_at apart from the eye in f64 (the scene's check passes) whose view
+        # direction is zero in f32, so the render's camera cannot be built and the render fails.
+        (x, y, z), look_at = scene.camera.eye, scene.camera.look_at
+        scene.camera.look_at = (x + 1e-46, y, z)
+        assert ins.wait()
+        with pytest.raises(lumen.SceneError) as raised:
+            scene.render()
+        assert "is the point it looks at" in str(raised.value)
+        assert ins.error == str(raised.value)
+        np.testing.assert_array_equal(ins.image, good)
+        assert ins.generation == generation
+        states = [c["state"] for c, _ in ins.sent if c.get("event") == "state"]
+        assert states[-1]["error"] == ins.error
+        # A good edit clears the error and renders again.
+        scene.camera.look_at = look_at
+        assert ins.wait()
+        assert ins.error == "" and ins.generation == generation + 1
+        np.testing.assert_array_equal(ins.image, good)
+    finally:
+        ins.close()
+
+
 def test_a_python_edit_renders_every_inspector_again(scene):
     a, b = Recording(scene), scene.inspect()
     try:
