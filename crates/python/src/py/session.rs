@@ -297,7 +297,7 @@ impl Session {
         update_view(py, state, &checked)?;
         let view = lumen_render::view(state.session.world())
             .ok_or_else(|| PyRuntimeError::new_err("lumen: internal error: no render data"))?;
-        inspect::arrows_json(&view, x, y, length).map_err(PyValueError::new_err)
+        inspect::arrows_json(&view, x, y, length)
     }
 
     /// The scene part of `lumen serve`'s `/api/state` (`lumen_session::summary::SceneSummary`),
