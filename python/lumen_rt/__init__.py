@@ -112,6 +112,29 @@ def _value(field: str, value: Any, triples: Sequence[str]) -> Union[float, Tripl
     return _triple(field, value) if field in triples else _number(field, value)
 
 
+class _Reader:
+    """The native scene, each attribute read and call made while the scene's inspectors
+    let go of it (``Scene._reading``)."""
+
+    __slots__ = ("_scene",)
+
+    def __init__(self, scene: "Scene") -> None:
+        self._scene = scene
+
+    def __getattr__(self, name: str) -> Any:
+        scene = self._scene
+        with scene._reading():
+            attr = getattr(scene._native, name)
+        if not callable(attr):
+            return attr
+
+        def call(*args: Any, **kwargs: Any) -> Any:
+            with scene._reading():
+                return attr(*args, **kwargs)
+
+        return call
+
+
 class Material:
     """One material of a scene: read and set ``emission``, ``ambient``, ``diffuse``,
     ``specular`` (colours) and ``k_spec``, ``k_trans`` (numbers). Each assignment is an edit,
@@ -124,7 +147,7 @@ class Material:
         object.__setattr__(self, "name", name)
 
     def _values(self) -> dict:
-        return self._scene._native.material(self.name)
+        return self._scene._reader.material(self.name)
 
     def __getattr__(self, field: str) -> Any:
         if field in _MATERIAL_TRIPLES or field in _MATERIAL_NUMBERS:
@@ -154,15 +177,15 @@ class Materials(Mapping):
         self._scene = scene
 
     def __getitem__(self, name: str) -> Material:
-        if name not in self._scene._native.material_names():
+        if name not in self._scene._reader.material_names():
             raise KeyError(name)
         return Material(self._scene, name)
 
     def __iter__(self) -> Iterator[str]:
-        return iter(self._scene._native.material_names())
+        return iter(self._scene._reader.material_names())
 
     def __len__(self) -> int:
-        return len(self._scene._native.material_names())
+        return len(self._scene._reader.material_names())
 
     def __repr__(self) -> str:
         return f"Materials({list(self)})"
@@ -181,7 +204,7 @@ class Light:
         object.__setattr__(self, "index", index)
 
     def _values(self) -> dict:
-        return self._scene._native.lights()[self.index]
+        return self._scene._reader.lights()[self.index]
 
     def __getattr__(self, field: str) -> Any:
         values = self._values()
@@ -227,7 +250,7 @@ class Lights(Sequence):
         self._scene = scene
 
     def __getitem__(self, key: Union[int, str]) -> Light:  # type: ignore[override]
-        lights = self._scene._native.lights()
+        lights = self._scene._reader.lights()
         if isinstance(key, str):
             for i, light in enumerate(lights):
                 if light["name"] == key:
@@ -243,7 +266,7 @@ class Lights(Sequence):
         return Light(self._scene, index)
 
     def __len__(self) -> int:
-        return len(self._scene._native.lights())
+        return len(self._scene._reader.lights())
 
     def unsolo(self) -> None:
         """Lights every unmuted light again after ``Light.solo()``."""
@@ -251,7 +274,7 @@ class Lights(Sequence):
             self._scene._native.solo(None)
 
     def __repr__(self) -> str:
-        return f"Lights({self._scene._native.lights()})"
+        return f"Lights({self._scene._reader.lights()})"
 
 
 class Camera:
@@ -265,7 +288,7 @@ class Camera:
 
     def __getattr__(self, field: str) -> Any:
         if field in _CAMERA_TRIPLES or field in _CAMERA_NUMBERS:
-            return self._scene._native.camera()[field]
+            return self._scene._reader.camera()[field]
         raise AttributeError(f"the camera has no field {field!r}")
 
     def __setattr__(self, field: str, value: Any) -> None:
@@ -276,7 +299,7 @@ class Camera:
 
     def to_dict(self) -> dict:
         """Every field, as edited (width and height as the file has them)."""
-        return self._scene._native.camera()
+        return self._scene._reader.camera()
 
     def __repr__(self) -> str:
         return f"Camera({self.to_dict()})"
@@ -321,6 +344,24 @@ class Scene:
     def _unwatch(self, inspector: Any) -> None:
         self._inspectors.discard(inspector)
 
+    @property
+    def _reader(self) -> "_Reader":
+        """The native scene for the caller's reads (see ``_Reader``)."""
+        return _Reader(self)
+
+    @contextlib.contextmanager
+    def _reading(self) -> Iterator[None]:
+        # An inspector's render under way lets go of the scene (and starts again after it),
+        # so that a read waits for one progress tick, not for a whole render.
+        inspectors = list(self._inspectors)
+        for inspector in inspectors:
+            inspector._hold()
+        try:
+            yield
+        finally:
+            for inspector in inspectors:
+                inspector._invalidate(False)
+
     @contextlib.contextmanager
     def _editing(self) -> Iterator[None]:
         # Before: an inspector's unfinished render lets go of the scene; after: each renders
@@ -348,7 +389,7 @@ class Scene:
     def layers(self) -> list:
         """The layer names an inspector shows: ``beauty``, the AOVs, and per light its terms
         (``diffuse.L0``, ...), as ``lumen serve``'s layer switch lists them."""
-        return self._native.layer_names()
+        return self._reader.layer_names()
 
     load = staticmethod(load)
 
@@ -369,18 +410,18 @@ class Scene:
         """The scene as rendered now (edits applied, muted lights dark) as a dict mirroring the
         RON format; mesh paths are absolute, so ``from_dict`` renders the same image from any
         working directory."""
-        return self._native.to_dict()
+        return self._reader.to_dict()
 
     def save(self, path: PathLike) -> None:
         """Writes the scene as rendered now as a RON file that ``lumen render`` renders to the
         same image (meshes from ``add_mesh`` are written inline)."""
-        self._native.save(os.fspath(path))
+        self._reader.save(os.fspath(path))
 
     @property
     def width(self) -> int:
         """Image width of later renders in pixels: the camera's unless set (None: the
         camera's again). A render's own ``width=`` applies to that render only."""
-        return self._native.size[0]
+        return self._reader.size[0]
 
     @width.setter
     def width(self, value: Optional[int]) -> None:
@@ -390,7 +431,7 @@ class Scene:
     @property
     def height(self) -> int:
         """Image height in pixels (the camera's unless set)."""
-        return self._native.size[1]
+        return self._reader.size[1]
 
     @height.setter
     def height(self, value: Optional[int]) -> None:
@@ -419,7 +460,7 @@ class Scene:
         raises stops the render, as Ctrl-C does."""
         report, finish = progress_callback(progress)
         try:
-            return self._native.render(
+            return self._reader.render(
                 spp=_int_or_none("spp", spp),
                 adaptive=None if adaptive is None else _number("adaptive", adaptive),
                 precision=precision,
@@ -445,7 +486,7 @@ class Scene:
         of those EXR files bit for bit. Names: see ``AOVS``."""
         if isinstance(names, str):
             names = [names]
-        return self._native.render_aovs(
+        return self._reader.render_aovs(
             list(names),
             bool(per_light),
             width=_int_or_none("width", width),
@@ -457,7 +498,7 @@ class Scene:
         """Everything the renderer computed at pixel (x, y) (column from the left, row from the
         top): the dict ``json.loads`` makes of ``lumen probe SCENE --pixel X,Y --json``."""
         return json.loads(
-            self._native.probe_json(
+            self._reader.probe_json(
                 _int_or_none("x", x), _int_or_none("y", y), width=_int_or_none("width", width),
                 height=_int_or_none("height", height)
             )
@@ -515,32 +556,32 @@ class Scene:
     def rebuilds(self) -> dict:
         """How many times each piece of render data was built since the scene was made:
         ``{"geometry": 1, "materials": 2, "lights": 1, "camera": 1}`` (geometry is the BVH)."""
-        return self._native.rebuilds
+        return self._reader.rebuilds
 
     @property
     def timings(self) -> dict:
         """The steps of the last render and what each took, in milliseconds."""
-        return self._native.timings
+        return self._reader.timings
 
     @property
     def warnings(self) -> list:
         """What the reader approximated or skipped (``.ray`` features outside the model)."""
-        return self._native.warnings
+        return self._reader.warnings
 
     @property
     def path(self) -> Optional[str]:
         """The scene file, or None for a scene made from a dict."""
-        return self._native.path
+        return self._reader.path
 
     def encode(self, format: str = "png", *, width: Optional[int] = None, height: Optional[int] = None,
                threads: Optional[int] = None) -> bytes:
         """The bytes ``lumen render -o OUT.png`` (or ``.exr``) writes."""
-        return self._native.encode(format, width=_int_or_none("width", width),
+        return self._reader.encode(format, width=_int_or_none("width", width),
                                    height=_int_or_none("height", height), threads=_int_or_none("threads", threads))
 
     def _repr_png_(self) -> bytes:
         """The PNG ``lumen render`` writes: how Jupyter shows a scene."""
-        return self._native.encode("png")
+        return self._reader.encode("png")
 
     def __reduce__(self):
         # Pickled as its dict (edits applied, mesh paths absolute): a scene can go to another
@@ -548,7 +589,7 @@ class Scene:
         return (Scene.from_dict, (self.to_dict(),))
 
     def __repr__(self) -> str:
-        w, h = self._native.size
+        w, h = self._reader.size
         where = self.path if self.path is not None else "from a dict"
         return f"<lumen_rt.Scene {where} {w}x{h}>"
 

@@ -114,6 +114,21 @@ def test_a_render_that_fails_shows_its_error_and_keeps_the_last_good_image(scene
         ins.close()
 
 
+def test_renders_run_beside_the_caller_and_a_newer_edit_supersedes_an_unfinished_one(scene):
+    scene.width, scene.height = 2400, 1350
+    ins = Recording(scene)
+    try:
+        # The constructor is back while the first render runs on the inspector's own thread.
+        assert ins.generation == 0 and ins.image is None
+        scene.lights["lamp"].color = (0.2, 0.3, 0.9)
+        assert ins.wait(120)
+        # The render under way when the edit came was dropped: one image, the edited scene's.
+        assert ins.generation == 1
+        np.testing.assert_array_equal(ins.image, scene.render())
+    finally:
+        ins.close()
+
+
 def test_a_python_edit_renders_every_inspector_again(scene):
     a, b = Recording(scene), scene.inspect()
     try:
