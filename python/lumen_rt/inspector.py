@@ -55,7 +55,9 @@ class Inspector(anywidget.AnyWidget):
     ``"split"``), ``generation`` (images rendered so far) and ``error`` (the last render's or
     edit's error, ``""`` if none); ``probes`` and ``image`` are read from the scene."""
 
-    _esm = pathlib.Path(__file__).with_name("inspector.js")
+    # The text, not the path: anywidget watches a path for changes with a callback per widget
+    # that is never let go, which would keep every closed inspector alive.
+    _esm = pathlib.Path(__file__).with_name("inspector.js").read_text(encoding="utf-8")
     _files_key = traitlets.Unicode("").tag(sync=True)
     pins = traitlets.List(traitlets.List(traitlets.Int(), minlen=2, maxlen=2)).tag(sync=True)
     layer = traitlets.Unicode("beauty").tag(sync=True)
@@ -153,7 +155,12 @@ class Inspector(anywidget.AnyWidget):
             thread.join(timeout=5)
         self._image = None
         self._aovs = {}
+        # ipywidgets closes a widget, not the Layout widget it made for it, which would stay
+        # registered (with its comm) for the life of the kernel.
+        layout = getattr(self, "layout", None)
         super().close()
+        if layout is not None:
+            layout.close()
 
     # ---- the comm ----------------------------------------------------------------------------
 

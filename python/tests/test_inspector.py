@@ -4,6 +4,7 @@ and render(progress=...). The front end in a real JupyterLab: tests/browser/note
 from __future__ import annotations
 
 import _thread
+import gc
 import os
 import resource
 import signal
@@ -244,3 +245,29 @@ def test_creating_and_closing_inspectors_does_not_leak(scene):
         cycle()
     assert rss_mib() - before <= 8.0
     assert threading.active_count() < 10
+
+
+def test_five_inspectors_of_one_scene_at_once_render_alike_and_leak_nothing(scene):
+    def five(color):
+        shown = [Recording(scene) for _ in range(5)]
+        scene.lights["lamp"].color = color
+        for ins in shown:
+            assert ins.wait()
+        expected = scene.render()
+        for ins in shown:
+            np.testing.assert_array_equal(ins.image, expected)
+        for ins in shown:
+            ins.close()
+
+    five((0.5, 0.5, 0.5))  # warm up
+    gc.collect()
+    threads, before, objects = threading.active_count(), rss_mib(), len(gc.get_objects())
+    for i in range(20):
+        five((0.5, 0.5, 0.1 * (i % 10)))
+    assert rss_mib() - before <= 8.0
+    # Nothing of the 100 closed inspectors stays reachable (a widget kept alive by a callback
+    # or its Layout's registration would leave a hundred objects each).
+    gc.collect()
+    assert len(gc.get_objects()) - objects < 200
+    assert threading.active_count() <= threads
+    assert not scene._inspectors
