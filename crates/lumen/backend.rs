@@ -4,10 +4,10 @@
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use lumen_render::aov::{render_aovs, Aov, AovSet};
+use lumen_render::aov::{render_aovs, AovSet};
 use lumen_render::output::{encode, OutputFormat};
 use lumen_render::probe::json::probe_json;
-use lumen_render::{view, Frame, LayerName, RenderOptions};
+use lumen_render::{view, Frame, RenderOptions};
 use lumen_serve::{Backend, ImageFormat, Layer, Notifier, Pixel, Refusal};
 use lumen_session::live::{lock, Event, Listener, Live, Signal};
 use lumen_session::summary::Summary;
@@ -106,14 +106,6 @@ fn layer(frame: &Frame, generation: u64) -> Layer {
     }
 }
 
-fn layer_of(set: &AovSet, name: &str) -> Option<Frame> {
-    match name.parse().ok()? {
-        // The clip layer is the marking itself (red: clipped, magenta: not finite).
-        LayerName::Aov(Aov::Clip) => Some(set.preview(Aov::Clip)),
-        name => set.layer(name),
-    }
-}
-
 impl Backend for LiveBackend {
     fn state(&self) -> String {
         state_json(&self.live.published().summary)
@@ -153,8 +145,11 @@ impl Backend for LiveBackend {
             return Ok(layer(&frame, generation));
         }
         let set = self.aovs(generation).ok_or_else(no_image)?;
-        let values =
-            layer_of(&set, name).ok_or_else(|| Refusal::new(400, format!("no layer {name:?}")))?;
+        let values = name
+            .parse()
+            .ok()
+            .and_then(|name| set.shown_layer(name))
+            .ok_or_else(|| Refusal::new(400, format!("no layer {name:?}")))?;
         Ok(layer(&values, generation))
     }
 

@@ -292,7 +292,7 @@ class Inspector(anywidget.AnyWidget):
             values = self._image
         else:
             if name not in self._aovs:
-                self._aovs[name] = self._scene.render_aovs([name.split(".")[0]], per_light="." in name)[name]
+                self._aovs[name] = self._scene._native.shown_layer(name)
             values = self._aovs[name]
         h, w = values.shape[:2]
         data = np.ascontiguousarray(values, dtype="<f4").tobytes()

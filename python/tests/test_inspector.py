@@ -75,6 +75,24 @@ def test_an_inspector_shows_the_scenes_render_and_its_probes(scene):
         ins.close()
 
 
+def test_the_clip_layer_is_its_marking_as_the_page_shows_it(scene):
+    ins = Recording(scene)
+    try:
+        assert ins.wait()
+        content, (data,) = ins.ask("layer", name="clip")
+        got = np.frombuffer(data, dtype="<f4").reshape(360, 640, 3)
+        # The marking from the beauty values: magenta where not finite, red where a channel
+        # is over 1, else half the value.
+        beauty = scene.render()
+        over = (beauty > 1.0).any(axis=2, keepdims=True)
+        bad = ~np.isfinite(beauty).all(axis=2, keepdims=True)
+        expected = np.where(bad, [1.0, 0.0, 1.0], np.where(over, [1.0, 0.0, 0.0], 0.5 * beauty))
+        np.testing.assert_array_equal(got, expected.astype(np.float32))
+        assert over.any(), "the showcase has clipped pixels"
+    finally:
+        ins.close()
+
+
 def test_bad_arguments_are_refused(scene):
     with pytest.raises(ValueError, match="view must be one of"):
         lumen.Inspector(scene, view="4d")

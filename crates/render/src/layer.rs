@@ -111,6 +111,15 @@ impl AovSet {
             other => self.layer(other),
         }
     }
+
+    /// Layer `name` as the debugger shows it (the page and the notebook): its values, but
+    /// for the clip layer, which is its marking (red: clipped, magenta: not finite).
+    pub fn shown_layer(&self, name: LayerName) -> Option<Frame> {
+        match name {
+            LayerName::Aov(Aov::Clip) => Some(self.preview(Aov::Clip)),
+            other => self.layer(other),
+        }
+    }
 }
 
 #[cfg(test)]

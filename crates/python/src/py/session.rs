@@ -256,6 +256,26 @@ impl Session {
         Ok(out)
     }
 
+    /// Layer `name` (`diffuse`, `diffuse.L0`, `clip`, ...) as `lumen serve`'s page shows it:
+    /// its values, the clip layer as its marking; float32 (H, W, 3).
+    fn shown_layer<'py>(&self, py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyArray3<f32>>> {
+        let no_layer = || PyValueError::new_err(format!("no layer {name:?}"));
+        let layer: LayerName = name.parse().map_err(|_| no_layer())?;
+        let checked = sized(None, None, None)?;
+        let mut guard = lock(py, &self.state);
+        let state: &mut State = &mut guard;
+        update_view(py, state, &checked)?;
+        let session = &state.session;
+        let frame = interruptible(py, checked.threads, None, |_| {
+            let view = lumen_render::view(session.world())?;
+            let per_light = matches!(layer, LayerName::Light { .. });
+            render_aovs(&view, &RenderOptions::default(), per_light).shown_layer(layer)
+        })?
+        .ok_or_else(no_layer)?;
+        drop(guard);
+        to_numpy(py, frame)
+    }
+
     /// The JSON `lumen probe SCENE --pixel X,Y --json` prints for this pixel.
     #[pyo3(signature = (x, y, *, width=None, height=None))]
     fn probe_json(
