@@ -16,6 +16,34 @@ export const CHROMIUM = process.env.LUMEN_CHROMIUM || "/usr/bin/chromium";
 const FLAGS = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
   "--disable-sync", "--no-first-run", "--disable-quic", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"];
 
+/** This process's test results: `test` runs one, `fail` records a failed setup, `report`
+ * prints `N passed, M failed` and sets the exit code. */
+const results = [];
+export async function test(name, fn) {
+  const t0 = Date.now();
+  try { await fn(); results.push([name, null]); console.log(`ok   ${name} (${Date.now() - t0} ms)`); }
+  catch (e) { fail(name, e); }
+}
+export function fail(name, e) {
+  results.push([name, e]);
+  console.log(`FAIL ${name}\n${e.stack ?? e}`);
+}
+export function report() {
+  const failed = results.filter(([, e]) => e).length;
+  console.log(`${results.length - failed} passed, ${failed} failed`);
+  process.exitCode = failed ? 1 : 0;
+}
+
+/** Every leaf of a probe JSON as [path, value], paths as the panel's `data-field`s. */
+export function leaves(obj, prefix = "", out = []) {
+  for (const [k, v] of Object.entries(obj)) {
+    const p = prefix ? `${prefix}.${k}` : k;
+    const leaf = v === null || typeof v !== "object" || (Array.isArray(v) && v.every((x) => typeof x !== "object"));
+    if (leaf) out.push([p, v]); else leaves(v, p, out);
+  }
+  return out;
+}
+
 /** Is chromium here? Under CI=true its absence is an error, never a silent skip. */
 export function haveChromium() {
   if (fs.existsSync(CHROMIUM)) return true;

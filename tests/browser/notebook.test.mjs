@@ -17,12 +17,7 @@ const PIXEL = [200, 170]; // on the red ball
 const JUPYTER = process.env.LUMEN_JUPYTER;
 const shotAt = process.argv.indexOf("--screenshot");
 const SHOT = shotAt > 0 ? path.resolve(process.argv[shotAt + 1]) : null;
-const results = [];
-async function test(name, fn) {
-  const t0 = Date.now();
-  try { await fn(); results.push([name, null]); console.log(`ok   ${name} (${Date.now() - t0} ms)`); }
-  catch (e) { results.push([name, e]); console.log(`FAIL ${name}\n${e.stack ?? e}`); }
-}
+const { test, leaves } = h;
 
 const CELLS = [
   // 0: the README's three lines, the inspector kept in a variable
@@ -138,16 +133,6 @@ async function waitFor(page, what, ok, timeout = 30000) {
     if (Date.now() - t0 > timeout) throw new Error(`not as expected after ${timeout} ms: ${JSON.stringify(v)}`);
     await new Promise((r) => setTimeout(r, 50));
   }
-}
-
-/** Every leaf of a probe JSON as [path, value], paths as the panel's `data-field`s. */
-function leaves(obj, prefix = "", out = []) {
-  for (const [k, v] of Object.entries(obj)) {
-    const p = prefix ? `${prefix}.${k}` : k;
-    const leaf = v === null || typeof v !== "object" || (Array.isArray(v) && v.every((x) => typeof x !== "object"));
-    if (leaf) out.push([p, v]); else leaves(v, p, out);
-  }
-  return out;
 }
 
 async function openNotebook(page, jupyter, pathPart) {
@@ -308,11 +293,9 @@ if (!JUPYTER) {
   if (process.env.CI === "true") throw new Error("LUMEN_JUPYTER (a venv's bin/jupyter with lumen_rt) is not set");
   console.log("LUMEN_JUPYTER is not set: skipped");
 } else if (h.haveChromium()) {
-  try { await lab(); } catch (e) { results.push(["lab setup", e]); console.log(`FAIL lab setup\n${e.stack ?? e}`); }
+  try { await lab(); } catch (e) { h.fail("lab setup", e); }
   if (!SHOT) {
-    try { await notebook7(); } catch (e) { results.push(["notebook 7 setup", e]); console.log(`FAIL notebook 7 setup\n${e.stack ?? e}`); }
+    try { await notebook7(); } catch (e) { h.fail("notebook 7 setup", e); }
   }
 }
-const failed = results.filter(([, e]) => e).length;
-console.log(`${results.length - failed} passed, ${failed} failed`);
-process.exitCode = failed ? 1 : 0;
+h.report();

@@ -10,22 +10,7 @@ import { view3d } from "./view3d.mjs";
 import { narrow } from "./narrow.mjs";
 
 const PIXEL = [200, 170]; // on the red ball (material "red"), lit by the sun and the spot
-const results = [];
-async function test(name, fn) {
-  const t0 = Date.now();
-  try { await fn(); results.push([name, null]); console.log(`ok   ${name} (${Date.now() - t0} ms)`); }
-  catch (e) { results.push([name, e]); console.log(`FAIL ${name}\n${e.stack ?? e}`); }
-}
-
-/** Every leaf of a probe JSON as [path, value], paths as the panel's `data-field`s. */
-function leaves(obj, prefix = "", out = []) {
-  for (const [k, v] of Object.entries(obj)) {
-    const p = prefix ? `${prefix}.${k}` : k;
-    const leaf = v === null || typeof v !== "object" || (Array.isArray(v) && v.every((x) => typeof x !== "object"));
-    if (leaf) out.push([p, v]); else leaves(v, p, out);
-  }
-  return out;
-}
+const { test, leaves } = h;
 
 /** The panel of the pin at (x, y): { path: value } read back from the page's data attributes. */
 async function panelFields(page, [x, y]) {
@@ -159,11 +144,9 @@ async function main() {
   }
 }
 
-try { await main(); } catch (e) { results.push(["setup", e]); console.log(`FAIL setup\n${e.stack ?? e}`); }
+try { await main(); } catch (e) { h.fail("setup", e); }
 if (h.haveChromium()) {
-  try { await view3d(test); } catch (e) { results.push(["3D setup", e]); console.log(`FAIL 3D setup\n${e.stack ?? e}`); }
-  try { await narrow(test); } catch (e) { results.push(["narrow setup", e]); console.log(`FAIL narrow setup\n${e.stack ?? e}`); }
+  try { await view3d(test); } catch (e) { h.fail("3D setup", e); }
+  try { await narrow(test); } catch (e) { h.fail("narrow setup", e); }
 }
-const failed = results.filter(([, e]) => e).length;
-console.log(`${results.length - failed} passed, ${failed} failed`);
-process.exitCode = failed ? 1 : 0;
+h.report();
