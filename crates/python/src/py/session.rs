@@ -331,10 +331,7 @@ impl Session {
     /// The layers an inspector lists: `beauty`, the AOVs and each light's terms.
     fn layer_names(&self, py: Python<'_>) -> Vec<String> {
         let lights = lock(py, &self.state).session.desc().lights.len();
-        LayerName::all(lights)
-            .iter()
-            .map(ToString::to_string)
-            .collect()
+        lumen_session::summary::layer_names(lights)
     }
 
     /// The scene with its edits as glTF binary: the bytes `lumen serve`'s `/api/scene.glb`
