@@ -70,16 +70,7 @@ fn with_options(mut world: World, options: RenderOptions) -> World {
 #[test]
 fn binned_camera_rays_give_the_tree_image_on_every_shipped_and_hard_scene() {
     let _one = MODE.lock().unwrap_or_else(|e| e.into_inner());
-    let mut paths = Vec::new();
-    for dir in ["scenes", "scenes/hard"] {
-        for entry in std::fs::read_dir(root().join(dir)).unwrap() {
-            let path = entry.unwrap().path();
-            if path.extension().and_then(|e| e.to_str()) == Some("ron") {
-                paths.push(path);
-            }
-        }
-    }
-    paths.sort();
+    let paths = crate::util::ron_scenes();
     let mut compared = 0;
     for path in &paths {
         let Ok(desc) = lumen_scene::load(path) else {

@@ -316,16 +316,7 @@ fn showcase_shows_every_term_and_light() {
 #[test]
 fn packet_tiles_give_the_pixel_by_pixel_image() {
     use lumen_render::{Precision, RenderOptions, RenderSettings};
-    let mut paths = Vec::new();
-    for dir in ["scenes", "scenes/hard"] {
-        for entry in std::fs::read_dir(crate::util::root().join(dir)).unwrap() {
-            let path = entry.unwrap().path();
-            if path.extension().and_then(|e| e.to_str()) == Some("ron") {
-                paths.push(path);
-            }
-        }
-    }
-    paths.sort();
+    let paths = crate::util::ron_scenes();
     let mut compared = 0;
     for path in &paths {
         let Ok(desc) = lumen_scene::load(path) else {

@@ -40,6 +40,21 @@ pub const SHIPPED_RON: [&str; 6] = [
     "mesh.ron",
 ];
 
+/// Every RON scene in `scenes/` and `scenes/hard/`, sorted.
+pub fn ron_scenes() -> Vec<PathBuf> {
+    let mut paths = Vec::new();
+    for dir in ["scenes", "scenes/hard"] {
+        for entry in std::fs::read_dir(root().join(dir)).expect("the scene folders") {
+            let path = entry.expect("a scene folder entry").path();
+            if path.extension().and_then(|e| e.to_str()) == Some("ron") {
+                paths.push(path);
+            }
+        }
+    }
+    paths.sort();
+    paths
+}
+
 /// A shipped scene's path (`scenes/NAME`).
 pub fn scene(name: &str) -> PathBuf {
     root().join("scenes").join(name)
