@@ -23,13 +23,17 @@ import numbers
 import os
 import weakref
 from collections.abc import Iterator, Mapping, Sequence
-from typing import Any, Optional, Tuple, Union
+from typing import TYPE_CHECKING, Any, Optional, Tuple, Union
 
 import numpy as np
+import numpy.typing as npt
 
 from . import _lumen
 from ._lumen import SceneError, write_image
 from ._progress import progress_callback
+
+if TYPE_CHECKING:  # imported when first asked for (module `__getattr__` below)
+    from .inspector import Inspector
 
 __all__ = ["Scene", "SceneError", "Inspector", "load", "write_image", "AOVS", "__version__"]
 __version__: str = _lumen.__version__
@@ -44,6 +48,8 @@ AOVS: Tuple[str, ...] = tuple(_lumen.AOVS)
 
 Triple = Tuple[float, float, float]
 PathLike = Union[str, "os.PathLike[str]"]
+#: A float32 image (H, W, 3) or layer (H, W), linear, row 0 on top.
+Image = npt.NDArray[np.float32]
 
 
 def _define(name: str, value: Any) -> str:
@@ -57,7 +63,7 @@ def _define(name: str, value: Any) -> str:
     return f"{name}={text}"
 
 
-def load(path: PathLike, *, frame: int = 0, strict: bool = False, **defines: Any) -> "Scene":
+def load(path: PathLike, *, frame: int = 0, strict: bool = False, **defines: Union[int, float, bool, str]) -> "Scene":
     """Loads the scene file at ``path`` by its kind: ``.ron``, ``.rhai`` or ``.ray``.
 
     Keyword arguments other than ``frame`` and ``strict`` are the script's parameters, as
@@ -141,6 +147,14 @@ class Material:
     checked as a file is (``SceneError`` if invalid; the scene is then left as it was)."""
 
     __slots__ = ("_scene", "name")
+    # The fields, read and set through `__getattr__`/`__setattr__`; declared for type checkers.
+    name: str
+    emission: Triple
+    ambient: Triple
+    diffuse: Triple
+    specular: Triple
+    k_spec: float
+    k_trans: float
 
     def __init__(self, scene: "Scene", name: str) -> None:
         object.__setattr__(self, "_scene", scene)
@@ -149,10 +163,11 @@ class Material:
     def _values(self) -> dict:
         return self._scene._reader.material(self.name)
 
-    def __getattr__(self, field: str) -> Any:
-        if field in _MATERIAL_TRIPLES or field in _MATERIAL_NUMBERS:
-            return self._values()[field]
-        raise AttributeError(f"a material has no field {field!r}")
+    if not TYPE_CHECKING:  # the fields are declared above; an unknown one is a type error
+        def __getattr__(self, field: str) -> Any:
+            if field in _MATERIAL_TRIPLES or field in _MATERIAL_NUMBERS:
+                return self._values()[field]
+            raise AttributeError(f"a material has no field {field!r}")
 
     def __setattr__(self, field: str, value: Any) -> None:
         if field not in _MATERIAL_TRIPLES and field not in _MATERIAL_NUMBERS:
@@ -198,6 +213,18 @@ class Light:
     assignment an edit checked as a file is."""
 
     __slots__ = ("_scene", "index")
+    # The fields, read (and the settable ones set) through `__getattr__`/`__setattr__`.
+    index: int
+    kind: str
+    name: Optional[str]
+    soloed: bool
+    muted: bool
+    color: Triple
+    position: Triple
+    direction: Triple
+    attenuation: Triple
+    cutoff: float
+    drop_off: float
 
     def __init__(self, scene: "Scene", index: int) -> None:
         object.__setattr__(self, "_scene", scene)
@@ -206,13 +233,14 @@ class Light:
     def _values(self) -> dict:
         return self._scene._reader.lights()[self.index]
 
-    def __getattr__(self, field: str) -> Any:
-        values = self._values()
-        if field in values:
-            return values[field]
-        if field in _LIGHT_TRIPLES or field in _LIGHT_NUMBERS:
-            raise AttributeError(f"a {values['kind']} light has no {field}")
-        raise AttributeError(f"a light has no field {field!r}")
+    if not TYPE_CHECKING:  # the fields are declared above; an unknown one is a type error
+        def __getattr__(self, field: str) -> Any:
+            values = self._values()
+            if field in values:
+                return values[field]
+            if field in _LIGHT_TRIPLES or field in _LIGHT_NUMBERS:
+                raise AttributeError(f"a {values['kind']} light has no {field}")
+            raise AttributeError(f"a light has no field {field!r}")
 
     def __setattr__(self, field: str, value: Any) -> None:
         native = self._scene._native
@@ -282,14 +310,20 @@ class Camera:
     read and set, each assignment an edit; the image size is ``scene.width``/``scene.height``."""
 
     __slots__ = ("_scene",)
+    # The fields, read and set through `__getattr__`/`__setattr__`.
+    eye: Triple
+    look_at: Triple
+    up: Triple
+    fov_y: float
 
     def __init__(self, scene: "Scene") -> None:
         object.__setattr__(self, "_scene", scene)
 
-    def __getattr__(self, field: str) -> Any:
-        if field in _CAMERA_TRIPLES or field in _CAMERA_NUMBERS:
-            return self._scene._reader.camera()[field]
-        raise AttributeError(f"the camera has no field {field!r}")
+    if not TYPE_CHECKING:  # the fields are declared above; an unknown one is a type error
+        def __getattr__(self, field: str) -> Any:
+            if field in _CAMERA_TRIPLES or field in _CAMERA_NUMBERS:
+                return self._scene._reader.camera()[field]
+            raise AttributeError(f"the camera has no field {field!r}")
 
     def __setattr__(self, field: str, value: Any) -> None:
         if field not in _CAMERA_TRIPLES and field not in _CAMERA_NUMBERS:
@@ -448,7 +482,7 @@ class Scene:
         height: Optional[int] = None,
         threads: Optional[int] = None,
         progress: Any = False,
-    ) -> np.ndarray:
+    ) -> Image:
         """Renders the image: numpy float32 (H, W, 3), linear luminance, row 0 at the top, bit
         for bit the EXR ``lumen render`` writes with the same options (``--spp``,
         ``--adaptive``, ``--precision``, ``--width``, ``--height``, ``--threads``). The GIL is
@@ -480,7 +514,7 @@ class Scene:
         width: Optional[int] = None,
         height: Optional[int] = None,
         threads: Optional[int] = None,
-    ) -> dict:
+    ) -> dict[str, Image]:
         """Term images: a dict from names as the ``--aov`` files have them (``"diffuse"``,
         and with ``per_light`` ``"diffuse.L0"``, ...) to float32 (H, W, 3) arrays, the values
         of those EXR files bit for bit. Names: see ``AOVS``."""
