@@ -15,6 +15,7 @@ pub mod edit_json;
 pub mod live;
 pub mod summary;
 pub mod watch;
+pub mod worker;
 
 use std::path::{Path, PathBuf};
 

@@ -1,22 +1,17 @@
-//! A session kept live in the background, for every front end that shows a scene while its
-//! files are edited (`lumen serve`, `lumen render --watch`, the notebook): the scene's files
-//! are watched ([`crate::watch`]); a loader thread re-reads them after each burst of saves; one
-//! render worker renders the newest state, abandoning a render in progress when a newer state
-//! arrives (a coarse preview first after slow renders). What they publish is told to a
-//! [`Listener`] and kept in [`Published`].
+//! A session kept live in the background while its files are edited (`lumen serve`,
+//! `lumen render --watch`): the scene's files are watched ([`crate::watch`]); a loader
+//! thread re-reads them after each burst of saves and hands the difference to the session's
+//! render worker ([`crate::worker`], which the notebook inspector runs on alone).
 
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
+use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use lumen_render::preview::PreviewSink;
-use lumen_render::{Frame, Progress};
-
 use crate::edit::Edit;
-use crate::summary::{steps, SceneSummary, Summary};
 use crate::watch::{FileWatcher, WatchError};
-use crate::{ms, EditError, LoadError, Loader, RenderFailure, Session};
+pub use crate::worker::{lock, Event, Listener, Published, Signal};
+use crate::worker::{Core, Source, Worker, TICK};
+use crate::{ms, EditError, LoadError, Loader, Session};
 
 /// Why a reload published an error instead of a new state.
 #[derive(Debug, thiserror::Error)]
@@ -27,92 +22,17 @@ enum ReloadError {
     Scene(#[from] lumen_scene::SceneError),
 }
 
-/// A flag with a condition variable: "there is work", set by one thread, taken by another.
-#[derive(Default)]
-pub struct Signal {
-    set: Mutex<bool>,
-    cond: Condvar,
-}
-
-impl Signal {
-    /// Sets the flag and wakes the waiting thread.
-    pub fn raise(&self) {
-        *lock(&self.set) = true;
-        self.cond.notify_all();
-    }
-
-    /// Waits up to `timeout` for the flag; clears it and says whether it was set.
-    pub fn take(&self, timeout: Duration) -> bool {
-        let guard = lock(&self.set);
-        let (mut guard, _) = self
-            .cond
-            .wait_timeout_while(guard, timeout, |set| !*set)
-            .unwrap_or_else(PoisonError::into_inner);
-        std::mem::take(&mut *guard)
-    }
-}
-
-/// Locks `m`, also after a panic elsewhere (the data are replaced wholesale, never torn).
-pub fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(PoisonError::into_inner)
-}
-
-/// What the live session tells its listener, on its own threads (no lock is held).
-#[derive(Clone, Copy, Debug)]
-pub enum Event<'a> {
-    /// The summary changed: a load, an edit, a new image or an error.
-    State(&'a Summary),
-    /// A load or a render failed with this message (published already); the last good
-    /// state stays, and a [`Event::State`] with the error follows.
-    Error(&'a str),
-    /// A new full image is published.
-    Image {
-        /// Its generation (1 for the first).
-        generation: u64,
-        /// When the first change it shows was noticed (the start, for the first image).
-        started: Instant,
-    },
-    /// A coarse image of the state being rendered is published.
-    Preview {
-        /// The generation its full image will have.
-        generation: u64,
-    },
-}
-
-/// Told of everything the live session publishes.
-pub type Listener = Box<dyn Fn(Event<'_>) + Send + Sync>;
-
-/// What is published: the latest full image and the summary.
-#[derive(Clone, Debug, Default)]
-pub struct Published {
-    /// The latest full image.
-    pub frame: Option<Arc<Frame>>,
-    /// Its generation, the update's rebuilds, timings and error, and the scene.
-    pub summary: Summary,
-    /// The latest coarse image, with the generation its full image will have.
-    pub preview: Option<(u64, Arc<Frame>)>,
-}
-
-/// How often the threads look at the quit flag.
-const TICK: Duration = Duration::from_millis(200);
-
-struct Inner {
-    session: Mutex<Session>,
+/// What the loader thread works with.
+struct Reloader {
+    core: Arc<Core<Session>>,
     loader: Loader,
-    published: Mutex<Published>,
-    progress: Progress,
     files_changed: Signal,
-    dirty: Signal,
-    quit: AtomicBool,
-    listener: Listener,
-    /// When the oldest change not yet in an image was noticed.
-    started: Mutex<Option<Instant>>,
 }
 
 /// A session with a loader thread, a render worker and a file watcher; stopped on drop.
 pub struct Live {
-    inner: Arc<Inner>,
-    threads: Mutex<Vec<JoinHandle<()>>>,
+    worker: Worker<Session>,
+    loader_thread: Mutex<Option<JoinHandle<()>>>,
     _watcher: Arc<Mutex<FileWatcher>>,
 }
 
@@ -128,80 +48,57 @@ impl Live {
         listener: Listener,
     ) -> Result<Live, WatchError> {
         let files = session.files().to_vec();
-        let summary = Summary {
+        let worker = Worker::start(
+            Arc::new(Mutex::new(session)),
             scene,
-            info: SceneSummary::of(&session),
-            ..Default::default()
-        };
-        let inner = Arc::new(Inner {
-            session: Mutex::new(session),
-            loader,
-            published: Mutex::new(Published {
-                summary,
-                ..Default::default()
-            }),
-            progress: Progress::default(),
-            files_changed: Signal::default(),
-            dirty: Signal::default(),
-            quit: AtomicBool::new(false),
+            preview_after,
             listener,
-            started: Mutex::new(Some(Instant::now())),
+        );
+        let reloader = Arc::new(Reloader {
+            core: Arc::clone(worker.core()),
+            loader,
+            files_changed: Signal::default(),
         });
-        if let Some(after) = preview_after {
-            // Weak: the sink lives in the session, which lives in `inner`.
-            let weak = Arc::downgrade(&inner);
-            let sink = PreviewSink(Arc::new(move |frame: Frame| {
-                if let Some(inner) = weak.upgrade() {
-                    inner.publish_preview(frame);
-                }
-            }));
-            lock(&inner.session).set_preview(after, sink);
-        }
-        let notify = Arc::clone(&inner);
+        let notify = Arc::clone(&reloader);
         let mut watcher = FileWatcher::new(move || notify.files_changed.raise())?;
         watcher.watch(&files)?;
         let watcher = Arc::new(Mutex::new(watcher));
-        let (a, b, w) = (Arc::clone(&inner), Arc::clone(&inner), Arc::clone(&watcher));
-        let threads = vec![
-            std::thread::spawn(move || a.render_thread()),
-            std::thread::spawn(move || b.loader_thread(&w)),
-        ];
-        inner.dirty.raise();
+        let (r, w) = (Arc::clone(&reloader), Arc::clone(&watcher));
+        let loader_thread = std::thread::spawn(move || r.loader_thread(&w));
         Ok(Live {
-            inner,
-            threads: Mutex::new(threads),
+            worker,
+            loader_thread: Mutex::new(Some(loader_thread)),
             _watcher: watcher,
         })
     }
 
     /// The session, for reading the world (probes, AOVs); a render holds it meanwhile.
     pub fn session(&self) -> MutexGuard<'_, Session> {
-        lock(&self.inner.session)
+        self.worker.owner()
     }
 
     /// What is published; never held across a render.
     pub fn published(&self) -> MutexGuard<'_, Published> {
-        lock(&self.inner.published)
+        self.worker.published()
     }
 
     /// Applies an in-memory edit (a render in progress is abandoned) and renders it; the
     /// reason it was refused otherwise.
     pub fn edit(&self, edit: &Edit) -> Result<(), EditError> {
-        self.inner.edit(edit)
+        self.worker.change(|session| session.edit(edit).map(drop))
     }
 
     /// Stops the threads (abandoning a render in progress) and waits for them.
     pub fn stop(&self) {
-        self.inner.quit.store(true, Ordering::Relaxed);
-        self.inner.progress.cancel.store(true, Ordering::Relaxed);
-        for t in lock(&self.threads).drain(..) {
+        self.worker.stop();
+        if let Some(t) = lock(&self.loader_thread).take() {
             let _ = t.join();
         }
     }
 
     /// Whether [`Live::stop`] was called.
     pub fn is_stopped(&self) -> bool {
-        self.inner.quit.load(Ordering::Relaxed)
+        self.worker.is_stopped()
     }
 }
 
@@ -211,140 +108,44 @@ impl Drop for Live {
     }
 }
 
-impl Inner {
-    /// Tells the listener the summary as it is now.
-    fn announce(&self) {
-        let summary = lock(&self.published).summary.clone();
-        (self.listener)(Event::State(&summary));
-    }
-
-    /// Publishes a failed reload or render; the message is what every front end shows.
-    fn fail(&self, error: &dyn std::fmt::Display) {
-        let message = error.to_string();
-        lock(&self.published).summary.error = Some(message.clone());
-        (self.listener)(Event::Error(&message));
-        self.announce();
-    }
-
-    /// Takes the session for a change: any render in progress is abandoned first.
-    fn session_for_change(&self) -> MutexGuard<'_, Session> {
-        lock(&self.started).get_or_insert_with(Instant::now);
-        self.progress.cancel.store(true, Ordering::Relaxed);
-        lock(&self.session)
-    }
-
+impl Reloader {
     /// Re-reads the files and applies the difference; an error is published and the last
     /// good state stays.
     fn reload(&self, watcher: &Mutex<FileWatcher>) {
         let start = Instant::now();
-        lock(&self.started).get_or_insert(start);
+        self.core.change_started(start);
         let loaded = (self.loader)().map_err(ReloadError::from);
         let load_ms = ms(start);
         let result = loaded.and_then(|loaded| {
             let files = loaded.files.clone();
-            let mut session = self.session_for_change();
+            let mut hold = self.core.hold();
+            let mut session = self.core.owner();
             let report = session.reload(loaded, load_ms)?;
-            let info = SceneSummary::of(&session);
+            hold.changed(&session);
             drop(session);
             // New includes or meshes are watched from now on; a failure keeps the old set.
             let _ = lock(watcher).watch(&files);
-            Ok((report, info))
+            Ok((report, hold))
         });
         match result {
-            Ok((report, info)) => {
-                {
-                    let mut p = lock(&self.published);
-                    p.summary.error = None;
-                    p.summary.info = info;
-                }
-                if report.is_empty() {
-                    // Saved without a change: nothing to render, but a cleared error shows.
-                    self.announce();
-                }
-                // (The worker renders only if the world changed, or a render was abandoned.)
-                self.dirty.raise();
+            Ok((report, hold)) => {
+                self.core.clear_errors();
+                // Saved without a change: nothing to render, but a cleared error shows;
+                // otherwise the image announces the new state.
+                hold.announce_on_drop(report.is_empty());
             }
-            Err(e) => {
-                self.fail(&e);
-                // A render abandoned for this failed change still has to finish.
-                self.dirty.raise();
-            }
+            // A render abandoned for this failed change still has to finish (the hold's drop
+            // woke the worker).
+            Err(e) => self.core.fail(&e.to_string(), Source::Load),
         }
-    }
-
-    fn edit(&self, edit: &Edit) -> Result<(), EditError> {
-        let mut session = self.session_for_change();
-        if let Err(e) = session.edit(edit) {
-            // A render abandoned for this refused edit still has to finish.
-            self.dirty.raise();
-            return Err(e);
-        }
-        let info = SceneSummary::of(&session);
-        drop(session);
-        lock(&self.published).summary.info = info;
-        // Also when nothing changed: a render abandoned for the edit has to finish.
-        self.dirty.raise();
-        self.announce();
-        Ok(())
-    }
-
-    /// Keeps a coarse image of the state being rendered and tells the listener.
-    fn publish_preview(&self, frame: Frame) {
-        let generation = {
-            let mut p = lock(&self.published);
-            let generation = p.summary.generation + 1;
-            p.preview = Some((generation, Arc::new(frame)));
-            generation
-        };
-        (self.listener)(Event::Preview { generation });
     }
 
     /// The loader thread: one reload per burst of changes, until quit.
     fn loader_thread(&self, watcher: &Mutex<FileWatcher>) {
-        while !self.quit.load(Ordering::Relaxed) {
+        while !self.core.quit.load(std::sync::atomic::Ordering::SeqCst) {
             if self.files_changed.take(TICK) {
                 self.reload(watcher);
             }
-        }
-    }
-
-    /// The render worker: renders the newest state whenever there is one, until quit.
-    fn render_thread(&self) {
-        while !self.quit.load(Ordering::Relaxed) {
-            if self.dirty.take(TICK) {
-                self.render_once();
-            }
-        }
-    }
-
-    fn render_once(&self) {
-        let mut session = lock(&self.session);
-        if !session.is_stale() {
-            return;
-        }
-        self.progress.cancel.store(false, Ordering::Relaxed);
-        let result = session.render(&self.progress);
-        drop(session);
-        match result {
-            Ok(r) => {
-                let generation = {
-                    let mut p = lock(&self.published);
-                    p.summary.generation += 1;
-                    p.frame = Some(Arc::new(r.frame));
-                    p.summary.rebuilds = r.rebuilds.into();
-                    p.summary.timings = steps(&r.timings);
-                    p.summary.generation
-                };
-                let started = lock(&self.started).take().unwrap_or_else(Instant::now);
-                self.announce();
-                (self.listener)(Event::Image {
-                    generation,
-                    started,
-                });
-            }
-            // A newer state is on its way, and raised `dirty` again.
-            Err(RenderFailure::Cancelled) => {}
-            Err(e @ RenderFailure::Scene { .. }) => self.fail(&e),
         }
     }
 }
