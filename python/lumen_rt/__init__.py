@@ -17,7 +17,6 @@ render. See docs/python.md for a walkthrough.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import numbers
 import os
@@ -112,29 +111,6 @@ def _value(field: str, value: Any, triples: Sequence[str]) -> Union[float, Tripl
     return _triple(field, value) if field in triples else _number(field, value)
 
 
-class _Reader:
-    """The native scene, each attribute read and call made while the scene's inspectors
-    let go of it (``Scene._reading``)."""
-
-    __slots__ = ("_scene",)
-
-    def __init__(self, scene: "Scene") -> None:
-        self._scene = scene
-
-    def __getattr__(self, name: str) -> Any:
-        scene = self._scene
-        with scene._reading():
-            attr = getattr(scene._native, name)
-        if not callable(attr):
-            return attr
-
-        def call(*args: Any, **kwargs: Any) -> Any:
-            with scene._reading():
-                return attr(*args, **kwargs)
-
-        return call
-
-
 class Material:
     """One material of a scene: read and set ``emission``, ``ambient``, ``diffuse``,
     ``specular`` (colours) and ``k_spec``, ``k_trans`` (numbers). Each assignment is an edit,
@@ -147,7 +123,7 @@ class Material:
         object.__setattr__(self, "name", name)
 
     def _values(self) -> dict:
-        return self._scene._reader.material(self.name)
+        return self._scene._native.material(self.name)
 
     def __getattr__(self, field: str) -> Any:
         if field in _MATERIAL_TRIPLES or field in _MATERIAL_NUMBERS:
@@ -157,8 +133,7 @@ class Material:
     def __setattr__(self, field: str, value: Any) -> None:
         if field not in _MATERIAL_TRIPLES and field not in _MATERIAL_NUMBERS:
             raise AttributeError(f"a material has no field {field!r}")
-        with self._scene._editing():
-            self._scene._native.edit_material(self.name, field, _value(field, value, _MATERIAL_TRIPLES))
+        self._scene._native.edit_material(self.name, field, _value(field, value, _MATERIAL_TRIPLES))
 
     def to_dict(self) -> dict:
         """Every field, as edited."""
@@ -177,15 +152,15 @@ class Materials(Mapping):
         self._scene = scene
 
     def __getitem__(self, name: str) -> Material:
-        if name not in self._scene._reader.material_names():
+        if name not in self._scene._native.material_names():
             raise KeyError(name)
         return Material(self._scene, name)
 
     def __iter__(self) -> Iterator[str]:
-        return iter(self._scene._reader.material_names())
+        return iter(self._scene._native.material_names())
 
     def __len__(self) -> int:
-        return len(self._scene._reader.material_names())
+        return len(self._scene._native.material_names())
 
     def __repr__(self) -> str:
         return f"Materials({list(self)})"
@@ -204,7 +179,7 @@ class Light:
         object.__setattr__(self, "index", index)
 
     def _values(self) -> dict:
-        return self._scene._reader.lights()[self.index]
+        return self._scene._native.lights()[self.index]
 
     def __getattr__(self, field: str) -> Any:
         values = self._values()
@@ -217,11 +192,9 @@ class Light:
     def __setattr__(self, field: str, value: Any) -> None:
         native = self._scene._native
         if field == "muted":
-            with self._scene._editing():
-                native.mute(self.index, bool(value))
+            native.mute(self.index, bool(value))
         elif field in _LIGHT_TRIPLES or field in _LIGHT_NUMBERS:
-            with self._scene._editing():
-                native.edit_light(self.index, field, _value(field, value, _LIGHT_TRIPLES))
+            native.edit_light(self.index, field, _value(field, value, _LIGHT_TRIPLES))
         elif field in ("kind", "name", "soloed", "index"):
             raise AttributeError(f"a light's {field} cannot be set")
         else:
@@ -229,8 +202,7 @@ class Light:
 
     def solo(self) -> None:
         """Lights only this light (``scene.lights.unsolo()`` lights them all again)."""
-        with self._scene._editing():
-            self._scene._native.solo(self.index)
+        self._scene._native.solo(self.index)
 
     def to_dict(self) -> dict:
         """Every field of its kind, as edited, with ``kind``, ``name``, ``muted``, ``soloed``."""
@@ -250,7 +222,7 @@ class Lights(Sequence):
         self._scene = scene
 
     def __getitem__(self, key: Union[int, str]) -> Light:  # type: ignore[override]
-        lights = self._scene._reader.lights()
+        lights = self._scene._native.lights()
         if isinstance(key, str):
             for i, light in enumerate(lights):
                 if light["name"] == key:
@@ -266,15 +238,14 @@ class Lights(Sequence):
         return Light(self._scene, index)
 
     def __len__(self) -> int:
-        return len(self._scene._reader.lights())
+        return len(self._scene._native.lights())
 
     def unsolo(self) -> None:
         """Lights every unmuted light again after ``Light.solo()``."""
-        with self._scene._editing():
-            self._scene._native.solo(None)
+        self._scene._native.solo(None)
 
     def __repr__(self) -> str:
-        return f"Lights({self._scene._reader.lights()})"
+        return f"Lights({self._scene._native.lights()})"
 
 
 class Camera:
@@ -288,18 +259,17 @@ class Camera:
 
     def __getattr__(self, field: str) -> Any:
         if field in _CAMERA_TRIPLES or field in _CAMERA_NUMBERS:
-            return self._scene._reader.camera()[field]
+            return self._scene._native.camera()[field]
         raise AttributeError(f"the camera has no field {field!r}")
 
     def __setattr__(self, field: str, value: Any) -> None:
         if field not in _CAMERA_TRIPLES and field not in _CAMERA_NUMBERS:
             raise AttributeError(f"the camera has no field {field!r} that can be set")
-        with self._scene._editing():
-            self._scene._native.edit_camera(field, _value(field, value, _CAMERA_TRIPLES))
+        self._scene._native.edit_camera(field, _value(field, value, _CAMERA_TRIPLES))
 
     def to_dict(self) -> dict:
         """Every field, as edited (width and height as the file has them)."""
-        return self._scene._reader.camera()
+        return self._scene._native.camera()
 
     def __repr__(self) -> str:
         return f"Camera({self.to_dict()})"
@@ -325,7 +295,7 @@ class Scene:
     BVH. Jupyter shows a scene as its image (``_repr_png_``).
     """
 
-    __slots__ = ("_native", "_inspectors", "_edits", "__weakref__")
+    __slots__ = ("_native", "_inspectors", "__weakref__")
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         raise TypeError("make a Scene with lumen_rt.load(path) or Scene.from_dict(d)")
@@ -334,8 +304,9 @@ class Scene:
     def _wrap(cls, native: Any) -> "Scene":
         scene = object.__new__(cls)
         scene._native = native
+        # The open inspectors (their renders run on the native scene's worker, which every
+        # call of the native scene holds off for its length, so none waits for a render).
         scene._inspectors = weakref.WeakSet()
-        scene._edits = 0
         return scene
 
     def _watch(self, inspector: Any) -> None:
@@ -343,40 +314,6 @@ class Scene:
 
     def _unwatch(self, inspector: Any) -> None:
         self._inspectors.discard(inspector)
-
-    @property
-    def _reader(self) -> "_Reader":
-        """The native scene for the caller's reads (see ``_Reader``)."""
-        return _Reader(self)
-
-    @contextlib.contextmanager
-    def _reading(self) -> Iterator[None]:
-        # An inspector's render under way lets go of the scene (and starts again after it),
-        # so that a read waits for one progress tick, not for a whole render.
-        inspectors = list(self._inspectors)
-        for inspector in inspectors:
-            inspector._hold()
-        try:
-            yield
-        finally:
-            for inspector in inspectors:
-                inspector._invalidate(False)
-
-    @contextlib.contextmanager
-    def _editing(self) -> Iterator[None]:
-        # Before: an inspector's unfinished render lets go of the scene; after: each renders
-        # the edited scene (a refused edit only costs a render of the same scene).
-        inspectors = list(self._inspectors)
-        for inspector in inspectors:
-            inspector._hold()
-        changed = False
-        try:
-            yield
-            self._edits += 1
-            changed = True
-        finally:
-            for inspector in inspectors:
-                inspector._invalidate(changed)
 
     def inspect(self, *, view: str = "image", layer: str = "beauty") -> "Inspector":
         """``lumen serve``'s debugger on this scene as a notebook widget: ``Inspector(self,
@@ -389,7 +326,7 @@ class Scene:
     def layers(self) -> list:
         """The layer names an inspector shows: ``beauty``, the AOVs, and per light its terms
         (``diffuse.L0``, ...), as ``lumen serve``'s layer switch lists them."""
-        return self._reader.layer_names()
+        return self._native.layer_names()
 
     load = staticmethod(load)
 
@@ -410,33 +347,31 @@ class Scene:
         """The scene as rendered now (edits applied, muted lights dark) as a dict mirroring the
         RON format; mesh paths are absolute, so ``from_dict`` renders the same image from any
         working directory."""
-        return self._reader.to_dict()
+        return self._native.to_dict()
 
     def save(self, path: PathLike) -> None:
         """Writes the scene as rendered now as a RON file that ``lumen render`` renders to the
         same image (meshes from ``add_mesh`` are written inline)."""
-        self._reader.save(os.fspath(path))
+        self._native.save(os.fspath(path))
 
     @property
     def width(self) -> int:
         """Image width of later renders in pixels: the camera's unless set (None: the
         camera's again). A render's own ``width=`` applies to that render only."""
-        return self._reader.size[0]
+        return self._native.size[0]
 
     @width.setter
     def width(self, value: Optional[int]) -> None:
-        with self._editing():
-            self._native.set_size(_int_or_none("width", value), self._native.size_override[1])
+        self._native.set_size(_int_or_none("width", value), self._native.size_override[1])
 
     @property
     def height(self) -> int:
         """Image height in pixels (the camera's unless set)."""
-        return self._reader.size[1]
+        return self._native.size[1]
 
     @height.setter
     def height(self, value: Optional[int]) -> None:
-        with self._editing():
-            self._native.set_size(self._native.size_override[0], _int_or_none("height", value))
+        self._native.set_size(self._native.size_override[0], _int_or_none("height", value))
 
     def render(
         self,
@@ -460,7 +395,7 @@ class Scene:
         raises stops the render, as Ctrl-C does."""
         report, finish = progress_callback(progress)
         try:
-            return self._reader.render(
+            return self._native.render(
                 spp=_int_or_none("spp", spp),
                 adaptive=None if adaptive is None else _number("adaptive", adaptive),
                 precision=precision,
@@ -486,7 +421,7 @@ class Scene:
         of those EXR files bit for bit. Names: see ``AOVS``."""
         if isinstance(names, str):
             names = [names]
-        return self._reader.render_aovs(
+        return self._native.render_aovs(
             list(names),
             bool(per_light),
             width=_int_or_none("width", width),
@@ -498,7 +433,7 @@ class Scene:
         """Everything the renderer computed at pixel (x, y) (column from the left, row from the
         top): the dict ``json.loads`` makes of ``lumen probe SCENE --pixel X,Y --json``."""
         return json.loads(
-            self._reader.probe_json(
+            self._native.probe_json(
                 _int_or_none("x", x), _int_or_none("y", y), width=_int_or_none("width", width),
                 height=_int_or_none("height", height)
             )
@@ -543,45 +478,42 @@ class Scene:
         if f.size and (f.min() < 0 or f.max() >= 2**32):
             raise ValueError(f"faces: indices must be in 0..{len(v)}")
         n = None if normals is None else _array("normals", normals)
-        with self._editing():
-            self._native.add_mesh(v, f.astype(np.int64), str(material), n, None if name is None else str(name))
+        self._native.add_mesh(v, f.astype(np.int64), str(material), n, None if name is None else str(name))
 
     def reset(self) -> None:
         """Drops every edit: the scene as loaded."""
-        with self._editing():
-            self._native.reset()
-        self._edits = 0
+        self._native.reset()
 
     @property
     def rebuilds(self) -> dict:
         """How many times each piece of render data was built since the scene was made:
         ``{"geometry": 1, "materials": 2, "lights": 1, "camera": 1}`` (geometry is the BVH)."""
-        return self._reader.rebuilds
+        return self._native.rebuilds
 
     @property
     def timings(self) -> dict:
         """The steps of the last render and what each took, in milliseconds."""
-        return self._reader.timings
+        return self._native.timings
 
     @property
     def warnings(self) -> list:
         """What the reader approximated or skipped (``.ray`` features outside the model)."""
-        return self._reader.warnings
+        return self._native.warnings
 
     @property
     def path(self) -> Optional[str]:
         """The scene file, or None for a scene made from a dict."""
-        return self._reader.path
+        return self._native.path
 
     def encode(self, format: str = "png", *, width: Optional[int] = None, height: Optional[int] = None,
                threads: Optional[int] = None) -> bytes:
         """The bytes ``lumen render -o OUT.png`` (or ``.exr``) writes."""
-        return self._reader.encode(format, width=_int_or_none("width", width),
+        return self._native.encode(format, width=_int_or_none("width", width),
                                    height=_int_or_none("height", height), threads=_int_or_none("threads", threads))
 
     def _repr_png_(self) -> bytes:
         """The PNG ``lumen render`` writes: how Jupyter shows a scene."""
-        return self._reader.encode("png")
+        return self._native.encode("png")
 
     def __reduce__(self):
         # Pickled as its dict (edits applied, mesh paths absolute): a scene can go to another
@@ -589,7 +521,7 @@ class Scene:
         return (Scene.from_dict, (self.to_dict(),))
 
     def __repr__(self) -> str:
-        w, h = self._reader.size
+        w, h = self._native.size
         where = self.path if self.path is not None else "from a dict"
         return f"<lumen_rt.Scene {where} {w}x{h}>"
 

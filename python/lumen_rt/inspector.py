@@ -2,9 +2,12 @@
 
 The front end (``inspector.js``) mounts the page's own modules (crates/serve/assets, built into
 the native module) and asks the kernel for what the page asks ``lumen serve`` over HTTP: the
-state, layers, probes, arrows, edits and the scene as GLB. Every request and every render runs
-on the inspector's own thread, so the kernel's main thread stays free while an image renders;
-an edit (from Python or from the widget) abandons an unfinished render and starts the next.
+state, layers, probes, arrows, edits and the scene as GLB. The images are rendered by the
+scene's render worker (``lumen_session``'s, a Rust thread shared by the scene's inspectors, the
+GIL free meanwhile): an edit, from Python or from the widget, abandons an unfinished render and
+starts the next, and the state sent is the worker's published summary, the JSON ``lumen serve``'s
+``/api/state`` gives. Requests are answered on the inspector's own thread, which also passes on
+what the worker publishes, so the kernel's main thread stays free.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ import hashlib
 import json
 import pathlib
 import threading
+import time
 from typing import Any, Callable, List, Optional
 
 import anywidget
@@ -40,10 +44,6 @@ def _page_files() -> list:
             digest.update(data)
         _FILES_KEY = digest.hexdigest()[:16]
     return _FILES
-
-
-class _Superseded(Exception):
-    """Raised into a render by its progress callback when a newer request waits."""
 
 
 class Inspector(anywidget.AnyWidget):
@@ -78,13 +78,11 @@ class Inspector(anywidget.AnyWidget):
         self._aovs: dict = {}
         self._wake = threading.Condition()
         self._requests: collections.deque = collections.deque()
-        self._dirty = True
         self._working = False
-        self._held = 0
-        self._edit_refused = False
         self._closed = False
-        self.on_msg(self._on_msg)
         scene._watch(self)
+        self._feed = scene._native.subscribe()
+        self.on_msg(self._on_msg)
         self._thread = threading.Thread(target=self._work, name="lumen-inspector", daemon=True)
         self._thread.start()
 
@@ -107,25 +105,24 @@ class Inspector(anywidget.AnyWidget):
         return [self._scene.probe(x, y) for x, y in self.pins]
 
     def wait(self, timeout: float = 30.0) -> bool:
-        """Waits until no render is pending (True) or ``timeout`` seconds pass (False)."""
-        with self._wake:
-            return self._wake.wait_for(lambda: self._closed or (not self._dirty and not self._busy()), timeout)
-
-    # ---- the scene's side --------------------------------------------------------------------
-
-    def _hold(self) -> None:
-        """An edit of the scene begins: abandon a render under way, start none until it ends."""
-        with self._wake:
-            self._held += 1
-            self._wake.notify_all()
-
-    def _invalidate(self, changed: bool = True) -> None:
-        """An edit of the scene ended: render again if it changed the scene (a render it
-        abandoned has asked for the next itself)."""
-        with self._wake:
-            self._held = max(0, self._held - 1)
-            self._dirty = self._dirty or changed
-            self._wake.notify_all()
+        """Waits until no render is pending and what was rendered is shown (True) or
+        ``timeout`` seconds pass (False)."""
+        end = time.monotonic() + timeout
+        native = self._scene._native
+        while not self._closed:
+            if not native.wait_idle(max(0.0, end - time.monotonic())):
+                return False
+            with self._wake:
+                shown = self._wake.wait_for(
+                    lambda: self._closed or not (self._feed.pending() or self._busy()),
+                    max(0.0, end - time.monotonic()),
+                )
+            if not shown:
+                return False
+            # Settled unless a request answered meanwhile made the worker render again.
+            if native.wait_idle(0.0):
+                return True
+        return True
 
     @traitlets.validate("view")
     def _check_view(self, proposal: Any) -> str:
@@ -143,16 +140,19 @@ class Inspector(anywidget.AnyWidget):
         return pins
 
     def close(self) -> None:
-        """Stops the inspector's thread and closes the widget."""
-        if not hasattr(self, "_wake"):  # refused by __init__ before it started
+        """Stops the inspector's thread, lets go of the scene's worker (stopped with its last
+        inspector) and closes the widget."""
+        if not hasattr(self, "_feed"):  # refused by __init__ before it started
             return super().close()
         with self._wake:
             self._closed = True
             self._wake.notify_all()
-        self._scene._unwatch(self)
+        self._feed.wake()
         thread = getattr(self, "_thread", None)
         if thread is not None and thread is not threading.current_thread():
             thread.join(timeout=5)
+        self._feed.close()
+        self._scene._unwatch(self)
         self._image = None
         self._aovs = {}
         # ipywidgets closes a widget, not the Layout widget it made for it, which would stay
@@ -174,6 +174,7 @@ class Inspector(anywidget.AnyWidget):
         with self._wake:
             self._requests.append(content)
             self._wake.notify_all()
+        self._feed.wake()
 
     def _busy(self) -> bool:
         return bool(self._requests) or self._working
@@ -188,71 +189,42 @@ class Inspector(anywidget.AnyWidget):
 
     def _work(self) -> None:
         while True:
+            self._feed.wait(1.0)
             with self._wake:
-                self._wake.wait_for(lambda: self._closed or self._requests or (self._dirty and not self._held))
                 if self._closed:
                     return
-                self._working = True
-                # Requests first: a queued edit makes the render under way stale anyway, and
-                # a render abandoned for each request would otherwise never finish.
-                if self._requests:
-                    request = self._requests.popleft()
-                else:
-                    self._dirty = False
-                    request = None
+                news = self._feed.take()
+                request = self._requests.popleft() if self._requests else None
+                self._working = news or request is not None
             try:
-                if request is None:
-                    self._render()
-                else:
+                if news:
+                    self._show()
+                if request is not None:
                     self._answer(request)
             except Exception as e:  # the thread must live on; the widget shows the message
                 if request is not None:
                     self._refuse(request, str(e))
             with self._wake:
                 self._working = False
+                if self._requests:
+                    self._feed.wake()
                 self._wake.notify_all()
 
-    def _check_newer(self, _done: int, _total: int) -> None:
-        if self._closed or self._dirty or self._requests or self._held:
-            raise _Superseded()
-
-    def _render(self) -> None:
-        try:
-            image = self._scene._native.render(progress=self._check_newer)
-        except _Superseded:
-            with self._wake:
-                self._dirty = True
-            return
-        except (SceneError, ValueError) as e:
-            # The last good image stays; the widget shows the message.
-            self.error = str(e)
-            self._publish()
-            return
-        self._image = image
-        self._aovs = {}
-        if not self._edit_refused:
-            self.error = ""
-        self.generation += 1
-        self._publish()
-
-    def _publish(self) -> None:
-        self.send({"event": "state", "state": self._state()})
+    def _show(self) -> None:
+        """Takes what the worker published: the image if new, the generation, the error, and
+        sends the state to the page."""
+        state, image = self._scene._native.shown(self.generation)
+        if image is not None:
+            self._image = image
+            self._aovs = {}
+        self.error = state["error"] or ""
+        self.generation = state["generation"]
+        self.send({"event": "state", "state": state})
 
     def _state(self) -> dict:
-        """The state JSON the page's app reads: ``lumen serve``'s ``/api/state``, its scene part
-        the session's own summary (``lumen_session::summary``, as the server's)."""
-        scene = self._scene
-        native = scene._native
-        state = native.scene_summary()
-        state.update(
-            generation=self.generation,
-            rebuilds=native.rebuilds,
-            timings=[{"step": k, "ms": v} for k, v in native.timings.items()],
-            error=self.error or None,
-            scene=str(scene.path) if scene.path is not None else "scene from a dict",
-            width=scene.width,
-            height=scene.height,
-        )
+        """The state JSON the page's app reads: the worker's published summary
+        (``lumen_session::summary::Summary``), as ``lumen serve``'s ``/api/state``."""
+        state, _ = self._scene._native.shown()
         return state
 
     def _answer(self, request: dict) -> None:
@@ -271,20 +243,20 @@ class Inspector(anywidget.AnyWidget):
             try:
                 _apply_edit(self._scene, args.get("body"))
             except (SceneError, TypeError, ValueError, KeyError, IndexError, AttributeError) as e:
-                message = e.args[0] if isinstance(e, KeyError) and e.args else str(e)
-                self.error = str(message)
-                self._edit_refused = True
-                self._refuse(request, str(message))
+                message = str(e.args[0] if isinstance(e, KeyError) and e.args else e)
+                # Published by the worker until the next applied edit, as a render's error is.
+                self._scene._native.refuse(message)
+                self._show()
+                self._refuse(request, message)
                 return
-            self._edit_refused = False
-            self.error = ""
             self._reply(request, self._state())
         else:
             self._refuse(request, f"no method {method!r}")
 
     def _layer(self, request: dict, name: str) -> None:
         if self._image is None:
-            self._render()
+            self._scene._native.wait_idle(30.0)
+            self._show()
         if self._image is None:
             self._refuse(request, self.error or "no image rendered yet")
             return

@@ -15,7 +15,7 @@ use pyo3::prelude::*;
 
 use crate::paths;
 use crate::py::errors;
-use crate::py::run::{detached, lock};
+use crate::py::run::detached;
 use crate::py::session::{Session, State, DICT};
 use crate::py::values::{self, PyValue};
 
@@ -45,12 +45,15 @@ fn field<T>(py: Python<'_>, made: Result<T, EditError>) -> PyResult<T> {
 
 /// Applies `edit`; refused or invalid, the scene is left as it was and `SceneError` says why.
 pub fn apply(py: Python<'_>, scene: &Session, edit: Edit) -> PyResult<()> {
-    let mut guard = lock(py, &scene.state);
+    let mut guard = scene.hold(py);
     let state: &mut State = &mut guard;
     let dict = state.is_dict();
     let session = &mut state.session;
     match detached(py, None, || session.edit(&edit))? {
-        Ok(_) => Ok(()),
+        Ok(_) => {
+            guard.changed();
+            Ok(())
+        }
         Err(e) => Err(errors::edit_error(py, &e, dict)),
     }
 }
@@ -107,7 +110,7 @@ pub fn add_mesh(
 
 /// The material names, in file order.
 pub fn material_names(py: Python<'_>, scene: &Session) -> Vec<String> {
-    let guard = lock(py, &scene.state);
+    let guard = scene.hold(py);
     let edited = guard.session.edited_values();
     edited.materials.0.into_iter().map(|(n, _)| n).collect()
 }
@@ -118,7 +121,7 @@ pub fn material_values<'py>(
     scene: &Session,
     name: &str,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let values = summary::material_values(&lock(py, &scene.state).session, name);
+    let values = summary::material_values(&scene.hold(py).session, name);
     match values {
         Some(m) => values::to_py(py, &m),
         None => Err(PyKeyError::new_err(format!(
@@ -129,27 +132,27 @@ pub fn material_values<'py>(
 
 /// Every light's fields, as edited, with `muted` and `soloed`.
 pub fn lights<'py>(py: Python<'py>, scene: &Session) -> PyResult<Bound<'py, PyAny>> {
-    let lights = summary::light_values(&lock(py, &scene.state).session);
+    let lights = summary::light_values(&scene.hold(py).session);
     values::to_py(py, &lights)
 }
 
 /// The camera's fields, as edited (width and height are the file's; see `size`).
 pub fn camera_values<'py>(py: Python<'py>, scene: &Session) -> PyResult<Bound<'py, PyAny>> {
-    let camera = summary::camera_values(&lock(py, &scene.state).session);
+    let camera = summary::camera_values(&scene.hold(py).session);
     values::to_py(py, &camera)
 }
 
 /// The scene as rendered now (edits applied, muted lights dark), mirroring the RON format;
 /// mesh file paths are absolute.
 pub fn to_dict<'py>(py: Python<'py>, scene: &Session) -> PyResult<Bound<'py, PyAny>> {
-    let edited = lock(py, &scene.state).session.edited_scene();
+    let edited = scene.hold(py).session.edited_scene();
     pythonize::pythonize(py, &edited).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
 /// Writes the scene as rendered now as RON to `path`; mesh files under its folder are named
 /// relative to it, others by absolute paths.
 pub fn save(py: Python<'_>, scene: &Session, path: &Path) -> PyResult<()> {
-    let edited = lock(py, &scene.state).session.edited_scene();
+    let edited = scene.hold(py).session.edited_scene();
     let out = paths::meshes_for_file(&edited, path);
     lumen_scene::save(&out, path).map_err(|e| match e {
         lumen_scene::SaveError::Io { .. } => PyOSError::new_err(e.to_string()),

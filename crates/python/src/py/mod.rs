@@ -8,6 +8,7 @@ mod names;
 mod page;
 mod run;
 mod session;
+mod shown;
 mod values;
 
 use pyo3::prelude::*;
@@ -16,6 +17,7 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _lumen(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<session::Session>()?;
+    m.add_class::<shown::Feed>()?;
     m.add("SceneError", m.py().get_type::<errors::SceneError>())?;
     m.add_function(wrap_pyfunction!(edits::load, m)?)?;
     m.add_function(wrap_pyfunction!(edits::from_dict, m)?)?;

@@ -1,8 +1,9 @@
-//! The native scene: a [`lumen_session::Session`] behind a lock, with the render, AOV, probe
-//! and image calls. Edits, getters and the dict form are in `py::edits`.
+//! The native scene: a [`lumen_session::Session`] behind a lock shared with the inspectors'
+//! render worker (`py::shown`), with the render, AOV, probe and image calls. Edits, getters
+//! and the dict form are in `py::edits`.
 
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex};
 
 use lumen_render::aov::{render_aovs, Aov};
 use lumen_render::output::{self, OutputFormat};
@@ -18,7 +19,8 @@ use pyo3::types::{PyBytes, PyDict};
 
 use crate::image::flatten;
 use crate::py::edits::{self, PyLightRef};
-use crate::py::run::{interruptible, lock, Report};
+use crate::py::run::{interruptible, Report};
+use crate::py::shown::{self, Feed, Shown};
 use crate::py::values::{self, PyValue};
 use crate::py::{errors, inspect};
 
@@ -28,7 +30,10 @@ pub const DICT: &str = "<dict>";
 /// One scene kept live for Python (`lumen_rt.Scene` wraps it).
 #[pyclass(module = "lumen_rt._lumen", name = "Session", frozen)]
 pub struct Session {
-    pub(crate) state: Mutex<State>,
+    /// Shared with the inspectors' worker, which renders it.
+    pub(crate) state: Arc<Mutex<State>>,
+    /// The inspectors' worker and feeds.
+    pub(crate) shown: Shown,
 }
 
 /// What the lock guards.
@@ -76,14 +81,15 @@ impl Session {
     ) -> Session {
         let camera = session.desc().camera;
         Session {
-            state: Mutex::new(State {
+            state: Arc::new(Mutex::new(State {
                 camera_size: (camera.width, camera.height),
                 session,
                 origin,
                 warnings,
                 size: (None, None),
                 timings: Vec::new(),
-            }),
+            })),
+            shown: Shown::default(),
         }
     }
 }
@@ -150,7 +156,7 @@ fn update_view(py: Python<'_>, state: &mut State, checked: &Checked) -> PyResult
 }
 
 /// A frame as a numpy `(H, W, 3)` float32 array that owns the frame's buffer.
-fn to_numpy<'py>(py: Python<'py>, frame: Frame) -> PyResult<Bound<'py, PyArray3<f32>>> {
+pub(crate) fn to_numpy<'py>(py: Python<'py>, frame: Frame) -> PyResult<Bound<'py, PyArray3<f32>>> {
     let flat = flatten(frame);
     let array = Array3::from_shape_vec((flat.height, flat.width, 3), flat.values)
         .map_err(|e| PyRuntimeError::new_err(format!("lumen: internal error: {e}")))?;
@@ -200,7 +206,7 @@ impl Session {
         })?;
         // The precision is refused after the other arguments, as it always was.
         precision.map_err(|e| PyValueError::new_err(format!("precision: {e}")))?;
-        let mut guard = lock(py, &self.state);
+        let mut guard = self.hold(py);
         let report = progress.map(|call| Report {
             call,
             total: u64::from(
@@ -233,7 +239,7 @@ impl Session {
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
         let checked = sized(width, height, threads)?;
-        let mut guard = lock(py, &self.state);
+        let mut guard = self.hold(py);
         let state: &mut State = &mut guard;
         update_view(py, state, &checked)?;
         let session = &state.session;
@@ -262,7 +268,7 @@ impl Session {
         let no_layer = || PyValueError::new_err(format!("no layer {name:?}"));
         let layer: LayerName = name.parse().map_err(|_| no_layer())?;
         let checked = sized(None, None, None)?;
-        let mut guard = lock(py, &self.state);
+        let mut guard = self.hold(py);
         let state: &mut State = &mut guard;
         update_view(py, state, &checked)?;
         let session = &state.session;
@@ -287,7 +293,7 @@ impl Session {
         height: Option<i64>,
     ) -> PyResult<String> {
         let checked = sized(width, height, None)?;
-        let mut guard = lock(py, &self.state);
+        let mut guard = self.hold(py);
         let state: &mut State = &mut guard;
         update_view(py, state, &checked)?;
         let world = state.session.world();
@@ -312,7 +318,7 @@ impl Session {
     #[pyo3(signature = (x, y, length=40.0))]
     fn arrows_json(&self, py: Python<'_>, x: i64, y: i64, length: f32) -> PyResult<String> {
         let checked = sized(None, None, None)?;
-        let mut guard = lock(py, &self.state);
+        let mut guard = self.hold(py);
         let state: &mut State = &mut guard;
         update_view(py, state, &checked)?;
         let view = lumen_render::view(state.session.world())
@@ -320,24 +326,44 @@ impl Session {
         inspect::arrows_json(&view, x, y, length)
     }
 
-    /// The scene part of `lumen serve`'s `/api/state` (`lumen_session::summary::SceneSummary`),
-    /// what the inspector's page reads: size, camera, lights (with where they are on screen),
-    /// objects, materials, layers, whether edited.
-    fn scene_summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let summary = lumen_session::summary::SceneSummary::of(&lock(py, &self.state).session);
-        values::to_py(py, &summary)
+    /// A feed of what the inspectors' render worker publishes (started if none runs; it
+    /// stops when the last feed closes).
+    fn subscribe(slf: &Bound<'_, Self>) -> Feed {
+        shown::subscribe(slf)
+    }
+
+    /// What the inspectors' worker published: the state (`lumen serve`'s `/api/state`) and
+    /// the image, if its generation is not `known`.
+    #[pyo3(signature = (known=None))]
+    #[allow(clippy::type_complexity)]
+    fn shown<'py>(
+        &self,
+        py: Python<'py>,
+        known: Option<u64>,
+    ) -> PyResult<(Bound<'py, PyAny>, Option<Bound<'py, PyAny>>)> {
+        shown::shown(self, py, known)
+    }
+
+    /// Waits up to `timeout` seconds until the inspectors' worker has nothing to render.
+    fn wait_idle(&self, py: Python<'_>, timeout: f64) -> PyResult<bool> {
+        shown::wait_idle(self, py, timeout)
+    }
+
+    /// Publishes why an inspector's edit was refused, until the next applied edit.
+    fn refuse(&self, message: &str) -> PyResult<()> {
+        shown::refuse(self, message)
     }
 
     /// The layers an inspector lists: `beauty`, the AOVs and each light's terms.
     fn layer_names(&self, py: Python<'_>) -> Vec<String> {
-        let lights = lock(py, &self.state).session.desc().lights.len();
+        let lights = self.hold(py).session.desc().lights.len();
         lumen_session::summary::layer_names(lights)
     }
 
     /// The scene with its edits as glTF binary: the bytes `lumen serve`'s `/api/scene.glb`
     /// gives (what the inspector's 3D view loads).
     fn scene_glb<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        let guard = lock(py, &self.state);
+        let guard = self.hold(py);
         let bytes = lumen_gltf::write(guard.session.desc(), lumen_gltf::WriteFormat::Glb)
             .map_err(|e| PyRuntimeError::new_err(format!("cannot write glTF: {e}")))?;
         Ok(PyBytes::new(py, &bytes))
@@ -362,7 +388,7 @@ impl Session {
             }
         };
         let checked = sized(width, height, threads)?;
-        let mut guard = lock(py, &self.state);
+        let mut guard = self.hold(py);
         let frame = render_state(py, &mut guard, &checked, None)?.frame;
         drop(guard);
         let bytes =
@@ -465,22 +491,23 @@ impl Session {
     /// The size of a render without size arguments: (width, height).
     #[getter]
     fn size(&self, py: Python<'_>) -> (u32, u32) {
-        lock(py, &self.state).image_size()
+        self.hold(py).image_size()
     }
 
     /// The size set by `set_size`: (width or None, height or None).
     #[getter]
     fn size_override(&self, py: Python<'_>) -> (Option<u32>, Option<u32>) {
-        lock(py, &self.state).size
+        self.hold(py).size
     }
 
     /// Sets the image size of later renders (`None`: the camera's); only the camera is rebuilt.
     #[pyo3(signature = (width=None, height=None))]
     fn set_size(&self, py: Python<'_>, width: Option<i64>, height: Option<i64>) -> PyResult<()> {
         let checked = sized(width, height, None)?;
-        let mut guard = lock(py, &self.state);
+        let mut guard = self.hold(py);
         guard.size = checked.size;
         guard.session.set_size(checked.size);
+        guard.changed();
         Ok(())
     }
 
@@ -488,7 +515,8 @@ impl Session {
     /// lights, camera.
     #[getter]
     fn rebuilds<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let counts = lock(py, &self.state)
+        let counts = self
+            .hold(py)
             .session
             .world()
             .get_resource::<lumen_render::RebuildCounts>()
@@ -501,7 +529,7 @@ impl Session {
     #[getter]
     fn timings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        for (step, ms) in &lock(py, &self.state).timings {
+        for (step, ms) in &self.hold(py).timings {
             d.set_item(*step, *ms)?;
         }
         Ok(d)
@@ -510,13 +538,13 @@ impl Session {
     /// What the reader approximated or skipped.
     #[getter]
     fn warnings(&self, py: Python<'_>) -> Vec<String> {
-        lock(py, &self.state).warnings.clone()
+        self.hold(py).warnings.clone()
     }
 
     /// The scene file, or None for a scene made from a dict.
     #[getter]
     fn path(&self, py: Python<'_>) -> Option<PathBuf> {
-        lock(py, &self.state).origin.clone()
+        self.hold(py).origin.clone()
     }
 }
 
