@@ -52,8 +52,9 @@ class Inspector(anywidget.AnyWidget):
     re-render every inspector of the scene, and edits made in the widget change the scene.
 
     Synced state: ``pins`` (list of ``(x, y)``), ``layer``, ``view`` (``"image"``, ``"3d"``,
-    ``"split"``), ``generation`` (images rendered so far) and ``error`` (the last render's or
-    edit's error, ``""`` if none); ``probes`` and ``image`` are read from the scene."""
+    ``"split"``), ``generation`` (images the scene's render worker, shared by its inspectors,
+    rendered so far) and ``error`` (the last render's or edit's error, ``""`` if none);
+    ``probes`` and ``image`` are read from the scene."""
 
     # The text, not the path: anywidget watches a path for changes with a callback per widget
     # that is never let go, which would keep every closed inspector alive.
