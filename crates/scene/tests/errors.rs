@@ -1,7 +1,7 @@
 //! One test per rule of the contract's section 5 (and section 1's ranges): each invalid
 //! scene is rejected with a message naming the file, the line, and the offending field.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -1,7 +1,7 @@
 //! Valid scenes: defaults, the contract's example, names, meshes, placement, spawning
 //! and saving.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::sync::Arc;
