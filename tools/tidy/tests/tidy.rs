@@ -69,6 +69,44 @@ fn every_dependency_keeps_to_the_layers_of_architecture_md() {
     );
 }
 
+/// Integration tests gathered into one binary per package (a `tests/tests.rs` of modules):
+/// each further binary is one more link of the whole dependency graph in every test run.
+#[test]
+fn every_package_links_at_most_one_integration_test_binary() {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let json = run(&cargo, &["metadata", "--format-version", "1", "--no-deps"]);
+    let metadata: serde_json::Value = serde_json::from_slice(&json).unwrap();
+    let is_test = |t: &&serde_json::Value| {
+        t["kind"]
+            .as_array()
+            .is_some_and(|k| k.contains(&"test".into()))
+    };
+    let many: Vec<String> = metadata["packages"]
+        .as_array()
+        .into_iter()
+        .flatten()
+        .filter_map(|p| {
+            let tests: Vec<&str> = p["targets"]
+                .as_array()?
+                .iter()
+                .filter(is_test)
+                .filter_map(|t| t["name"].as_str())
+                .collect();
+            (tests.len() > 1).then(|| {
+                format!(
+                    "{}: {}",
+                    p["name"].as_str().unwrap_or("?"),
+                    tests.join(", ")
+                )
+            })
+        })
+        .collect();
+    assert!(
+        many.is_empty(),
+        "packages with several integration-test binaries (gather them in tests/tests.rs): {many:?}"
+    );
+}
+
 #[test]
 fn no_file_over_900_lines_and_no_function_over_150_outside_tests() {
     let listed = run("git", &["ls-files", "-z", "*.rs"]);
