@@ -242,9 +242,10 @@ class Inspector(anywidget.AnyWidget):
             self._reply(request, None, [self._scene._native.scene_glb()])
         elif method == "edit":
             try:
-                _apply_edit(self._scene, args.get("body"))
-            except (SceneError, TypeError, ValueError, KeyError, IndexError, AttributeError) as e:
-                message = str(e.args[0] if isinstance(e, KeyError) and e.args else e)
+                # Read as `lumen serve` reads the page's `/api/edit` (lumen_session::edit_json).
+                self._scene._native.edit_json(args.get("body"))
+            except SceneError as e:
+                message = str(e)
                 # Published by the worker until the next applied edit, as a render's error is.
                 self._scene._native.refuse(message)
                 self._show()
@@ -271,26 +272,3 @@ class Inspector(anywidget.AnyWidget):
         data = np.ascontiguousarray(values, dtype="<f4").tobytes()
         self._reply(request, {"width": w, "height": h, "generation": self.generation}, [data])
 
-
-def _apply_edit(scene: Any, body: Any) -> None:
-    """An edit of the page's ``/api/edit`` form, made through the Python API (so checked and
-    refused with the messages ``SceneError`` gives)."""
-    if not isinstance(body, dict):
-        raise TypeError("an edit is an object")
-    if body.get("reset"):
-        scene.reset()
-    elif "solo" in body:
-        if body["solo"] is None:
-            scene.lights.unsolo()
-        else:
-            scene.lights[body["solo"]].solo()
-    elif "light" in body and "muted" in body:
-        scene.lights[body["light"]].muted = bool(body["muted"])
-    elif "light" in body:
-        setattr(scene.lights[body["light"]], str(body["field"]), body["value"])
-    elif "material" in body:
-        setattr(scene.materials[str(body["material"])], str(body["field"]), body["value"])
-    elif "camera" in body:
-        setattr(scene.camera, str(body["camera"]), body["value"])
-    else:
-        raise ValueError(f"not an edit: {json.dumps(body)}")

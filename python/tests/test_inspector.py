@@ -189,6 +189,36 @@ def test_a_widget_edit_changes_the_python_scene(scene):
         ins.close()
 
 
+def test_every_edit_form_of_the_page_is_read_as_lumen_serve_reads_it(scene):
+    ins = Recording(scene)
+    try:
+        assert ins.wait()
+        for body in (
+            {"light": "spot", "muted": True},
+            {"solo": 1},
+            {"camera": "fov_y", "value": 30.0},
+            {"material": "red", "field": "k_spec", "value": 0.25},
+        ):
+            answer, _ = ins.ask("edit", body=body)
+            assert answer["ok"], (body, answer)
+        assert scene.lights["spot"].muted and scene.lights["lamp"].soloed
+        assert scene.camera.fov_y == 30.0 and scene.materials["red"].k_spec == 0.25
+        answer, _ = ins.ask("edit", body={"solo": None})
+        assert answer["ok"] and not scene.lights["lamp"].soloed
+        # Refused with lumen serve's words (its 400 answers), and nothing changes.
+        for body, message in (
+            ({"light": 9, "muted": True}, "there is no light 9 (the scene has 3)"),
+            ({"bogus": 1}, 'unknown edit: expected "material", "light", "camera", "solo" or "reset"'),
+            ([1, 2], "the edit must be a JSON object"),
+        ):
+            answer, _ = ins.ask("edit", body=body)
+            assert not answer["ok"] and answer["message"] == message, (body, answer)
+        answer, _ = ins.ask("edit", body={"reset": True})
+        assert answer["ok"] and not scene.lights["spot"].muted
+        assert scene.camera.fov_y == 38.0 and scene.materials["red"].k_spec == 0.4
+    finally:
+        ins.close()
+
 def test_progress_calls_back_with_rows_and_an_exception_stops_the_render(scene):
     calls = []
     img = scene.render(progress=lambda done, total: calls.append((done, total)))

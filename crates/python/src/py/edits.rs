@@ -7,6 +7,7 @@ use std::sync::Arc;
 use lumen_scene::format::Scene;
 use lumen_scene::{Loaded, MeshCache};
 use lumen_session::edit::{CameraField, Edit, LightField, LightRef, MaterialField};
+use lumen_session::edit_json::{self, BadEdit};
 use lumen_session::summary;
 use lumen_session::EditError;
 use numpy::PyReadonlyArray2;
@@ -106,6 +107,16 @@ pub fn add_mesh(
 ) -> PyResult<()> {
     let object = values::mesh(&vertices, &faces, normals.as_ref(), material, name)?;
     apply(py, scene, Edit::Add(object))
+}
+
+/// Applies an edit in the form the page posts to `lumen serve`'s `/api/edit`, read by
+/// `lumen_session::edit_json` as serve reads it; refused, `SceneError` says why.
+pub fn apply_json(py: Python<'_>, scene: &Session, body: &Bound<'_, PyAny>) -> PyResult<()> {
+    let refused = |e: BadEdit| errors::refused(py, e.to_string());
+    let json: serde_json::Value =
+        pythonize::depythonize(body).map_err(|_| refused(BadEdit::NotAnObject))?;
+    let edit = edit_json::edit(&json).map_err(refused)?;
+    apply(py, scene, edit)
 }
 
 /// The material names, in file order.

@@ -438,6 +438,12 @@ impl Session {
         edits::apply(py, self, Edit::Solo(light.map(Into::into)))
     }
 
+    /// Applies an edit in the form the page posts to `lumen serve`'s `/api/edit` (a dict:
+    /// `{"light": 1, "field": "position", "value": [1, 2, 3]}`, ...), as serve reads it.
+    fn edit_json(&self, py: Python<'_>, body: &Bound<'_, PyAny>) -> PyResult<()> {
+        edits::apply_json(py, self, body)
+    }
+
     /// Drops every edit: the scene as loaded.
     fn reset(&self, py: Python<'_>) -> PyResult<()> {
         edits::apply(py, self, Edit::Reset)
