@@ -75,16 +75,25 @@ pub struct Shown {
     feeds: Arc<Mutex<Vec<Arc<News>>>>,
 }
 
-/// One inspector's news: whether the worker published since it last looked, or it was woken.
+/// One inspector's news, and the condition variable its thread waits on.
 #[derive(Default)]
 pub struct News {
-    flags: Mutex<(bool, bool)>,
+    flags: Mutex<Flags>,
     cond: Condvar,
+}
+
+/// What a waiting inspector thread looks at.
+#[derive(Default)]
+struct Flags {
+    /// The worker published since the inspector last took its news.
+    published: bool,
+    /// `Feed.wake()` was called since the last wait ended.
+    woken: bool,
 }
 
 impl News {
     fn published(&self) {
-        lock_std(&self.flags).0 = true;
+        lock_std(&self.flags).published = true;
         self.cond.notify_all();
     }
 }
@@ -259,25 +268,25 @@ impl Feed {
             let (mut flags, _) = self
                 .news
                 .cond
-                .wait_timeout_while(flags, timeout, |(news, woken)| !*news && !*woken)
+                .wait_timeout_while(flags, timeout, |f| !f.published && !f.woken)
                 .unwrap_or_else(std::sync::PoisonError::into_inner);
-            flags.1 = false;
+            flags.woken = false;
         });
     }
 
     /// Whether the worker published since the last `take()`; clears it.
     fn take(&self) -> bool {
-        std::mem::take(&mut lock_std(&self.news.flags).0)
+        std::mem::take(&mut lock_std(&self.news.flags).published)
     }
 
     /// Whether the worker published since the last `take()`.
     fn pending(&self) -> bool {
-        lock_std(&self.news.flags).0
+        lock_std(&self.news.flags).published
     }
 
     /// Ends a `wait()` now.
     fn wake(&self) {
-        lock_std(&self.news.flags).1 = true;
+        lock_std(&self.news.flags).woken = true;
         self.news.cond.notify_all();
     }
 
