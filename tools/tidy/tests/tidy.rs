@@ -30,14 +30,19 @@ fn run(program: &str, args: &[&str]) -> Vec<u8> {
     out.stdout
 }
 
+/// The workspace's packages as `cargo metadata` gives them.
+fn metadata() -> serde_json::Value {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let json = run(&cargo, &["metadata", "--format-version", "1", "--no-deps"]);
+    serde_json::from_slice(&json).unwrap()
+}
+
 #[test]
 fn every_dependency_keeps_to_the_layers_of_architecture_md() {
     let map = std::fs::read_to_string(root().join("ARCHITECTURE.md")).unwrap();
     let rules =
         layers::Rules::from_markdown(&map).unwrap_or_else(|e| panic!("ARCHITECTURE.md: {e}"));
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let json = run(&cargo, &["metadata", "--format-version", "1", "--no-deps"]);
-    let metadata: serde_json::Value = serde_json::from_slice(&json).unwrap();
+    let metadata = metadata();
     let (packages, deps) = layers::from_metadata(&metadata);
     assert!(
         packages.len() > 10 && packages.contains("lumen"),
@@ -73,9 +78,7 @@ fn every_dependency_keeps_to_the_layers_of_architecture_md() {
 /// each further binary is one more link of the whole dependency graph in every test run.
 #[test]
 fn every_package_links_at_most_one_integration_test_binary() {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let json = run(&cargo, &["metadata", "--format-version", "1", "--no-deps"]);
-    let metadata: serde_json::Value = serde_json::from_slice(&json).unwrap();
+    let metadata = metadata();
     let is_test = |t: &&serde_json::Value| {
         t["kind"]
             .as_array()
