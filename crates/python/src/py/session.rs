@@ -20,7 +20,7 @@ use pyo3::types::{PyBytes, PyDict};
 use crate::image::flatten;
 use crate::py::edits::{self, PyLightRef};
 use crate::py::run::{interruptible, Report};
-use crate::py::shown::{self, Feed, Shown};
+use crate::py::shown::{self, Feed, Held, Shown};
 use crate::py::values::{self, PyValue};
 use crate::py::{errors, inspect};
 
@@ -73,6 +73,14 @@ impl State {
 }
 
 impl Session {
+    /// The state held off from the inspectors' worker, its render data brought up to date for
+    /// `checked`'s size (rendered first if stale): what probes, AOVs and arrows read.
+    fn viewed(&self, py: Python<'_>, checked: &Checked) -> PyResult<Held<'_>> {
+        let mut held = self.hold(py);
+        update_view(py, &mut held, checked)?;
+        Ok(held)
+    }
+
     /// A session over `session`, read from `origin` (`None`: a dict).
     pub fn new(
         session: lumen_session::Session,
@@ -239,10 +247,8 @@ impl Session {
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| PyValueError::new_err(e.to_string()))?;
         let checked = sized(width, height, threads)?;
-        let mut guard = self.hold(py);
-        let state: &mut State = &mut guard;
-        update_view(py, state, &checked)?;
-        let session = &state.session;
+        let guard = self.viewed(py, &checked)?;
+        let session = &guard.session;
         let images = interruptible(py, checked.threads, None, |_| {
             let view = lumen_render::view(session.world())?;
             let set = render_aovs(&view, &RenderOptions::default(), per_light);
@@ -268,10 +274,8 @@ impl Session {
         let no_layer = || PyValueError::new_err(format!("no layer {name:?}"));
         let layer: LayerName = name.parse().map_err(|_| no_layer())?;
         let checked = sized(None, None, None)?;
-        let mut guard = self.hold(py);
-        let state: &mut State = &mut guard;
-        update_view(py, state, &checked)?;
-        let session = &state.session;
+        let guard = self.viewed(py, &checked)?;
+        let session = &guard.session;
         let frame = interruptible(py, checked.threads, None, |_| {
             let view = lumen_render::view(session.world())?;
             let per_light = matches!(layer, LayerName::Light { .. });
@@ -293,10 +297,8 @@ impl Session {
         height: Option<i64>,
     ) -> PyResult<String> {
         let checked = sized(width, height, None)?;
-        let mut guard = self.hold(py);
-        let state: &mut State = &mut guard;
-        update_view(py, state, &checked)?;
-        let world = state.session.world();
+        let guard = self.viewed(py, &checked)?;
+        let world = guard.session.world();
         let view = lumen_render::view(world)
             .ok_or_else(|| PyRuntimeError::new_err("lumen: internal error: no render data"))?;
         let (w, h) = (view.camera.camera.width(), view.camera.camera.height());
@@ -318,10 +320,8 @@ impl Session {
     #[pyo3(signature = (x, y, length=40.0))]
     fn arrows_json(&self, py: Python<'_>, x: i64, y: i64, length: f32) -> PyResult<String> {
         let checked = sized(None, None, None)?;
-        let mut guard = self.hold(py);
-        let state: &mut State = &mut guard;
-        update_view(py, state, &checked)?;
-        let view = lumen_render::view(state.session.world())
+        let guard = self.viewed(py, &checked)?;
+        let view = lumen_render::view(guard.session.world())
             .ok_or_else(|| PyRuntimeError::new_err("lumen: internal error: no render data"))?;
         inspect::arrows_json(&view, x, y, length)
     }

@@ -8,7 +8,6 @@ use std::ops::{Deref, DerefMut};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard};
 use std::time::Duration;
 
-use lumen_render::request::RenderRequest;
 use lumen_render::{Frame, Progress, RenderOptions};
 use lumen_session::worker::{lock as lock_std, Event, Hold, Listener, Owner, Worker};
 use lumen_session::{RenderFailure, Rendered};
@@ -20,16 +19,6 @@ use crate::py::run::lock;
 use crate::py::session::{to_numpy, Session, State};
 use crate::py::values;
 
-/// The options the inspectors render with: those of `scene.render()` without arguments.
-fn standing_options() -> RenderOptions {
-    let mut options = RenderRequest::default()
-        .check()
-        .map(|plan| plan.options)
-        .unwrap_or_default();
-    options.threads = None;
-    options
-}
-
 impl Owner for State {
     fn session(&self) -> &lumen_session::Session {
         &self.session
@@ -39,10 +28,11 @@ impl Owner for State {
         &mut self.session
     }
 
-    /// Back to the scene's own size and the default options, after a call with its own.
+    /// Back to the scene's own size and the options of `scene.render()` without arguments
+    /// (the defaults), after a call with its own.
     fn prepare(&mut self) {
         self.session.set_size(self.size);
-        self.session.set_options(standing_options());
+        self.session.set_options(RenderOptions::default());
     }
 
     /// On this process's pool (fork safety, `crate::pool`).
