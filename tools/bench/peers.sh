@@ -19,7 +19,15 @@
 # Output: $WORK/out/peers.jsonl (raw) and $WORK/out/peers.md (the side-by-side table).
 set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
-PEERS=${PEERS:-$ROOT/../shared/peers}
+# The harness sits beside the main checkout; a linked worktree finds it through its common git dir.
+if [ -z "${PEERS:-}" ]; then
+  PEERS=$ROOT/../shared/peers
+  if [ ! -d "$PEERS" ]; then
+    common=$(git -C "$ROOT" rev-parse --path-format=absolute --git-common-dir 2>/dev/null || true)
+    [ -n "$common" ] && PEERS=$(dirname "$common")/../shared/peers
+  fi
+fi
+[ -d "$PEERS" ] || { echo "peers.sh: no harness at $PEERS (set PEERS=)" >&2; exit 2; }
 WORK=${WORK:-/tmp/lumen-peers}
 SIZES=${SIZES:-"10k 1m"}
 REPEATS=${REPEATS:-3}
