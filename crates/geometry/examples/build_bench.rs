@@ -8,7 +8,8 @@
 //! their SAH costs, node counts, leaf-size histograms, depth and peak memory (peak resident
 //! set above the resident set before the build, from /proc/self/status after resetting the
 //! peak through /proc/self/clear_refs; Linux only, else 0). `binned` times only our builder
-//! (for profiling) and prints a hash of its tree.
+//! (for profiling) and prints a hash of its tree, then the same for lumen's settings (leaves of
+//! one block of four, the gapped tree `build_bvh2_with` gives the collapse).
 
 /// The builder under test, compiled into the example (it is crate-private in the library).
 #[path = "../src/binned/mod.rs"]
@@ -215,6 +216,21 @@ fn main() {
             tree_hash(&bvh),
             bvh.nodes.len(),
             binned::sah_cost(&bvh, 2.0)
+        );
+        // lumen's settings: leaves of one block of four, the SAH counting blocks (the gapped
+        // tree the collapse reads).
+        let lumen = || binned::build_bvh2_with(boxes.len(), |i| boxes[i], 4, 4).0;
+        let (m, min, _, cpu) = time(runs, lumen);
+        println!(
+            "binned, leaves of 4 in blocks of 4: median {:.4} s (min {:.4}), CPU {cpu:.3} s",
+            m.as_secs_f64(),
+            min.as_secs_f64()
+        );
+        let gapped = lumen();
+        println!(
+            "tree: hash {:016x}, SAH {:.4}",
+            tree_hash(&gapped),
+            binned::sah_cost(&gapped, 2.0)
         );
         return;
     }

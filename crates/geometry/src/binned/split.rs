@@ -1,7 +1,7 @@
 //! The recursion: how a node is split (leaf, small-node sorts, binned SAH, median), and the
 //! parallel and sequential builds of the subtrees into their reserved node ranges.
 
-use glam::Vec3A;
+use glam::{Vec3A, Vec4};
 use obvhs::bvh2::node::Bvh2Node;
 use rayon::prelude::*;
 
@@ -139,26 +139,13 @@ impl Builder {
             }
         }
         let mut boxes = [Bounds::EMPTY; SMALL];
-        let mut cents = [Vec3A::ZERO; SMALL];
-        for (i, r) in refs.iter().enumerate() {
-            boxes[i] = r.bounds();
-            cents[i] = r.centroid2();
+        for (b, r) in boxes.iter_mut().zip(refs.iter()) {
+            *b = r.bounds();
         }
+        let orders = sorted_orders(refs);
         // (cost, left count, primitive order on the best axis)
         let mut best = (f32::INFINITY, 0, [0u8; SMALL]);
-        for axis in 0..3 {
-            let mut order = [0u8; SMALL];
-            // Insertion sort: stable, so ties keep the input order (deterministic).
-            let key = cents.map(|c| c[axis]);
-            for i in 1..n {
-                let k = key[i];
-                let mut j = i;
-                while j > 0 && key[order[j - 1] as usize] > k {
-                    order[j] = order[j - 1];
-                    j -= 1;
-                }
-                order[j] = i as u8;
-            }
+        for order in orders {
             let mut right_cost = [0f32; SMALL];
             let mut acc = Bounds::EMPTY;
             for k in (1..n).rev() {
@@ -311,6 +298,79 @@ impl Builder {
                 Bvh2Node::new(span.bounds.aabb(), 0, task.base + first as u32)
             }
         }
+    }
+}
+
+/// Comparators of a sorting network of 4 inputs.
+const NET4: [(usize, usize); 5] = [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)];
+
+/// Comparators of a sorting network of 8 inputs (19, the fewest known; depth 6).
+const NET8: [(usize, usize); 19] = [
+    (0, 2),
+    (1, 3),
+    (4, 6),
+    (5, 7),
+    (0, 4),
+    (1, 5),
+    (2, 6),
+    (3, 7),
+    (0, 1),
+    (2, 3),
+    (4, 5),
+    (6, 7),
+    (2, 4),
+    (3, 5),
+    (1, 4),
+    (3, 6),
+    (1, 2),
+    (3, 4),
+    (5, 6),
+];
+
+/// The order of `refs` (2 to `SMALL` records) by doubled centroid on each axis, ties in input
+/// order (a stable sort), as `orders[axis][rank] = index`; a NaN centroid (an empty box) sorts
+/// as +inf.
+///
+/// One sorting network sorts the three axes at once, lane by lane, on (key, index) pairs, so
+/// that ties are broken by index as a stable sort breaks them: without branches, where the
+/// insertion sort of each axis mispredicted (its loop was most of the small nodes' time).
+pub(super) fn sorted_orders(refs: &[Ref]) -> [[u8; SMALL]; 3] {
+    debug_assert!((2..=SMALL).contains(&refs.len()));
+    // Unused slots sort last: +inf ties with a real key are broken by their larger index.
+    let mut key = [Vec4::INFINITY; SMALL];
+    let mut idx: [Vec4; SMALL] = std::array::from_fn(|i| Vec4::splat(i as f32));
+    for (k, r) in key.iter_mut().zip(refs) {
+        let c = r.centroid2().extend(0.0);
+        *k = Vec4::select(c.is_nan_mask(), Vec4::INFINITY, c);
+    }
+    if refs.len() <= 4 {
+        network(&NET4, &mut key, &mut idx);
+    } else {
+        network(&NET8, &mut key, &mut idx);
+    }
+    let mut orders = [[0u8; SMALL]; 3];
+    for (rank, i) in idx.iter().enumerate() {
+        for (axis, order) in orders.iter_mut().enumerate() {
+            order[rank] = i[axis] as u8;
+        }
+    }
+    orders
+}
+
+/// Runs the comparators `net` over the (key, index) pairs of each lane.
+#[inline(always)]
+fn network<const L: usize>(
+    net: &[(usize, usize); L],
+    key: &mut [Vec4; SMALL],
+    idx: &mut [Vec4; SMALL],
+) {
+    for &(a, b) in net {
+        let (ka, kb, ia, ib) = (key[a], key[b], idx[a], idx[b]);
+        let swap = ka.cmpgt(kb) | (ka.cmpeq(kb) & ia.cmpgt(ib));
+        key[a] = Vec4::select(swap, kb, ka);
+        key[b] = Vec4::select(swap, ka, kb);
+        idx[a] = Vec4::select(swap, ib, ia);
+        idx[b] = Vec4::select(swap, ia, ib);
     }
 }
 

@@ -195,3 +195,42 @@ fn quality_vs_obvhs_fast_build() {
         assert!(o <= t * 1.05, "SAH (c_trav {c_trav}) {o} vs obvhs {t}");
     }
 }
+
+#[test]
+fn small_sorts_are_stable_sorts() {
+    // The sorting network of small nodes against a stable sort of each axis, on few distinct
+    // coordinates (so many ties, which must keep the input order) and some empty boxes (NaN
+    // centroids, which sort as +inf).
+    let mut rng = Rng::new(21);
+    for n in 2..=SMALL {
+        for _ in 0..2000 {
+            let recs: Vec<refs::Ref> = (0..n)
+                .map(|i| {
+                    let b = if rng.f32() < 0.1 {
+                        Aabb::empty()
+                    } else {
+                        let p = Vec3A::new(rng.f32(), rng.f32(), rng.f32()) * 3.0;
+                        let p = Vec3A::new(p.x.floor(), p.y.floor(), p.z.floor());
+                        Aabb::new(p, p + Vec3A::splat((rng.f32() * 2.0).floor()))
+                    };
+                    refs::Ref::new(&b, i as u32)
+                })
+                .collect();
+            let orders = split::sorted_orders(&recs);
+            for (axis, order) in orders.iter().enumerate() {
+                let key = |i: usize| {
+                    let c = recs[i].centroid2()[axis];
+                    if c.is_nan() {
+                        f32::INFINITY
+                    } else {
+                        c
+                    }
+                };
+                let mut expect: Vec<usize> = (0..n).collect();
+                expect.sort_by(|&a, &b| key(a).partial_cmp(&key(b)).expect("no NaN"));
+                let got: Vec<usize> = order[..n].iter().map(|&i| i as usize).collect();
+                assert_eq!(got, expect, "axis {axis} of {n}");
+            }
+        }
+    }
+}
