@@ -38,12 +38,6 @@ impl Binning {
         const { assert!(B.is_power_of_two()) };
         self.bin_bits(c).map(|b| b as usize & (B - 1))
     }
-
-    /// Bin of doubled centroid `c` on `axis` (the one `bins` gives).
-    #[inline(always)]
-    pub(super) fn bin(&self, c: Vec3A, axis: usize) -> usize {
-        self.bin_bits(c)[axis] as usize
-    }
 }
 
 /// Bins per axis: the union of each bin's boxes and its primitive count.

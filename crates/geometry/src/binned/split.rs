@@ -212,7 +212,14 @@ impl Builder {
         if can_leaf && area * self.blocks(n) <= area * C_TRAV + cost {
             return Split::Leaf;
         }
-        let (k, lc, rc) = partition(refs, |c| binning.bin(c, axis) < s);
+        // One copy of the partition per axis: the bin of the split axis is then one lane of
+        // `bin_bits`, not a lookup through the stack by a runtime index.
+        let s32 = s as u32;
+        let (k, lc, rc) = match axis {
+            0 => partition(refs, |c| binning.bin_bits(c)[0] < s32),
+            1 => partition(refs, |c| binning.bin_bits(c)[1] < s32),
+            _ => partition(refs, |c| binning.bin_bits(c)[2] < s32),
+        };
         debug_assert!(k > 0 && k < n);
         let left = Span {
             bounds: bins.union(axis, 0..s),
