@@ -121,6 +121,8 @@ pub fn affine(a: glam::Affine3A) -> Affine {
 mod bvh;
 #[path = "kernel/camera.rs"]
 mod camera;
+#[path = "kernel/collapse.rs"]
+mod collapse;
 #[path = "kernel/ellipsoid.rs"]
 mod ellipsoid;
 #[path = "kernel/float.rs"]

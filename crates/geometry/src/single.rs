@@ -57,6 +57,8 @@ pub(crate) fn f32_box(lo: Vec3, hi: Vec3) -> obvhs::aabb::Aabb {
 mod bvh;
 #[path = "kernel/camera.rs"]
 mod camera;
+#[path = "kernel/collapse.rs"]
+mod collapse;
 #[path = "kernel/ellipsoid.rs"]
 mod ellipsoid;
 #[path = "kernel/float.rs"]

@@ -19,9 +19,9 @@
 //! distance, and zero direction components use an exact containment test instead of infinities.
 
 use super::{f32_box, real3, Real, Vec3};
-use obvhs::bvh2::Bvh2;
 use rayon::prelude::*;
 
+use super::collapse::{collapse, Collapsed};
 use super::shapes::{block_triangle, BlockVertices, BLOCK};
 use crate::PrimId;
 
@@ -34,7 +34,7 @@ const PAD_ULPS: Real = 4.0;
 pub(super) const FAR_SLACK: Real = 1.0 + 4.0 * Real::EPSILON;
 
 /// Most primitives in a leaf of the binary tree: one block.
-const MAX_LEAF: u32 = BLOCK as u32;
+pub(super) const MAX_LEAF: u32 = BLOCK as u32;
 
 /// `Node8::meta` of an inner child (and of an empty slot, whose box can never be hit).
 pub(super) const INNER: u8 = 0;
@@ -50,7 +50,7 @@ pub(super) struct LeafCounts {
 
 impl LeafCounts {
     /// Leaf slots hold at most [`MERGED`] primitives, so at most 2 blocks of a kind: 2 bits each.
-    fn meta(tri: usize, sph: usize, ext: usize) -> u8 {
+    pub(super) fn meta(tri: usize, sph: usize, ext: usize) -> u8 {
         debug_assert!(tri < 4 && sph < 4 && ext < 4 && tri + sph + ext > 0);
         (tri | (sph << 2) | (ext << 4)) as u8
     }
@@ -105,7 +105,7 @@ pub(crate) enum BvhPrim {
 }
 
 impl BvhPrim {
-    fn bounds(&self) -> (Vec3, Vec3) {
+    pub(super) fn bounds(&self) -> (Vec3, Vec3) {
         match *self {
             BvhPrim::Triangle { v, .. } => (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2])),
             BvhPrim::Sphere { center, radius, .. } => {
@@ -116,7 +116,7 @@ impl BvhPrim {
     }
 
     /// 0 for a triangle, 1 for a sphere, 2 for an external primitive: their order in a leaf.
-    fn rank(&self) -> usize {
+    pub(super) fn rank(&self) -> usize {
         match self {
             BvhPrim::Triangle { .. } => 0,
             BvhPrim::Sphere { .. } => 1,
@@ -183,7 +183,16 @@ impl Block {
 /// Most primitives in a merged leaf slot: an inner binary node left unopened when its 8-wide
 /// parent is full, whose two children are leaves of at most this many primitives together,
 /// becomes one leaf slot of two blocks rather than a node of two leaves.
-const MERGED: u32 = 2 * BLOCK as u32;
+pub(super) const MERGED: u32 = 2 * BLOCK as u32;
+
+/// Scenes of fewer primitives are collapsed in one walk (a parallel pass would cost more than
+/// it saves).
+const PARALLEL_COLLAPSE: usize = 16 * 1024;
+
+/// Subtrees of at most this many primitives are collapsed as parallel tasks (see `collapse`).
+pub(super) fn grain(count: usize) -> Option<u32> {
+    (count >= PARALLEL_COLLAPSE).then_some((count / 64) as u32)
+}
 
 /// Children per node.
 pub(super) const WIDTH: usize = 8;
@@ -206,7 +215,7 @@ pub(super) struct Node8 {
 }
 
 impl Node8 {
-    const EMPTY: Node8 = Node8 {
+    pub(super) const EMPTY: Node8 = Node8 {
         min: [[Real::INFINITY; WIDTH]; 3],
         max: [[Real::NEG_INFINITY; WIDTH]; 3],
         child: [0; WIDTH],
@@ -214,7 +223,7 @@ impl Node8 {
         order: [0; 3 * WIDTH],
     };
 
-    fn set_box(&mut self, slot: usize, (min, max): (Vec3, Vec3)) {
+    pub(super) fn set_box(&mut self, slot: usize, (min, max): (Vec3, Vec3)) {
         for axis in 0..3 {
             self.min[axis][slot] = min[axis];
             self.max[axis][slot] = max[axis];
@@ -230,7 +239,7 @@ impl Node8 {
     }
 
     /// Fills `order` for the first `used` slots (the others, empty, go last).
-    fn set_order(&mut self, used: usize) {
+    pub(super) fn set_order(&mut self, used: usize) {
         for octant in 0..8 {
             let key = |s: usize| {
                 (0..3)
@@ -253,6 +262,16 @@ impl Node8 {
     }
 }
 
+#[cfg(test)]
+impl Node8 {
+    /// Every field's bits, to compare nodes exactly.
+    pub(super) fn bits(&self) -> (Vec<u64>, [u32; WIDTH], [u8; WIDTH], [u8; 3 * WIDTH]) {
+        let boxes = self.min.iter().chain(&self.max).flatten();
+        let boxes = boxes.map(|&v| f64::from(v).to_bits()).collect();
+        (boxes, self.child, self.meta, self.order)
+    }
+}
+
 /// The BVH and its primitives in leaf order.
 #[derive(Clone, Debug)]
 pub(crate) struct Bvh {
@@ -267,151 +286,6 @@ pub(crate) struct Bvh {
     pub(super) stack_need: usize,
     /// The largest coordinate magnitude of the root box (what the box padding is relative to).
     pub(super) magnitude: Real,
-}
-
-/// Collapses the binary `bvh` below `b2` into 8-wide nodes; returns the index of the node made.
-struct Collapser<'a, P> {
-    bvh: &'a Bvh2,
-    /// The primitive of a build index.
-    prim_at: &'a P,
-    /// The builder's leaf order of the primitives (leaves are contiguous ranges), which becomes ours.
-    order: Vec<u32>,
-    /// What kinds `prims` holds.
-    kinds: Kinds,
-    pad: Vec3,
-    nodes: Vec<Node8>,
-    /// Each block's primitives: a range `(first, count)` of `order`, gathered once the
-    /// collapse is done.
-    blocks: Vec<(u32, u32)>,
-    max_depth: usize,
-}
-
-impl<P: Fn(usize) -> BvhPrim> Collapser<'_, P> {
-    /// A leaf's (first block, meta): its range of `order`, triangles put first, then spheres,
-    /// then external primitives, each kind in blocks of [`BLOCK`].
-    fn leaf(&mut self, (first, count): (u32, u32)) -> (u32, u8) {
-        let Kinds {
-            triangles,
-            spheres,
-            external,
-        } = self.kinds;
-        let mut n = [0usize; 3];
-        match (triangles, spheres, external) {
-            (_, false, false) => n[0] = count as usize,
-            (false, true, false) => n[1] = count as usize,
-            (false, false, true) => n[2] = count as usize,
-            _ => {
-                let prim_at = self.prim_at;
-                let range = &mut self.order[first as usize..(first + count) as usize];
-                range.sort_by_key(|&i| prim_at(i as usize).rank());
-                for &i in range.iter() {
-                    n[prim_at(i as usize).rank()] += 1;
-                }
-            }
-        }
-        let start = self.blocks.len() as u32;
-        let mut at = first;
-        for &k in &n {
-            let mut left = k as u32;
-            while left > 0 {
-                let take = left.min(BLOCK as u32);
-                self.blocks.push((at, take));
-                at += take;
-                left -= take;
-            }
-        }
-        let blocks = n.map(|k| k.div_ceil(BLOCK));
-        (start, LeafCounts::meta(blocks[0], blocks[1], blocks[2]))
-    }
-
-    /// The primitives (first, count) of binary node `k` if it is a leaf.
-    fn leaf_range(&self, k: usize) -> Option<(u32, u32)> {
-        let node = &self.bvh.nodes[k];
-        (node.prim_count > 0).then_some((node.first_index, node.prim_count))
-    }
-
-    /// The primitives (first, count) of binary node `k` if it is an inner node whose two
-    /// children are leaves of at most [`MERGED`] primitives together.
-    fn pair_range(&self, k: usize) -> Option<(u32, u32)> {
-        let node = &self.bvh.nodes[k];
-        if node.prim_count > 0 {
-            return None;
-        }
-        let f = node.first_index as usize;
-        let (a, b) = (&self.bvh.nodes[f], &self.bvh.nodes[f + 1]);
-        let merge = a.prim_count > 0
-            && b.prim_count > 0
-            && a.prim_count + b.prim_count <= MERGED
-            && a.first_index + a.prim_count == b.first_index;
-        merge.then_some((a.first_index, a.prim_count + b.prim_count))
-    }
-
-    /// The node's box, padded (in the working precision; the f32 build boxes contain the
-    /// primitives, see `f32_box`).
-    fn padded(&self, b2: usize) -> (Vec3, Vec3) {
-        let b = self.bvh.nodes[b2].aabb;
-        (
-            real3(b.min.into()) - self.pad,
-            real3(b.max.into()) + self.pad,
-        )
-    }
-
-    fn node(&mut self, b2: usize, depth: usize) -> u32 {
-        self.max_depth = self.max_depth.max(depth);
-        let index = self.nodes.len();
-        self.nodes.push(Node8::EMPTY);
-        // Open the largest inner child until there are eight (the usual BVH2 -> BVH8 collapse).
-        // Each kid's leaf range (None for one still to open) is found once, when it is added.
-        let nodes = &self.bvh.nodes;
-        let mut kids = [(0usize, None); WIDTH];
-        let mut n_kids = if nodes[b2].prim_count > 0 {
-            kids[0] = (b2, self.leaf_range(b2));
-            1
-        } else {
-            let f = nodes[b2].first_index as usize;
-            kids[0] = (f, self.leaf_range(f));
-            kids[1] = (f + 1, self.leaf_range(f + 1));
-            2
-        };
-        while n_kids < WIDTH {
-            let mut best = None;
-            let mut best_area = f32::NEG_INFINITY;
-            for (i, &(k, range)) in kids[..n_kids].iter().enumerate() {
-                let area = nodes[k].aabb.half_area();
-                if range.is_none() && area > best_area {
-                    best_area = area;
-                    best = Some(i);
-                }
-            }
-            let Some(i) = best else { break };
-            let f = nodes[kids[i].0].first_index as usize;
-            kids[i] = (f, self.leaf_range(f));
-            kids[n_kids] = (f + 1, self.leaf_range(f + 1));
-            n_kids += 1;
-        }
-        // A kid left unopened that is just two leaves would become a node of two children
-        // (half of all nodes at 1M triangles): it becomes one leaf slot of both instead.
-        for kid in &mut kids[..n_kids] {
-            if kid.1.is_none() {
-                kid.1 = self.pair_range(kid.0);
-            }
-        }
-        for (slot, &(k, range)) in kids[..n_kids].iter().enumerate() {
-            let b = self.padded(k);
-            self.nodes[index].set_box(slot, b);
-            if let Some(range) = range {
-                let (child, meta) = self.leaf(range);
-                let n = &mut self.nodes[index];
-                n.child[slot] = child;
-                n.meta[slot] = meta;
-            } else {
-                let child = self.node(k, depth + 1);
-                self.nodes[index].child[slot] = child;
-            }
-        }
-        self.nodes[index].set_order(n_kids);
-        index as u32
-    }
 }
 
 impl Bvh {
@@ -449,22 +323,21 @@ impl Bvh {
         let magnitude = root.min.abs().max(root.max.abs());
         let pad = real3(magnitude.into()) * (PAD_ULPS * Real::EPSILON);
         let order = std::mem::take(&mut bvh2.primitive_indices);
-        let mut c = Collapser {
-            bvh: &bvh2,
-            prim_at: &prim_at,
+        // Every node opens at least one inner binary node (or is the single-leaf root).
+        let node_capacity = bvh2_nodes / 2 + 1;
+        let Collapsed {
+            nodes,
             order,
-            kinds,
-            pad,
-            // Every node opens at least one inner binary node (or is the single-leaf root), so
-            // this bound is never passed: no growth copies. Its untouched tail holds no memory.
-            nodes: lumen_pages::vec_with_capacity(bvh2_nodes / 2 + 1),
-            // Usually a block per three or four primitives (never more than one per primitive).
-            blocks: Vec::with_capacity(count / 3 + 1),
-            max_depth: 0,
-        };
-        c.node(0, 1);
-        let (nodes, order, sources, depth) = (c.nodes, c.order, c.blocks, c.max_depth);
-        drop(bvh2);
+            sources,
+            depth,
+        } = collapse(
+            bvh2,
+            &prim_at,
+            order,
+            (kinds, pad),
+            grain(count),
+            node_capacity,
+        );
         // No `shrink_to_fit`: its realloc copied the nodes (15 ms for 1M triangles), while the
         // unused tail of the estimate was never touched, so it holds no memory.
         let (blocks, normals) = gather(&sources, &order, &prim_at, !normal_pool.is_empty());
