@@ -2,9 +2,11 @@
 //! whole subtree), so every subtree is one contiguous run of nodes and of blocks.
 //!
 //! In parallel, the same tree bit for bit: a first walk collapses the top of the tree (the
-//! skeleton) and leaves each subtree of at most `grain` primitives as a task; the tasks
-//! collapse into their own vectors (indices relative to their start), and the splice puts
-//! them where the single walk would have written them, adding the offsets.
+//! skeleton) and leaves each subtree of at most `grain` primitives as a task; each task counts
+//! the nodes and blocks it will write, which places every task and skeleton item where the
+//! single walk would have written it; then the tasks write their subtrees straight into
+//! their slices of the final arrays (no second copy, no fresh pages beside the final ones),
+//! and the skeleton's items are copied to theirs with their children's final indices.
 
 use obvhs::bvh2::Bvh2;
 use rayon::prelude::*;
@@ -39,18 +41,89 @@ struct Task {
     block_at: usize,
 }
 
-/// A collapsed subtree (or the skeleton), node and block indices relative to its start.
-#[derive(Default)]
-struct Part {
-    nodes: Vec<Node8>,
-    blocks: Vec<(u32, u32)>,
+/// Where a walk writes: a growing vector (the single walk, the skeleton), or a task's slice
+/// of the final array, whose first item has the final index `base`.
+enum Sink<'a, T> {
+    Grow(Vec<T>),
+    Fill {
+        items: &'a mut [T],
+        len: usize,
+        base: usize,
+    },
+}
+
+impl<T> Sink<'_, T> {
+    /// The final index the next item gets.
+    fn next(&self) -> usize {
+        match self {
+            Sink::Grow(v) => v.len(),
+            Sink::Fill { len, base, .. } => base + len,
+        }
+    }
+
+    /// Appends `item`; returns its final index.
+    fn push(&mut self, item: T) -> usize {
+        let at = self.next();
+        match self {
+            Sink::Grow(v) => v.push(item),
+            Sink::Fill { items, len, .. } => {
+                items[*len] = item;
+                *len += 1;
+            }
+        }
+        at
+    }
+
+    /// The item of final index `at`.
+    fn at(&mut self, at: usize) -> &mut T {
+        match self {
+            Sink::Grow(v) => &mut v[at],
+            Sink::Fill { items, base, .. } => &mut items[at - *base],
+        }
+    }
+
+    /// Whether a task's slice was filled exactly (its count pass agreed with its walk).
+    fn is_full(&self) -> bool {
+        match self {
+            Sink::Grow(_) => true,
+            Sink::Fill { items, len, .. } => items.len() == *len,
+        }
+    }
+
+    /// The vector of a growing sink.
+    fn into_vec(self) -> Vec<T> {
+        match self {
+            Sink::Grow(v) => v,
+            Sink::Fill { .. } => unreachable!("only the top walk's sinks are taken"),
+        }
+    }
+}
+
+/// What a walk writes.
+struct Out<'a> {
+    nodes: Sink<'a, Node8>,
+    blocks: Sink<'a, (u32, u32)>,
     /// Leaf slot ranges of `order` holding more than one kind, to sort by kind.
     mixed: Vec<(u32, u32)>,
     max_depth: usize,
 }
 
+impl<'a> Out<'a> {
+    fn new(nodes: Sink<'a, Node8>, blocks: Sink<'a, (u32, u32)>) -> Self {
+        Out {
+            nodes,
+            blocks,
+            mixed: Vec::new(),
+            max_depth: 0,
+        }
+    }
+}
+
+/// A node's children: (binary node, its leaf range if it becomes a leaf slot), and how many.
+type Kids = ([(usize, Option<(u32, u32)>); WIDTH], usize);
+
 /// Collapses the binary `bvh` below `b2` into 8-wide nodes; returns the index of the node made.
-struct Collapser<'a, P> {
+struct Collapser<'a, 'o, P> {
     bvh: &'a Bvh2,
     /// The primitive of a build index.
     prim_at: &'a P,
@@ -62,33 +135,41 @@ struct Collapser<'a, P> {
     /// Subtrees of at most this many primitives (by their leaves' span) become tasks.
     grain: Option<u32>,
     tasks: Vec<Task>,
-    out: Part,
+    out: Out<'o>,
 }
 
-impl<P: Fn(usize) -> BvhPrim> Collapser<'_, P> {
-    /// A leaf's (first block, meta): its range of `order`, triangles put first, then spheres,
-    /// then external primitives, each kind in blocks of [`BLOCK`]. A range of several kinds
-    /// is noted in `mixed` and sorted once the collapse is done (the counts do not need it).
-    fn leaf(&mut self, (first, count): (u32, u32)) -> (u32, u8) {
-        let Kinds {
-            triangles,
-            spheres,
-            external,
-        } = self.kinds;
+impl<P: Fn(usize) -> BvhPrim> Collapser<'_, '_, P> {
+    /// How many primitives of each kind a leaf's range of `order` holds, and whether it holds
+    /// more than one kind.
+    fn kind_counts(&self, (first, count): (u32, u32)) -> ([usize; 3], bool) {
         let mut n = [0usize; 3];
-        match (triangles, spheres, external) {
+        match (
+            self.kinds.triangles,
+            self.kinds.spheres,
+            self.kinds.external,
+        ) {
             (_, false, false) => n[0] = count as usize,
             (false, true, false) => n[1] = count as usize,
             (false, false, true) => n[2] = count as usize,
             _ => {
-                let range = &self.order[first as usize..(first + count) as usize];
-                for &i in range {
+                for &i in &self.order[first as usize..(first + count) as usize] {
                     n[(self.prim_at)(i as usize).rank()] += 1;
                 }
-                self.out.mixed.push((first, count));
+                return (n, true);
             }
         }
-        let start = self.out.blocks.len() as u32;
+        (n, false)
+    }
+
+    /// A leaf's (first block, meta): its range of `order`, triangles put first, then spheres,
+    /// then external primitives, each kind in blocks of [`BLOCK`]. A range of several kinds
+    /// is noted in `mixed` and sorted once the collapse is done (the counts do not need it).
+    fn leaf(&mut self, (first, count): (u32, u32)) -> (u32, u8) {
+        let (n, mixed) = self.kind_counts((first, count));
+        if mixed {
+            self.out.mixed.push((first, count));
+        }
+        let start = self.out.blocks.next() as u32;
         let mut at = first;
         for &k in &n {
             let mut left = k as u32;
@@ -150,10 +231,8 @@ impl<P: Fn(usize) -> BvhPrim> Collapser<'_, P> {
         (nodes[b].first_index + nodes[b].prim_count).saturating_sub(nodes[a].first_index)
     }
 
-    fn node(&mut self, b2: usize, depth: usize) -> u32 {
-        self.out.max_depth = self.out.max_depth.max(depth);
-        let index = self.out.nodes.len();
-        self.out.nodes.push(Node8::EMPTY);
+    /// The children of the 8-wide node made from binary node `b2`.
+    fn kids(&self, b2: usize) -> Kids {
         // Open the largest inner child until there are eight (the usual BVH2 -> BVH8 collapse).
         // Each kid's leaf range (None for one still to open) is found once, when it is added.
         let nodes = &self.bvh.nodes;
@@ -190,36 +269,59 @@ impl<P: Fn(usize) -> BvhPrim> Collapser<'_, P> {
                 kid.1 = self.pair_range(kid.0);
             }
         }
+        (kids, n_kids)
+    }
+
+    /// How many nodes and blocks `node(b2, _)` writes (with no grain).
+    fn count(&self, b2: usize) -> (usize, usize) {
+        let (kids, n_kids) = self.kids(b2);
+        (kids[..n_kids].iter()).fold((1, 0), |(nodes, blocks), &(k, range)| {
+            let (n, b) = match range {
+                Some(range) => {
+                    let per_kind = self.kind_counts(range).0;
+                    (0, per_kind.iter().map(|k| k.div_ceil(BLOCK)).sum())
+                }
+                None => self.count(k),
+            };
+            (nodes + n, blocks + b)
+        })
+    }
+
+    fn node(&mut self, b2: usize, depth: usize) -> u32 {
+        self.out.max_depth = self.out.max_depth.max(depth);
+        let index = self.out.nodes.push(Node8::EMPTY);
+        let (kids, n_kids) = self.kids(b2);
         for (slot, &(k, range)) in kids[..n_kids].iter().enumerate() {
             let b = self.padded(k);
-            self.out.nodes[index].set_box(slot, b);
+            self.out.nodes.at(index).set_box(slot, b);
             if let Some(range) = range {
                 let (child, meta) = self.leaf(range);
-                let n = &mut self.out.nodes[index];
+                let n = self.out.nodes.at(index);
                 n.child[slot] = child;
                 n.meta[slot] = meta;
             } else if self.grain.is_some_and(|g| self.span(k) <= g) {
                 self.tasks.push(Task {
                     b2: k,
                     depth: depth + 1,
-                    node_at: self.out.nodes.len(),
-                    block_at: self.out.blocks.len(),
+                    node_at: self.out.nodes.next(),
+                    block_at: self.out.blocks.next(),
                 });
-                self.out.nodes[index].child[slot] = TASK | (self.tasks.len() - 1) as u32;
+                self.out.nodes.at(index).child[slot] = TASK | (self.tasks.len() - 1) as u32;
             } else {
                 let child = self.node(k, depth + 1);
-                self.out.nodes[index].child[slot] = child;
+                self.out.nodes.at(index).child[slot] = child;
             }
         }
-        self.out.nodes[index].set_order(n_kids);
+        self.out.nodes.at(index).set_order(n_kids);
         index as u32
     }
 }
 
 /// Collapses `bvh` (whose leaf order is `order`) into 8-wide nodes with boxes padded by `pad`:
 /// in one walk when `grain` is None, else subtrees of at most `grain` primitives as parallel
-/// tasks. The result does not depend on `grain` or on the thread count. `node_capacity`
-/// bounds the node count (see `Bvh::build`).
+/// tasks, each counting its nodes and blocks first, then writing them in place. The result
+/// does not depend on `grain` or on the thread count. `node_capacity` bounds the node count
+/// (see `Bvh::build`).
 pub(super) fn collapse<P>(
     bvh: Bvh2,
     prim_at: &P,
@@ -242,41 +344,79 @@ where
         tasks: Vec::new(),
         out,
     };
-    let mut top = walker(grain, Part::default());
-    if grain.is_none() {
+    let (nodes, blocks) = if grain.is_none() {
         // Every node opens at least one inner binary node (or is the single-leaf root), so
         // this bound is never passed: no growth copies. Its untouched tail holds no memory.
-        top.out.nodes = lumen_pages::vec_with_capacity(node_capacity);
         // Usually a block per three or four primitives (never more than one per primitive).
-        top.out.blocks = Vec::with_capacity(count / 3 + 1);
-    }
-    top.node(0, 1);
-    let (mut skeleton, tasks) = (top.out, top.tasks);
-    let parts: Vec<Part> = tasks
-        .par_iter()
-        .map(|t| {
-            // The same bounds as the whole tree's, for the task's span of primitives.
-            let span = walker(None, Part::default()).span(t.b2) as usize;
-            let out = Part {
-                nodes: Vec::with_capacity(span / 2 + 1),
-                blocks: Vec::with_capacity(span / 3 + 1),
-                ..Part::default()
-            };
-            let mut c = walker(None, out);
-            c.node(t.b2, t.depth);
-            c.out
-        })
-        .collect();
-    drop(bvh);
-    let depth = (parts.iter().map(|p| p.max_depth)).fold(skeleton.max_depth, usize::max);
-    let mut mixed = std::mem::take(&mut skeleton.mixed);
-    mixed.extend(parts.iter().flat_map(|p| p.mixed.iter().copied()));
-    let (nodes, sources) = if parts.is_empty() {
-        (skeleton.nodes, skeleton.blocks)
+        let nodes = lumen_pages::vec_with_capacity(node_capacity);
+        (nodes, Vec::with_capacity(count / 3 + 1))
     } else {
-        splice(skeleton, &tasks, &parts)
+        (Vec::new(), Vec::new())
     };
-    drop(parts);
+    let mut top = walker(grain, Out::new(Sink::Grow(nodes), Sink::Grow(blocks)));
+    top.node(0, 1);
+    let (skeleton, tasks) = (top.out, top.tasks);
+    let mut depth = skeleton.max_depth;
+    let mut mixed = skeleton.mixed;
+    let (skeleton_nodes, skeleton_blocks) = (skeleton.nodes.into_vec(), skeleton.blocks.into_vec());
+    let (nodes, sources) = if tasks.is_empty() {
+        (skeleton_nodes, skeleton_blocks)
+    } else {
+        let sizes: Vec<(usize, usize)> = (tasks.par_iter())
+            .map(|t| {
+                walker(
+                    None,
+                    Out::new(Sink::Grow(Vec::new()), Sink::Grow(Vec::new())),
+                )
+                .count(t.b2)
+            })
+            .collect();
+        let node_sizes: Vec<usize> = sizes.iter().map(|s| s.0).collect();
+        let block_sizes: Vec<usize> = sizes.iter().map(|s| s.1).collect();
+        let node_layout = Layout::new(skeleton_nodes.len(), |t| tasks[t].node_at, &node_sizes);
+        let block_layout = Layout::new(skeleton_blocks.len(), |t| tasks[t].block_at, &block_sizes);
+        // Written twice, but first in parallel: that is where the fresh pages are faulted in.
+        let mut nodes: Vec<Node8> = lumen_pages::vec_with_capacity(node_layout.total);
+        let empty = (0..node_layout.total).into_par_iter().with_min_len(1024);
+        nodes.par_extend(empty.map(|_| Node8::EMPTY));
+        let mut blocks = vec![(0u32, 0u32); block_layout.total];
+        let (skeleton_node_slices, task_nodes) = node_layout.split(&mut nodes);
+        let (skeleton_block_slices, task_blocks) = block_layout.split(&mut blocks);
+        for (s, slice) in skeleton_block_slices {
+            slice.copy_from_slice(&skeleton_blocks[s..s + slice.len()]);
+        }
+        for (s, slice) in skeleton_node_slices {
+            for (i, node) in slice.iter_mut().enumerate() {
+                *node = final_skeleton_node(&skeleton_nodes[s + i], &node_layout, &block_layout);
+            }
+        }
+        let jobs = (tasks.par_iter().enumerate()).zip(task_nodes.into_par_iter().zip(task_blocks));
+        let done: Vec<(usize, Vec<(u32, u32)>)> = jobs
+            .map(|((t, task), (nodes, blocks))| {
+                let nodes = Sink::Fill {
+                    items: nodes,
+                    len: 0,
+                    base: node_layout.task_start[t],
+                };
+                let blocks = Sink::Fill {
+                    items: blocks,
+                    len: 0,
+                    base: block_layout.task_start[t],
+                };
+                let mut c = walker(None, Out::new(nodes, blocks));
+                c.node(task.b2, task.depth);
+                let full = c.out.nodes.is_full() && c.out.blocks.is_full();
+                assert!(full, "a task's count and walk disagree");
+                (c.out.max_depth, c.out.mixed)
+            })
+            .collect();
+        for (d, m) in done {
+            depth = depth.max(d);
+            mixed.extend(m);
+        }
+        (nodes, blocks)
+    };
+    drop(bvh);
     sort_by_kind(&mut order, mixed, prim_at);
     Collapsed {
         nodes,
@@ -284,6 +424,25 @@ where
         sources,
         depth,
     }
+}
+
+/// A skeleton node with its children's final indices.
+fn final_skeleton_node(node: &Node8, nodes: &Layout, blocks: &Layout) -> Node8 {
+    let mut node = *node;
+    for slot in 0..WIDTH {
+        let c = node.child[slot] as usize;
+        node.child[slot] = if node.meta[slot] != INNER {
+            blocks.of_skeleton(c)
+        } else if c & TASK as usize != 0 {
+            nodes.task_start[c & !(TASK as usize)]
+        } else if c != 0 {
+            nodes.of_skeleton(c)
+        } else {
+            // An empty slot (child 0: no node's child is the root) stays as it is.
+            continue;
+        } as u32;
+    }
+    node
 }
 
 /// Where each piece of the pre-order goes: the skeleton's items before the first task, the
@@ -325,11 +484,9 @@ impl Layout {
         for (t, &len) in len.iter().enumerate() {
             skeleton_to(&mut l, at(t));
             l.task_start.push(l.total);
-            if len > 0 {
-                l.starts.push(l.total);
-                l.pieces.push(Err(t));
-                l.total += len;
-            }
+            l.starts.push(l.total);
+            l.pieces.push(Err(t));
+            l.total += len;
         }
         skeleton_to(&mut l, skeleton);
         l
@@ -341,60 +498,26 @@ impl Layout {
         start + (i - s)
     }
 
-    /// The piece holding final item `j`, and `j`'s index in it.
-    fn piece(&self, j: usize) -> (Result<usize, usize>, usize) {
-        let p = self.starts.partition_point(|&s| s <= j) - 1;
-        (self.pieces[p], j - self.starts[p])
-    }
-}
-
-/// The skeleton's and the parts' nodes and blocks, in pre-order, with final indices.
-fn splice(skeleton: Part, tasks: &[Task], parts: &[Part]) -> (Vec<Node8>, Vec<(u32, u32)>) {
-    let lens = |f: fn(&Part) -> usize| parts.iter().map(f).collect::<Vec<_>>();
-    let nodes = Layout::new(
-        skeleton.nodes.len(),
-        |t| tasks[t].node_at,
-        &lens(|p| p.nodes.len()),
-    );
-    let blocks = Layout::new(
-        skeleton.blocks.len(),
-        |t| tasks[t].block_at,
-        &lens(|p| p.blocks.len()),
-    );
-    let mut out_nodes: Vec<Node8> = lumen_pages::vec_with_capacity(nodes.total);
-    out_nodes.par_extend((0..nodes.total).into_par_iter().with_min_len(64).map(|j| {
-        let (piece, i) = nodes.piece(j);
-        let mut node = match piece {
-            Ok(s) => skeleton.nodes[s + i],
-            Err(t) => parts[t].nodes[i],
-        };
-        for slot in 0..WIDTH {
-            let c = node.child[slot] as usize;
-            node.child[slot] = match piece {
-                // An empty slot (child 0, and no node's child is the root) stays as it is.
-                _ if node.meta[slot] == INNER && c == 0 => continue,
-                Ok(_) if node.meta[slot] == INNER && c & TASK as usize != 0 => {
-                    nodes.task_start[c & !(TASK as usize)]
-                }
-                Ok(_) if node.meta[slot] == INNER => nodes.of_skeleton(c),
-                Ok(_) => blocks.of_skeleton(c),
-                Err(t) if node.meta[slot] == INNER => nodes.task_start[t] + c,
-                Err(t) => blocks.task_start[t] + c,
-            } as u32;
+    /// `items` (`total` of them) cut into the pieces: the skeleton's, with the skeleton index
+    /// of their first items, and each task's, in task order.
+    #[allow(clippy::type_complexity)]
+    fn split<'a, T>(
+        &self,
+        mut items: &'a mut [T],
+    ) -> (Vec<(usize, &'a mut [T])>, Vec<&'a mut [T]>) {
+        let mut skeleton = Vec::with_capacity(self.skeleton.len());
+        let mut tasks = Vec::with_capacity(self.task_start.len());
+        let ends = self.starts.iter().skip(1).copied().chain([self.total]);
+        for ((&piece, &start), end) in self.pieces.iter().zip(&self.starts).zip(ends) {
+            let (head, rest) = items.split_at_mut(end - start);
+            items = rest;
+            match piece {
+                Ok(s) => skeleton.push((s, head)),
+                Err(_) => tasks.push(head),
+            }
         }
-        node
-    }));
-    let mut out_blocks: Vec<(u32, u32)> = Vec::with_capacity(blocks.total);
-    out_blocks.par_extend(
-        (0..blocks.total)
-            .into_par_iter()
-            .with_min_len(256)
-            .map(|j| match blocks.piece(j) {
-                (Ok(s), i) => skeleton.blocks[s + i],
-                (Err(t), i) => parts[t].blocks[i],
-            }),
-    );
-    (out_nodes, out_blocks)
+        (skeleton, tasks)
+    }
 }
 
 /// Sorts each leaf slot range of `order` in `ranges` (disjoint) by kind, triangles first,
