@@ -372,8 +372,18 @@ impl Bvh {
 
     /// Every occupied leaf slot and its PrimId, in slot order (the empty lanes of partly
     /// filled blocks are skipped).
+    #[cfg(test)]
     pub(crate) fn slots(&self) -> impl Iterator<Item = (u32, PrimId)> + '_ {
         (0..self.prim_count() as u32)
+            .map(|slot| (slot, self.prim(slot).id))
+            .filter(|&(_, id)| id != NO_PRIM)
+    }
+
+    /// [`Bvh::slots`] as a parallel iterator (in no particular order).
+    pub(crate) fn par_slots(&self) -> impl ParallelIterator<Item = (u32, PrimId)> + '_ {
+        (0..self.prim_count() as u32)
+            .into_par_iter()
+            .with_min_len(4096)
             .map(|slot| (slot, self.prim(slot).id))
             .filter(|&(_, id)| id != NO_PRIM)
     }

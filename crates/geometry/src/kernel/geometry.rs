@@ -8,7 +8,7 @@ use super::{narrow3, narrow_mat3, real3, Affine, Mat3, Real, Vec3};
 
 use rayon::prelude::*;
 
-use super::bvh::{Best, Bvh, BvhPrim, Kinds, NO_NORMALS, NO_PRIM, NO_SLOT, SPHERE_SLOT};
+use super::bvh::{Best, Bvh, BvhPrim, NO_NORMALS, NO_PRIM, NO_SLOT, SPHERE_SLOT};
 use super::float::{next_float_down, next_float_up};
 use super::shapes::{
     has_face_normal, plane_hit, plane_t, sphere_hit, sphere_t, triangle_hit, triangle_intersect,
@@ -17,6 +17,10 @@ use super::shapes::{
 use super::walk::BoxRay;
 use super::{Ellipsoid, Hit, Plane, Ray, Sphere, Triangle};
 use crate::{PrimId, TriangleMesh};
+
+#[path = "inputs.rs"]
+mod inputs;
+use inputs::{set_slots, sort_inputs, Sorted};
 
 /// Meshes with at least this many vertices or faces are placed in parallel (below it, a
 /// parallel pass costs more than it saves).
@@ -204,51 +208,13 @@ impl GeometryBuilder {
                 Input::Plane(_) | Input::Invalid => true,
             })
             .collect();
-        let mut prims = lumen_pages::vec_with_capacity(inputs.len());
-        let mut planes = Vec::new();
-        let mut ellipsoids = Vec::new();
-        // PrimIds of the primitives the BVH bounds; the BVH reads them from `inputs` itself.
-        let mut bounded: Vec<PrimId> = lumen_pages::vec_with_capacity(inputs.len());
-        let mut kinds = Kinds::default();
-        for (id, (input, &keep)) in inputs.iter().zip(&keep).enumerate() {
-            let id = id as PrimId;
-            let prim = match *input {
-                // The slots are filled in once the BVH has put the primitives in leaf order.
-                Input::Sphere(_) if keep => {
-                    bounded.push(id);
-                    kinds.spheres = true;
-                    Prim::Sphere { slot: NO_SLOT }
-                }
-                Input::Plane(k) => {
-                    let p = input_planes[k as usize];
-                    match p.normal.try_normalize() {
-                        Some(normal) if p.point.is_finite() => {
-                            let p = Plane {
-                                point: p.point,
-                                normal,
-                            };
-                            planes.push((p, id));
-                            Prim::Plane((planes.len() - 1) as u32)
-                        }
-                        _ => Prim::Degenerate,
-                    }
-                }
-                Input::Ellipsoid(k) if keep => {
-                    bounded.push(id);
-                    kinds.external = true;
-                    ellipsoids.push((input_ellipsoids[k as usize], id));
-                    Prim::Ellipsoid((ellipsoids.len() - 1) as u32)
-                }
-                // Degenerate triangles are skipped here, so no test ever sees them.
-                Input::Triangle(_) | Input::Face(_) if keep => {
-                    bounded.push(id);
-                    kinds.triangles = true;
-                    Prim::Triangle { slot: NO_SLOT }
-                }
-                _ => Prim::Degenerate,
-            };
-            prims.push(prim);
-        }
+        let Sorted {
+            mut prims,
+            planes,
+            ellipsoids,
+            bounded,
+            kinds,
+        } = sort_inputs(&inputs, &keep, &input_planes, &input_ellipsoids);
         drop(keep);
         // One table of vertex normals: the meshes' (aligned with `positions`), then three per
         // stand-alone triangle that has them.
@@ -294,16 +260,16 @@ impl GeometryBuilder {
         let bvh_start = Instant::now();
         let bvh = Bvh::build(bounded.len(), kinds, prim_at, normal_pool);
         let bvh_time = bvh_start.elapsed();
-        drop((inputs, bounded, positions, triangles, triangle_normals));
-        if let Some(bvh) = &bvh {
-            // Primitives are stored once, in the BVH's leaf order; the PrimId table points there.
-            for (slot, id) in bvh.slots() {
-                match &mut prims[id as usize] {
-                    Prim::Triangle { slot: s } | Prim::Sphere { slot: s } => *s = slot,
-                    _ => {}
+        // Freeing the inputs (unmapping their pages) beside the PrimId table's slots.
+        let inputs = (inputs, bounded, positions, triangles, triangle_normals);
+        rayon::join(
+            || drop(inputs),
+            || {
+                if let Some(bvh) = &bvh {
+                    set_slots(&mut prims, bvh);
                 }
-            }
-        }
+            },
+        );
         Geometry {
             bvh,
             prims,
@@ -442,6 +408,29 @@ pub(super) struct ShadowRay {
     pub(super) r: PreparedRay,
     pub(super) t_max: Real,
     pub(super) skip: PrimId,
+}
+
+#[cfg(test)]
+impl Geometry {
+    /// For tests: the PrimId table as (kind: 0 sphere, 1 plane, 2 ellipsoid, 3 triangle,
+    /// 4 degenerate; slot or index), each entry checked to name its own PrimId.
+    #[allow(dead_code)] // used by the f32 tests only
+    pub(crate) fn prim_table(&self) -> Vec<(u8, u32)> {
+        let slot_id = |slot: u32| self.bvh.as_ref().map(|b| b.prim(slot).id);
+        (self.prims.iter().enumerate())
+            .map(|(id, prim)| {
+                let (entry, named) = match *prim {
+                    Prim::Sphere { slot } => ((0, slot), slot_id(slot)),
+                    Prim::Plane(k) => ((1, k), Some(self.planes[k as usize].1)),
+                    Prim::Ellipsoid(k) => ((2, k), Some(self.ellipsoids[k as usize].1)),
+                    Prim::Triangle { slot } => ((3, slot), slot_id(slot)),
+                    Prim::Degenerate => ((4, 0), Some(id as PrimId)),
+                };
+                assert_eq!(named, Some(id as PrimId), "entry {entry:?}");
+                entry
+            })
+            .collect()
+    }
 }
 
 impl Geometry {

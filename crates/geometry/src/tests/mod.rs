@@ -5,6 +5,7 @@ mod camera;
 mod lanes;
 mod normals;
 mod packets;
+mod prim_table;
 mod screen;
 mod shadows;
 mod shapes;
