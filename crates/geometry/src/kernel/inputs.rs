@@ -25,20 +25,19 @@ pub(super) struct Sorted {
 }
 
 /// An input's entry in the PrimId table, with `NO_SLOT` and (for planes and ellipsoids)
-/// `u32::MAX` where the index is not known yet; and its rank if the BVH bounds it
-/// (0 triangle, 1 sphere, 2 ellipsoid).
-fn sorted_input(input: &Input, keep: bool, input_planes: &[Plane]) -> (Prim, Option<usize>) {
+/// `u32::MAX` where the slot or index is not known yet.
+fn sorted_input(input: &Input, keep: bool, input_planes: &[Plane]) -> Prim {
     match *input {
         // The slots are filled in once the BVH has put the primitives in leaf order.
-        Input::Sphere(_) if keep => (Prim::Sphere { slot: NO_SLOT }, Some(1)),
+        Input::Sphere(_) if keep => Prim::Sphere { slot: NO_SLOT },
         Input::Plane(k) => match plane_of(&input_planes[k as usize]) {
-            Some(_) => (Prim::Plane(u32::MAX), None),
-            None => (Prim::Degenerate, None),
+            Some(_) => Prim::Plane(u32::MAX),
+            None => Prim::Degenerate,
         },
-        Input::Ellipsoid(_) if keep => (Prim::Ellipsoid(u32::MAX), Some(2)),
+        Input::Ellipsoid(_) if keep => Prim::Ellipsoid(u32::MAX),
         // Degenerate triangles are skipped here, so no test ever sees them.
-        Input::Triangle(_) | Input::Face(_) if keep => (Prim::Triangle { slot: NO_SLOT }, Some(0)),
-        _ => (Prim::Degenerate, None),
+        Input::Triangle(_) | Input::Face(_) if keep => Prim::Triangle { slot: NO_SLOT },
+        _ => Prim::Degenerate,
     }
 }
 
@@ -52,40 +51,41 @@ fn plane_of(p: &Plane) -> Option<Plane> {
 }
 
 /// Sorts the inputs (`keep`: which pass the degeneracy tests) in parallel, in chunks of
-/// [`SORT_CHUNK`]: a count pass sizes each chunk's share of `bounded`, then each chunk
-/// writes its share, its planes and its ellipsoids.
+/// [`SORT_CHUNK`]: the PrimId table first, then a count pass over it sizes each chunk's
+/// share of `bounded`, then each chunk writes its share, its planes and its ellipsoids.
 pub(super) fn sort_inputs(
     inputs: &[Input],
     keep: &[bool],
     input_planes: &[Plane],
     input_ellipsoids: &[Ellipsoid],
 ) -> Sorted {
-    let chunks = || {
-        inputs
-            .par_chunks(SORT_CHUNK)
-            .zip(keep.par_chunks(SORT_CHUNK))
-    };
+    let mut prims: Vec<Prim> = lumen_pages::vec_with_capacity(inputs.len());
+    let entries = inputs.par_iter().zip(keep).with_min_len(1024);
+    prims.par_extend(entries.map(|(input, &keep)| sorted_input(input, keep, input_planes)));
     // Per chunk: how many triangles, spheres and ellipsoids the BVH bounds.
-    let counts: Vec<[usize; 3]> = chunks()
-        .map(|(inputs, keep)| {
+    let counts: Vec<[usize; 3]> = (prims.par_chunks(SORT_CHUNK))
+        .map(|prims| {
             let mut n = [0; 3];
-            for (input, &keep) in inputs.iter().zip(keep) {
-                if let (_, Some(rank)) = sorted_input(input, keep, input_planes) {
-                    n[rank] += 1;
+            for prim in prims {
+                match prim {
+                    Prim::Triangle { .. } => n[0] += 1,
+                    Prim::Sphere { .. } => n[1] += 1,
+                    Prim::Ellipsoid(_) => n[2] += 1,
+                    Prim::Plane(_) | Prim::Degenerate => {}
                 }
             }
             n
         })
         .collect();
-    let total = counts
-        .iter()
-        .fold([0; 3], |t, n| [0, 1, 2].map(|k| t[k] + n[k]));
+    let total = (counts.iter()).fold([0; 3], |t, n| [0, 1, 2].map(|k| t[k] + n[k]));
     let kinds = Kinds {
         triangles: total[0] > 0,
         spheres: total[1] > 0,
         external: total[2] > 0,
     };
-    let mut bounded: Vec<PrimId> = lumen_pages::vec_filled(total.iter().sum(), 0);
+    let zeros = (0..total.iter().sum()).into_par_iter().with_min_len(4096);
+    let mut bounded: Vec<PrimId> = lumen_pages::vec_with_capacity(zeros.len());
+    bounded.par_extend(zeros.map(|_| 0));
     let mut shares = Vec::with_capacity(counts.len());
     let mut rest = &mut bounded[..];
     for n in &counts {
@@ -93,32 +93,30 @@ pub(super) fn sort_inputs(
         shares.push(share);
         rest = tail;
     }
-    let mut prims: Vec<Prim> = lumen_pages::vec_with_capacity(inputs.len());
-    let entries = inputs.par_iter().zip(keep).with_min_len(1024);
-    prims.par_extend(entries.map(|(input, &keep)| sorted_input(input, keep, input_planes).0));
     // Each chunk's planes and ellipsoids, with their PrimIds, as the chunk numbers them.
     type Tables = (Vec<(Plane, PrimId)>, Vec<(Ellipsoid, PrimId)>);
-    let tables: Vec<Tables> = (prims.par_chunks_mut(SORT_CHUNK).zip(chunks()).zip(shares))
+    let tables: Vec<Tables> = (prims.par_chunks_mut(SORT_CHUNK).zip(shares))
         .enumerate()
-        .map(|(c, ((prims, (inputs, keep)), share))| {
+        .map(|(c, (prims, share))| {
             let (mut planes, mut ellipsoids, mut at) = (Vec::new(), Vec::new(), 0);
-            for (i, (input, &keep)) in inputs.iter().zip(keep).enumerate() {
+            for (i, prim) in prims.iter_mut().enumerate() {
                 let id = (c * SORT_CHUNK + i) as PrimId;
-                if let (_, Some(_)) = sorted_input(input, keep, input_planes) {
-                    share[at] = id;
-                    at += 1;
-                }
-                match (*input, &mut prims[i]) {
-                    (Input::Plane(k), Prim::Plane(index)) => {
+                match (&mut *prim, inputs[id as usize]) {
+                    (Prim::Triangle { .. } | Prim::Sphere { .. }, _) => {}
+                    (Prim::Plane(index), Input::Plane(k)) => {
                         *index = planes.len() as u32;
                         planes.extend(plane_of(&input_planes[k as usize]).map(|p| (p, id)));
+                        continue;
                     }
-                    (Input::Ellipsoid(k), Prim::Ellipsoid(index)) => {
+                    (Prim::Ellipsoid(index), Input::Ellipsoid(k)) => {
                         *index = ellipsoids.len() as u32;
                         ellipsoids.push((input_ellipsoids[k as usize], id));
                     }
-                    _ => {}
+                    _ => continue,
                 }
+                // Triangles, spheres and ellipsoids are bounded.
+                share[at] = id;
+                at += 1;
             }
             (planes, ellipsoids)
         })
