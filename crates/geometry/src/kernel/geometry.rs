@@ -260,15 +260,16 @@ impl GeometryBuilder {
         let bvh_start = Instant::now();
         let bvh = Bvh::build(bounded.len(), kinds, prim_at, normal_pool);
         let bvh_time = bvh_start.elapsed();
-        // Freeing the inputs (unmapping their pages) beside the PrimId table's slots.
+        // Freeing the inputs (unmapping their pages) beside the PrimId table's slots; the
+        // slots on this thread, so that their scratch table comes from this thread's arena.
         let inputs = (inputs, bounded, positions, triangles, triangle_normals);
         rayon::join(
-            || drop(inputs),
             || {
                 if let Some(bvh) = &bvh {
                     set_slots(&mut prims, bvh);
                 }
             },
+            || drop(inputs),
         );
         Geometry {
             bvh,
