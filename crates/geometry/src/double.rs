@@ -117,6 +117,8 @@ pub fn affine(a: glam::Affine3A) -> Affine {
     )
 }
 
+#[path = "kernel/build.rs"]
+mod build;
 #[path = "kernel/bvh.rs"]
 mod bvh;
 #[path = "kernel/camera.rs"]

@@ -53,6 +53,8 @@ pub(crate) fn f32_box(lo: Vec3, hi: Vec3) -> obvhs::aabb::Aabb {
     obvhs::aabb::Aabb::new(lo.into(), hi.into())
 }
 
+#[path = "kernel/build.rs"]
+mod build;
 #[path = "kernel/bvh.rs"]
 mod bvh;
 #[path = "kernel/camera.rs"]

@@ -690,7 +690,7 @@ mod tests {
                     .num_threads(threads)
                     .build()
                     .unwrap();
-                for grain in [super::super::bvh::grain(n).unwrap(), 500] {
+                for grain in [super::super::build::grain(n).unwrap(), 500] {
                     let tasks = pool.install(|| collapsed(&prims, kinds, Some(grain)));
                     assert!(tasks == serial, "{threads} threads, grain {grain}");
                 }
