@@ -300,16 +300,8 @@ impl Bvh {
         self.blocks[slot as usize / BLOCK].sphere(slot as usize % BLOCK)
     }
 
-    /// Every occupied leaf slot and its PrimId, in slot order (the empty lanes of partly
-    /// filled blocks are skipped).
-    #[cfg(test)]
-    pub(crate) fn slots(&self) -> impl Iterator<Item = (u32, PrimId)> + '_ {
-        (0..self.prim_count() as u32)
-            .map(|slot| (slot, self.prim(slot).id))
-            .filter(|&(_, id)| id != NO_PRIM)
-    }
-
-    /// [`Bvh::slots`] as a parallel iterator (in no particular order).
+    /// Every occupied leaf slot and its PrimId, in parallel and in no particular order (the
+    /// empty lanes of partly filled blocks are skipped).
     pub(crate) fn par_slots(&self) -> impl ParallelIterator<Item = (u32, PrimId)> + '_ {
         (0..self.prim_count() as u32)
             .into_par_iter()
@@ -336,7 +328,7 @@ impl Bvh {
     }
 
     /// Number of leaf slots, four per block, empty lanes included (slots are
-    /// `0..prim_count()`; [`Bvh::slots`] lists the occupied ones).
+    /// `0..prim_count()`; [`Bvh::par_slots`] lists the occupied ones).
     pub(crate) fn prim_count(&self) -> usize {
         self.blocks.len() * BLOCK
     }
@@ -373,7 +365,7 @@ impl Bvh {
                 (c.tri > 0) as u8 + (c.sph > 0) as u8 + (c.ext > 0) as u8 > 1
             })
             .count();
-        (fill, mixed, self.slots().count())
+        (fill, mixed, self.par_slots().count())
     }
 }
 

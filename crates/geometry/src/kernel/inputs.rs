@@ -26,14 +26,12 @@ pub(super) struct Sorted {
 
 /// An input's entry in the PrimId table, with `NO_SLOT` and (for planes and ellipsoids)
 /// `u32::MAX` where the slot or index is not known yet.
-fn sorted_input(input: &Input, keep: bool, input_planes: &[Plane]) -> Prim {
+fn sorted_input(input: &Input, keep: bool) -> Prim {
     match *input {
         // The slots are filled in once the BVH has put the primitives in leaf order.
         Input::Sphere(_) if keep => Prim::Sphere { slot: NO_SLOT },
-        Input::Plane(k) => match plane_of(&input_planes[k as usize]) {
-            Some(_) => Prim::Plane(u32::MAX),
-            None => Prim::Degenerate,
-        },
+        // A plane without a normal or a point is found degenerate where it is stored.
+        Input::Plane(_) => Prim::Plane(u32::MAX),
         Input::Ellipsoid(_) if keep => Prim::Ellipsoid(u32::MAX),
         // Degenerate triangles are skipped here, so no test ever sees them.
         Input::Triangle(_) | Input::Face(_) if keep => Prim::Triangle { slot: NO_SLOT },
@@ -61,7 +59,7 @@ pub(super) fn sort_inputs(
 ) -> Sorted {
     let mut prims: Vec<Prim> = lumen_pages::vec_with_capacity(inputs.len());
     let entries = inputs.par_iter().zip(keep).with_min_len(1024);
-    prims.par_extend(entries.map(|(input, &keep)| sorted_input(input, keep, input_planes)));
+    prims.par_extend(entries.map(|(input, &keep)| sorted_input(input, keep)));
     // Per chunk: how many triangles, spheres and ellipsoids the BVH bounds.
     let counts: Vec<[usize; 3]> = (prims.par_chunks(SORT_CHUNK))
         .map(|prims| {
@@ -104,8 +102,13 @@ pub(super) fn sort_inputs(
                 match (&mut *prim, inputs[id as usize]) {
                     (Prim::Triangle { .. } | Prim::Sphere { .. }, _) => {}
                     (Prim::Plane(index), Input::Plane(k)) => {
-                        *index = planes.len() as u32;
-                        planes.extend(plane_of(&input_planes[k as usize]).map(|p| (p, id)));
+                        match plane_of(&input_planes[k as usize]) {
+                            Some(plane) => {
+                                *index = planes.len() as u32;
+                                planes.push((plane, id));
+                            }
+                            None => *prim = Prim::Degenerate,
+                        }
                         continue;
                     }
                     (Prim::Ellipsoid(index), Input::Ellipsoid(k)) => {
