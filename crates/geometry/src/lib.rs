@@ -66,8 +66,7 @@
 //!     .expect("hit the quad");
 //! assert!(geometry.occluded(&shaded, Vec3::Z, f32::INFINITY));
 //! ```
-// One `unsafe` call, in `wide`: the AVX2 build of the traversal, behind a run-time check.
-#![deny(unsafe_code)]
+#![forbid(unsafe_code)]
 // `single` and `double` compile the same kernel files, once per precision: that is the point.
 #![allow(clippy::duplicate_mod)]
 #![warn(missing_docs)]
@@ -96,36 +95,10 @@ pub use single::{
 /// Index of a primitive in a [`Geometry`], in the order the primitives were added.
 pub type PrimId = u32;
 
-/// Calls `f` compiled with AVX2 enabled when the CPU has it (a node's eight child boxes in one
-/// 256-bit test per plane instead of two 128-bit ones), else as it is. The answers are the
-/// same: the tests' operations are exact IEEE operations in any register width, and Rust never
-/// fuses a multiply and an add.
+/// [`lumen_wide::wide`]: the traversal in its AVX2 build where the CPU has it (a node's eight
+/// child boxes in one 256-bit test per plane instead of two 128-bit ones); a test can ask for
+/// the baseline build on its thread.
 #[inline(always)]
-#[allow(unsafe_code)]
 pub(crate) fn wide<R>(f: impl FnOnce() -> R) -> R {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && !narrow() {
-        #[target_feature(enable = "avx2")]
-        unsafe fn avx2<R>(f: impl FnOnce() -> R) -> R {
-            f()
-        }
-        // SAFETY: the CPU has AVX2, checked just above; nothing else is required of the caller.
-        return unsafe { avx2(f) };
-    }
-    f()
-}
-
-#[cfg(test)]
-thread_local! {
-    /// Set by a test to run the traversal in the baseline build on this thread.
-    pub(crate) static NARROW: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-/// Whether this thread's traversal is to run in the baseline build (tests only).
-#[inline(always)]
-fn narrow() -> bool {
-    #[cfg(test)]
-    return NARROW.get();
-    #[cfg(not(test))]
-    false
+    lumen_wide::wide(cfg!(test) && lumen_wide::baseline(), f)
 }

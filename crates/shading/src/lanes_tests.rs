@@ -10,7 +10,7 @@ macro_rules! lanes_agree {
         #[test]
         fn $name() {
             use $m::*;
-            crate::NARROW.set($narrow);
+            lumen_wide::set_baseline($narrow);
             let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
             let vec3 = |rng: &mut Rng, r: f64| {
                 Vec3::new(

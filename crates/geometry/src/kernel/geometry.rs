@@ -517,7 +517,7 @@ impl Geometry {
         let br = BoxRay::new(&r);
         let ext = |id| self.external_t(id, &r);
         let run = |narrow: bool, generic: bool| {
-            crate::NARROW.set(narrow);
+            lumen_wide::set_baseline(narrow);
             let mut best = Best::NONE;
             let slot = if generic {
                 bvh.closest_generic(&r, &br, &mut best, ext);
@@ -526,7 +526,7 @@ impl Geometry {
                 bvh.closest(&r, &br, &mut best, ext);
                 bvh.any(&r, &br, t_max, NO_PRIM, ext)
             };
-            crate::NARROW.set(false);
+            lumen_wide::set_baseline(false);
             ((best.t, best.id, best.slot, best.bary), slot)
         };
         Some([
