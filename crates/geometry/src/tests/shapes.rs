@@ -106,6 +106,62 @@ fn sphere_tangent_and_miss() {
     assert_finite(&h);
 }
 
+/// pbrt's `γ(n) = n u / (1 - n u)` for f32's unit roundoff `u = 2^-24`, and for f64's.
+fn gamma32(n: f64) -> f64 {
+    let u = f32::EPSILON as f64 / 2.0;
+    n * u / (1.0 - n * u)
+}
+
+fn gamma64(n: f64) -> f64 {
+    let u = f64::EPSILON / 2.0;
+    n * u / (1.0 - n * u)
+}
+
+/// What the f32 `sphere_t` (kernel/shapes.rs) and the f64 `sphere_t_f64` can be off by, from
+/// the roundings of their own operations (first order), for a ray from `o` along `d` to a
+/// sphere at `c` of radius `r` with `o` outside it (both start from these f32 values): the error
+/// of `r² - |l|²` (`l`: the centre's offset from the ray's closest approach), whose sign decides
+/// hit or miss, and the relative error of the near root `t`.
+fn sphere_t_errors(o: Vec3, d: Vec3, c: Vec3, r: f32) -> (f64, f64) {
+    let (f, d, r) = (o.as_dvec3() - c.as_dvec3(), d.as_dvec3(), r as f64);
+    let (nf, a) = (f.length(), d.length_squared());
+    let b = f.dot(d);
+    let l = (f - d * (b / a)).length();
+    // f32: `f` rounded once, `b` and `a` after a dot product, their quotient, its product with
+    // `d` and the difference once each: `l` is at most γ11 |f| off (|b| / a · |d| <= |f|).
+    let el = gamma32(11.0) * nf;
+    // Then `r·r - l·l`: r² rounded, the dot product of the rounded `l`, the difference.
+    let disc32 = gamma32(2.0) * r * r + gamma32(4.0) * (l + el).powi(2) + 2.0 * l * el + el * el;
+    // f64: `b² - a (f·f - r²)` from exact f32 products, the sums rounded (divided by `a`, as
+    // `b² - ac = a (r² - |l|²)`), and the test's own `|l|²`.
+    let disc64 = gamma64(8.0) * (b * b / a + 2.0 * (nf * nf + r * r));
+    // The near root `c / q`, `q = |b| + sqrt(disc)`, `c = |f|² - r²`: |√x - √y| <= √|x - y|.
+    let disc = a * (r * r - l * l).max(0.0);
+    let q = b.abs() + disc.sqrt();
+    let c = nf * nf - r * r;
+    let e_sqrt = (a * disc32 + gamma32(1.0) * disc).sqrt() + gamma32(1.0) * disc.sqrt();
+    let rel32 = gamma32(4.0) * (nf * nf + r * r) / c
+        + (gamma32(4.0) * nf * a.sqrt() + e_sqrt + gamma32(1.0) * q) / q
+        + gamma32(1.0);
+    let rel64 = (a * disc64).sqrt() / q + gamma64(8.0);
+    (disc32 + disc64, rel32 + rel64)
+}
+
+/// The chance that a ray aimed at a uniform point within `reach` radii of a sphere's centre
+/// (seen from far) misses it: the target at radius fraction `s` and angle `θ` to the ray
+/// misses when `s sin θ > 1`, whose chance is `sqrt(1 - 1/s²)` (`cos θ` is uniform).
+fn miss_chance(reach: f64) -> f64 {
+    let steps = 100_000;
+    let h = (reach - 1.0) / steps as f64;
+    let sum: f64 = (0..steps)
+        .map(|k| {
+            let s = 1.0 + (k as f64 + 0.5) * h;
+            (1.0 - 1.0 / (s * s)).sqrt()
+        })
+        .sum();
+    sum * h / reach
+}
+
 #[test]
 fn tiny_and_distant_spheres_are_accurate() {
     let mut rng = Rng::new(11);
@@ -117,18 +173,27 @@ fn tiny_and_distant_spheres_are_accurate() {
         (Vec3::new(-4e4, 7e4, 5e4), 3.0, Vec3::new(1.0, 2.0, 3.0)),
         (Vec3::new(1e5, 1e5, 1e5), 1e3, Vec3::ZERO),
     ];
+    let (rays, reach) = (2000, 1.2);
+    // Misses are binomial: six standard deviations either side of the expected count.
+    let p = miss_chance(reach);
+    let spread = 6.0 * (rays as f64 * p * (1.0 - p)).sqrt();
     for (c, r, o) in configs {
         let g = one_sphere(c, r);
-        let (mut hits, mut misses) = (0, 0);
-        for _ in 0..2000 {
-            // A point within 1.2 radii of the centre, seen from the origin.
-            let target = c + rng.unit() * r * rng.range(0.0, 1.2);
+        let (mut hits, mut misses, mut grazing) = (0, 0, 0);
+        for _ in 0..rays {
+            // A point within `reach` radii of the centre, seen from the origin.
+            let target = c + rng.unit() * r * rng.range(0.0, reach as f32);
             let d = (target - o).normalize();
             let got = g.intersect(&Ray { origin: o, dir: d });
+            let (disc_error, t_error) = sphere_t_errors(o, d, c, r);
             match (got, sphere_t_f64(o, d, c, r)) {
                 (Some(h), Some(t)) => {
                     let rel = (h.t as f64 - t).abs() / t;
-                    assert!(rel < 1e-5, "centre {c} r {r}: t {} vs {t} (rel {rel})", h.t);
+                    assert!(
+                        rel <= t_error,
+                        "centre {c} r {r}: t {} vs {t} (rel {rel}, bound {t_error})",
+                        h.t
+                    );
                     // The reprojected point is on the sphere to f32 precision.
                     let dist = (h.point.as_dvec3() - c.as_dvec3()).length();
                     assert!((dist - r as f64).abs() <= h.error.length() as f64 + 1e-12);
@@ -137,18 +202,24 @@ fn tiny_and_distant_spheres_are_accurate() {
                 }
                 (None, None) => misses += 1,
                 (got, want) => {
-                    // Only a ray grazing the silhouette may disagree with f64.
-                    let dc = (c - o).as_dvec3();
-                    let dd = d.as_dvec3();
-                    let miss_dist = (dc - dd * dc.dot(dd)).length();
+                    // Only a ray whose discriminant is within the two computations' rounding
+                    // error of zero may disagree with f64.
+                    let (dc, dd) = ((c.as_dvec3() - o.as_dvec3()), d.as_dvec3());
+                    let miss = (dc - dd * (dc.dot(dd) / dd.length_squared())).length();
+                    let off = (r as f64 * r as f64 - miss * miss).abs();
                     assert!(
-                        (miss_dist - r as f64).abs() < 1e-4 * r as f64,
-                        "centre {c} r {r}: {got:?} vs {want:?}"
+                        off <= disc_error,
+                        "centre {c} r {r}: {got:?} vs {want:?} (|r² - l²| {off}, bound {disc_error})"
                     );
+                    grazing += 1;
                 }
             }
         }
-        assert!(hits > 500 && misses > 100, "{hits} hits {misses} misses");
+        let expected = rays as f64 * p;
+        assert!(
+            (misses as f64 - expected).abs() <= spread + grazing as f64,
+            "{hits} hits {misses} misses {grazing} grazing, {expected:.0} misses expected"
+        );
     }
 }
 
