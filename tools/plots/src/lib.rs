@@ -424,100 +424,78 @@ fn line(name: &str, k: usize, marker: Marker, points: Vec<(f64, f64)>) -> Series
     }
 }
 
+/// Where a line of a figure against triangle count takes its points in `docs/benchmarks.md`.
+#[derive(Clone, Copy)]
+enum Column {
+    /// A column of lumen-bench's blob rows.
+    Bench(&'static str),
+    /// A column of one program's rows in the peers' blocks.
+    Peer(&'static str, &'static str),
+}
+
+/// A log-log figure against triangle count: one joined line per `(name, colour, marker,
+/// column)`, those without points left out.
+fn against_triangles(
+    markdown: &str,
+    path: &Path,
+    lines: &[(&str, usize, Marker, Column)],
+    caption: &str,
+    y: &str,
+) -> Result<(), String> {
+    let t = tables(markdown);
+    let series: Vec<Series> = (lines.iter())
+        .map(|&(name, k, marker, column)| {
+            let points = match column {
+                Column::Bench(column) => bench_points(&t, column),
+                Column::Peer(who, column) => peer_points(&t, who, column),
+            };
+            line(name, k, marker, points)
+        })
+        .filter(|s| !s.points.is_empty())
+        .collect();
+    let labels = Labels {
+        caption,
+        x: "triangles, log scale",
+        y,
+    };
+    figure(path, &labels, &series, true, true, None)
+}
+
 /// Render time against triangle count (log-log) from `docs/benchmarks.md`: lumen-bench's blob
 /// scenes (render, and the whole run: load, build, render, write) and the peers' blocks
 /// (POV-Ray's render and whole process, Embree's trace-only time, lumen's render).
 pub fn render_time(markdown: &str, path: &Path) -> Result<(), String> {
-    let t = tables(markdown);
-    let series: Vec<Series> = [
-        line(
-            "lumen render (lumen-bench)",
-            0,
-            Marker::Disc,
-            bench_points(&t, "render s"),
-        ),
-        line(
-            "lumen load + build + render + write",
-            0,
-            Marker::Ring,
-            bench_points(&t, "total s"),
-        ),
-        line(
-            "lumen render (peers' block)",
-            4,
-            Marker::Square,
-            peer_points(&t, "lumen", "render s"),
-        ),
-        line(
-            "POV-Ray render",
-            1,
-            Marker::Disc,
-            peer_points(&t, "POV-Ray", "render s"),
-        ),
-        line(
-            "POV-Ray whole process",
-            1,
-            Marker::Ring,
-            peer_points(&t, "POV-Ray", "whole process s"),
-        ),
-        line(
-            "Embree trace only (no shading)",
-            2,
-            Marker::Triangle,
-            peer_points(&t, "Embree", "render s"),
-        ),
-    ]
-    .into_iter()
-    .filter(|s| !s.points.is_empty())
-    .collect();
-    let labels = Labels {
-        caption: "Render time against triangle count (1920x1080, 3 lights; docs/benchmarks.md)",
-        x: "triangles, log scale",
-        y: "seconds, log scale",
-    };
-    figure(path, &labels, &series, true, true, None)
+    use Column::{Bench, Peer};
+    // A table, one series a line.
+    #[rustfmt::skip]
+    let lines = [
+        ("lumen render (lumen-bench)", 0, Marker::Disc, Bench("render s")),
+        ("lumen load + build + render + write", 0, Marker::Ring, Bench("total s")),
+        ("lumen render (peers' block)", 4, Marker::Square, Peer("lumen", "render s")),
+        ("POV-Ray render", 1, Marker::Disc, Peer("POV-Ray", "render s")),
+        ("POV-Ray whole process", 1, Marker::Ring, Peer("POV-Ray", "whole process s")),
+        ("Embree trace only (no shading)", 2, Marker::Triangle, Peer("Embree", "render s")),
+    ];
+    let caption = "Render time against triangle count (1920x1080, 3 lights; docs/benchmarks.md)";
+    against_triangles(markdown, path, &lines, caption, "seconds, log scale")
 }
 
 /// Peak memory against triangle count (log-log) from `docs/benchmarks.md`: lumen-bench's
 /// children, the peers' `lumen render` and POV-Ray processes, and Embree's BVH (its process is
 /// not measured, only what its BVH adds).
 pub fn peak_memory(markdown: &str, path: &Path) -> Result<(), String> {
-    let t = tables(markdown);
-    let series: Vec<Series> = [
-        line(
-            "lumen (lumen-bench child)",
-            0,
-            Marker::Disc,
-            bench_points(&t, "peak MB"),
-        ),
-        line(
-            "lumen render process (peers' block)",
-            4,
-            Marker::Square,
-            peer_points(&t, "lumen", "peak RSS MB"),
-        ),
-        line(
-            "POV-Ray process",
-            1,
-            Marker::Disc,
-            peer_points(&t, "POV-Ray", "peak RSS MB"),
-        ),
-        line(
-            "Embree: its BVH only",
-            2,
-            Marker::Triangle,
-            peer_points(&t, "Embree", "peak RSS MB"),
-        ),
-    ]
-    .into_iter()
-    .filter(|s| !s.points.is_empty())
-    .collect();
-    let labels = Labels {
-        caption: "Peak memory against triangle count (docs/benchmarks.md)",
-        x: "triangles, log scale",
-        y: "MB (peak resident set), log scale",
-    };
-    figure(path, &labels, &series, true, true, None)
+    use Column::{Bench, Peer};
+    // A table, one series a line.
+    #[rustfmt::skip]
+    let lines = [
+        ("lumen (lumen-bench child)", 0, Marker::Disc, Bench("peak MB")),
+        ("lumen render process (peers' block)", 4, Marker::Square, Peer("lumen", "peak RSS MB")),
+        ("POV-Ray process", 1, Marker::Disc, Peer("POV-Ray", "peak RSS MB")),
+        ("Embree: its BVH only", 2, Marker::Triangle, Peer("Embree", "peak RSS MB")),
+    ];
+    let caption = "Peak memory against triangle count (docs/benchmarks.md)";
+    let y = "MB (peak resident set), log scale";
+    against_triangles(markdown, path, &lines, caption, y)
 }
 
 /// The least-squares line `y = a + b x` through the points: (a, b).
