@@ -20,7 +20,6 @@ from __future__ import annotations
 import json
 import numbers
 import os
-import weakref
 from collections.abc import Iterator, Mapping, Sequence
 from typing import TYPE_CHECKING, Any, Optional, Tuple, Union
 
@@ -329,7 +328,7 @@ class Scene:
     BVH. Jupyter shows a scene as its image (``_repr_png_``).
     """
 
-    __slots__ = ("_native", "_inspectors", "__weakref__")
+    __slots__ = ("_native", "__weakref__")
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         raise TypeError("make a Scene with lumen_rt.load(path) or Scene.from_dict(d)")
@@ -338,16 +337,24 @@ class Scene:
     def _wrap(cls, native: Any) -> "Scene":
         scene = object.__new__(cls)
         scene._native = native
-        # The open inspectors (their renders run on the native scene's worker, which every
-        # call of the native scene holds off for its length, so none waits for a render).
-        scene._inspectors = weakref.WeakSet()
         return scene
 
-    def _watch(self, inspector: Any) -> None:
-        self._inspectors.add(inspector)
+    @property
+    def _inspectors(self) -> list:
+        """The inspectors of this scene that are alive and not closed, found among the objects
+        the collector tracks (nothing records them: the scene needs no list of its inspectors,
+        whose renders run on the native scene's worker; the leak tests ask)."""
+        import gc
 
-    def _unwatch(self, inspector: Any) -> None:
-        self._inspectors.discard(inspector)
+        from .inspector import Inspector
+
+        return [
+            o
+            for o in gc.get_objects()
+            if isinstance(o, Inspector)
+            and getattr(o, "_scene", None) is self
+            and not getattr(o, "_closed", True)
+        ]
 
     def inspect(self, *, view: str = "image", layer: str = "beauty") -> "Inspector":
         """``lumen serve``'s debugger on this scene as a notebook widget: ``Inspector(self,

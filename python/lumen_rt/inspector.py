@@ -81,7 +81,6 @@ class Inspector(anywidget.AnyWidget):
         self._requests: collections.deque = collections.deque()
         self._working = False
         self._closed = False
-        scene._watch(self)
         self._feed = scene._native.subscribe()
         self.on_msg(self._on_msg)
         self._thread = threading.Thread(target=self._work, name="lumen-inspector", daemon=True)
@@ -153,7 +152,6 @@ class Inspector(anywidget.AnyWidget):
         if thread is not None and thread is not threading.current_thread():
             thread.join(timeout=5)
         self._feed.close()
-        self._scene._unwatch(self)
         self._image = None
         self._aovs = {}
         # ipywidgets closes a widget, not the Layout widget it made for it, which would stay
