@@ -22,11 +22,11 @@ pub use rng::SplitMix;
 
 /// The repository root (the folder of the workspace's `Cargo.toml`), without `..` in it.
 pub fn root() -> PathBuf {
-    // This crate is `crates/testkit/base`.
+    // This crate is `crates/testkit-base`.
     let here = Path::new(env!("CARGO_MANIFEST_DIR"));
     here.ancestors()
-        .nth(3)
-        .expect("crates/testkit/base")
+        .nth(2)
+        .expect("crates/testkit-base")
         .to_path_buf()
 }
 
