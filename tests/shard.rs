@@ -54,6 +54,14 @@ fn exr_bits(path: &Path) -> (u32, u32, Vec<u32>) {
     (img.width(), img.height(), bits)
 }
 
+/// Renders `scene` whole (no shard) at 30x20, the size the merge tests split, into `dir/name`.
+fn whole(dir: &Path, scene: &Path, name: &str) -> PathBuf {
+    let path = dir.join(name);
+    let size = ["--quiet", "--width", "30", "--height", "20"];
+    ok(&render_cli(scene, &path, &size));
+    path
+}
+
 /// Renders the `n` shards of `scene` with `extra` options into `dir`; returns their paths.
 fn shards(dir: &Path, scene: &Path, n: u32, extra: &[&str]) -> Vec<PathBuf> {
     (0..n)
@@ -233,12 +241,7 @@ fn merge_refuses_missing_duplicate_and_foreign_parts() {
     );
     let four = other("four", &showcase, 4, &size);
     let wide = other("wide", &showcase, 3, &["--width", "31", "--height", "20"]);
-    let plain = d.join("plain.exr");
-    ok(&render_cli(
-        &showcase,
-        &plain,
-        &["--quiet", "--width", "30", "--height", "20"],
-    ));
+    let plain = whole(d, &showcase, "plain.exr");
     let out = d.join("merged.png");
     let p = |v: &PathBuf| v.display().to_string();
     let cases: Vec<(Vec<PathBuf>, Vec<String>)> = vec![
@@ -364,12 +367,7 @@ fn skip_existing_keeps_valid_parts_and_renders_the_rest() {
             "--skip-existing",
         ],
     ));
-    let single = d.join("single.png");
-    ok(&render_cli(
-        &showcase,
-        &single,
-        &["--quiet", "--width", "30", "--height", "20"],
-    ));
+    let single = whole(d, &showcase, "single.png");
     let merged = d.join("merged.png");
     ok(&merge(&merged, &parts));
     assert!(std::fs::read(&merged).unwrap() == std::fs::read(&single).unwrap());
