@@ -249,41 +249,23 @@ impl<const O: usize> ChildTest for OctantRay<O> {
 /// is zero, else the generic one (a macro rather than a closure, so that the walk is inlined
 /// into each arm, and into `crate::wide`'s AVX2 build).
 macro_rules! by_octant {
-    ($br:expr, $t:ident => $body:expr) => {{
+    ($br:expr, $t:ident => $body:expr) => {
+        by_octant!($br, $t => $body; 0 1 2 3 4 5 6)
+    };
+    // One arm per octant but the last, which `_` takes.
+    ($br:expr, $t:ident => $body:expr; $($octant:literal)*) => {{
         let br: &BoxRay = $br;
         if br.any_zero {
             let $t = br;
             $body
         } else {
             match br.octant() {
-                0 => {
-                    let $t = &OctantRay::<0>::new(br);
-                    $body
-                }
-                1 => {
-                    let $t = &OctantRay::<1>::new(br);
-                    $body
-                }
-                2 => {
-                    let $t = &OctantRay::<2>::new(br);
-                    $body
-                }
-                3 => {
-                    let $t = &OctantRay::<3>::new(br);
-                    $body
-                }
-                4 => {
-                    let $t = &OctantRay::<4>::new(br);
-                    $body
-                }
-                5 => {
-                    let $t = &OctantRay::<5>::new(br);
-                    $body
-                }
-                6 => {
-                    let $t = &OctantRay::<6>::new(br);
-                    $body
-                }
+                $(
+                    $octant => {
+                        let $t = &OctantRay::<$octant>::new(br);
+                        $body
+                    }
+                )*
                 _ => {
                     let $t = &OctantRay::<7>::new(br);
                     $body
