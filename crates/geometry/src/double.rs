@@ -117,37 +117,4 @@ pub fn affine(a: glam::Affine3A) -> Affine {
     )
 }
 
-#[path = "kernel/build.rs"]
-mod build;
-#[path = "kernel/bvh.rs"]
-mod bvh;
-#[path = "kernel/camera.rs"]
-mod camera;
-#[path = "kernel/collapse.rs"]
-mod collapse;
-#[path = "kernel/ellipsoid.rs"]
-mod ellipsoid;
-#[path = "kernel/float.rs"]
-pub(crate) mod float;
-#[path = "kernel/geometry.rs"]
-mod geometry;
-#[path = "kernel/packet.rs"]
-mod packet;
-#[path = "kernel/ray.rs"]
-mod ray;
-#[path = "kernel/screen.rs"]
-mod screen;
-#[path = "kernel/shapes.rs"]
-mod shapes;
-#[path = "kernel/walk.rs"]
-mod walk;
-
-pub use camera::{CameraError, PinholeCamera};
-pub use ellipsoid::Ellipsoid;
-pub use geometry::{BuildTimes, Geometry, GeometryBuilder, OccluderHint};
-pub use packet::{ShadowOrigins, ShadowPacket, ShadowTarget, LANES};
-pub use ray::{Hit, Ray};
-pub use screen::{BinCounts, ScreenBins};
-#[cfg(test)]
-pub(crate) use shapes::lanes_against_scalar;
-pub use shapes::{Plane, Sphere, Triangle};
+crate::kernel!();

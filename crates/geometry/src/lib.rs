@@ -73,6 +73,48 @@
 // `!(x > 0.0)` is deliberate throughout: it also rejects NaN, which `x <= 0.0` would let through.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+/// The kernel's modules and what they export, declared in `single` and again in `double`: the
+/// same files compiled once per precision, with the `Real` and vector types each module sets.
+macro_rules! kernel {
+    () => {
+        #[path = "kernel/build.rs"]
+        mod build;
+        #[path = "kernel/bvh.rs"]
+        mod bvh;
+        #[path = "kernel/camera.rs"]
+        mod camera;
+        #[path = "kernel/collapse.rs"]
+        mod collapse;
+        #[path = "kernel/ellipsoid.rs"]
+        mod ellipsoid;
+        #[path = "kernel/float.rs"]
+        pub(crate) mod float;
+        #[path = "kernel/geometry.rs"]
+        mod geometry;
+        #[path = "kernel/packet.rs"]
+        mod packet;
+        #[path = "kernel/ray.rs"]
+        mod ray;
+        #[path = "kernel/screen.rs"]
+        mod screen;
+        #[path = "kernel/shapes.rs"]
+        mod shapes;
+        #[path = "kernel/walk.rs"]
+        mod walk;
+
+        pub use camera::{CameraError, PinholeCamera};
+        pub use ellipsoid::Ellipsoid;
+        pub use geometry::{BuildTimes, Geometry, GeometryBuilder, OccluderHint};
+        pub use packet::{ShadowOrigins, ShadowPacket, ShadowTarget, LANES};
+        pub use ray::{Hit, Ray};
+        pub use screen::{BinCounts, ScreenBins};
+        #[cfg(test)]
+        pub(crate) use shapes::lanes_against_scalar;
+        pub use shapes::{Plane, Sphere, Triangle};
+    };
+}
+pub(crate) use kernel;
+
 mod binned;
 pub mod double;
 mod mesh;
