@@ -340,33 +340,13 @@ fn skip_existing_keeps_valid_parts_and_renders_the_rest() {
         stderr[2]
     );
     assert_eq!(mtime(&parts[0]), before[0]);
-    // A shard of other options at the path is not kept either.
-    let spp = [
-        "--shard",
-        "0/3",
-        "--width",
-        "30",
-        "--height",
-        "20",
-        "--spp",
-        "4",
-        "--skip-existing",
-    ];
+    // A shard of other options at the path is not kept either; part 0 again as it was.
+    let first = ["--shard", "0/3"].into_iter().chain(size);
+    let spp: Vec<&str> = first.clone().chain(["--spp", "4"]).collect();
     let e = ok(&render_cli(&showcase, &parts[0], &spp));
     assert!(e.contains("another render") && e.contains("wrote"), "{e}");
-    ok(&render_cli(
-        &showcase,
-        &parts[0],
-        &[
-            "--shard",
-            "0/3",
-            "--width",
-            "30",
-            "--height",
-            "20",
-            "--skip-existing",
-        ],
-    ));
+    let again: Vec<&str> = first.collect();
+    ok(&render_cli(&showcase, &parts[0], &again));
     let single = whole(d, &showcase, "single.png");
     let merged = d.join("merged.png");
     ok(&merge(&merged, &parts));
