@@ -66,13 +66,54 @@
 //!     .expect("hit the quad");
 //! assert!(geometry.occluded(&shaded, Vec3::Z, f32::INFINITY));
 //! ```
-// One `unsafe` call, in `wide`: the AVX2 build of the traversal, behind a run-time check.
-#![deny(unsafe_code)]
+#![forbid(unsafe_code)]
 // `single` and `double` compile the same kernel files, once per precision: that is the point.
 #![allow(clippy::duplicate_mod)]
 #![warn(missing_docs)]
 // `!(x > 0.0)` is deliberate throughout: it also rejects NaN, which `x <= 0.0` would let through.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+/// The kernel's modules and what they export, declared in `single` and again in `double`: the
+/// same files compiled once per precision, with the `Real` and vector types each module sets.
+macro_rules! kernel {
+    () => {
+        #[path = "kernel/build.rs"]
+        mod build;
+        #[path = "kernel/bvh.rs"]
+        mod bvh;
+        #[path = "kernel/camera.rs"]
+        mod camera;
+        #[path = "kernel/collapse.rs"]
+        mod collapse;
+        #[path = "kernel/ellipsoid.rs"]
+        mod ellipsoid;
+        #[path = "kernel/float.rs"]
+        pub(crate) mod float;
+        #[path = "kernel/geometry.rs"]
+        mod geometry;
+        #[path = "kernel/packet.rs"]
+        mod packet;
+        #[path = "kernel/ray.rs"]
+        mod ray;
+        #[path = "kernel/screen.rs"]
+        mod screen;
+        #[path = "kernel/shapes.rs"]
+        mod shapes;
+        #[path = "kernel/walk.rs"]
+        mod walk;
+
+        pub use camera::{CameraError, PinholeCamera};
+        pub use ellipsoid::Ellipsoid;
+        pub use geometry::{BuildTimes, Geometry, GeometryBuilder, OccluderHint};
+        pub use packet::{ShadowOrigins, ShadowPacket, ShadowTarget, LANES};
+        pub use ray::{Hit, Ray};
+        pub use screen::{BinCounts, ScreenBins};
+        #[cfg(test)]
+        pub(crate) use shapes::lanes_against_scalar;
+        pub use shapes::{Plane, Sphere, Triangle};
+    };
+}
+pub(crate) use kernel;
 
 mod binned;
 pub mod double;
@@ -96,36 +137,10 @@ pub use single::{
 /// Index of a primitive in a [`Geometry`], in the order the primitives were added.
 pub type PrimId = u32;
 
-/// Calls `f` compiled with AVX2 enabled when the CPU has it (a node's eight child boxes in one
-/// 256-bit test per plane instead of two 128-bit ones), else as it is. The answers are the
-/// same: the tests' operations are exact IEEE operations in any register width, and Rust never
-/// fuses a multiply and an add.
+/// [`lumen_wide::wide`]: the traversal in its AVX2 build where the CPU has it (a node's eight
+/// child boxes in one 256-bit test per plane instead of two 128-bit ones); a test can ask for
+/// the baseline build on its thread.
 #[inline(always)]
-#[allow(unsafe_code)]
 pub(crate) fn wide<R>(f: impl FnOnce() -> R) -> R {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && !narrow() {
-        #[target_feature(enable = "avx2")]
-        unsafe fn avx2<R>(f: impl FnOnce() -> R) -> R {
-            f()
-        }
-        // SAFETY: the CPU has AVX2, checked just above; nothing else is required of the caller.
-        return unsafe { avx2(f) };
-    }
-    f()
-}
-
-#[cfg(test)]
-thread_local! {
-    /// Set by a test to run the traversal in the baseline build on this thread.
-    pub(crate) static NARROW: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-/// Whether this thread's traversal is to run in the baseline build (tests only).
-#[inline(always)]
-fn narrow() -> bool {
-    #[cfg(test)]
-    return NARROW.get();
-    #[cfg(not(test))]
-    false
+    lumen_wide::wide(cfg!(test) && lumen_wide::baseline(), f)
 }
