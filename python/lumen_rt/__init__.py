@@ -339,23 +339,6 @@ class Scene:
         scene._native = native
         return scene
 
-    @property
-    def _inspectors(self) -> list:
-        """The inspectors of this scene that are alive and not closed, found among the objects
-        the collector tracks (nothing records them: the scene needs no list of its inspectors,
-        whose renders run on the native scene's worker; the leak tests ask)."""
-        import gc
-
-        from .inspector import Inspector
-
-        return [
-            o
-            for o in gc.get_objects()
-            if isinstance(o, Inspector)
-            and getattr(o, "_scene", None) is self
-            and not getattr(o, "_closed", True)
-        ]
-
     def inspect(self, *, view: str = "image", layer: str = "beauty") -> "Inspector":
         """``lumen serve``'s debugger on this scene as a notebook widget: ``Inspector(self,
         view=view, layer=layer)``."""

@@ -279,6 +279,16 @@ def rss_mib() -> float:
         return int(f.read().split()[1]) * resource.getpagesize() / 2**20
 
 
+def open_inspectors(scene) -> list:
+    """The inspectors of `scene` still alive and not closed, among the objects the collector
+    tracks (the scene keeps no list of them: their renders run on its native worker)."""
+    return [
+        o
+        for o in gc.get_objects()
+        if isinstance(o, lumen.Inspector) and o.scene is scene and not o._closed
+    ]
+
+
 def test_creating_and_closing_inspectors_does_not_leak(scene):
     def cycle():
         ins = Recording(scene)
@@ -318,4 +328,4 @@ def test_five_inspectors_of_one_scene_at_once_render_alike_and_leak_nothing(scen
     gc.collect()
     assert len(gc.get_objects()) - objects < 200
     assert threading.active_count() <= threads
-    assert not scene._inspectors
+    assert not open_inspectors(scene)
