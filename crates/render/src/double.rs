@@ -42,20 +42,12 @@ fn affine(m: glam::DAffine3) -> geometry::Affine {
     m
 }
 
-#[path = "kernel/data.rs"]
-mod data;
-#[path = "kernel/tile.rs"]
-mod tile;
-#[path = "kernel/trace.rs"]
-mod trace;
+#[path = "kernel/mod.rs"]
+mod kernel;
 
-pub use data::{RenderCamera, RenderGeometry, SceneView};
-pub use trace::{
-    render_frame, render_pass, render_rows, shade_pixel, trace, trace_observed, LightEval,
-    PixelTrace,
-};
+pub use kernel::*;
 
-use crate::RenderError;
+use crate::error::RenderError;
 
 /// The f64 tables, camera and colours of a world: everything of a [`SceneView`] but the
 /// geometry, all relative to the anchor as the f32 data are.
@@ -155,7 +147,7 @@ impl RenderCamera {
         ambient: Vec3,
         background: Vec3,
     ) -> Result<Self, RenderError> {
-        let at = crate::systems::anchor(c);
+        let at = crate::anchor::anchor(c);
         let (eye, target) = (c.eye - at, c.look_at - at);
         let camera = geometry::PinholeCamera::new(eye, target, c.up, c.fov_y, c.width, c.height)
             .map_err(RenderError::CameraF64)?;

@@ -13,8 +13,10 @@
 // `single` and `double` compile the same kernel files, once per precision: that is the point.
 #![allow(clippy::duplicate_mod)]
 
+mod anchor;
 pub mod aov;
 pub mod double;
+mod error;
 mod frame;
 pub mod layer;
 mod materials;
@@ -32,6 +34,7 @@ pub mod shard;
 pub mod single;
 pub mod systems;
 
+pub use error::RenderError;
 pub use frame::{Frame, RowFrame};
 pub use layer::{LayerName, UnknownLayer};
 pub use materials::{RenderLights, RenderMaterials};
@@ -46,6 +49,6 @@ pub use single::{
     PixelTrace, RenderCamera, RenderGeometry, SceneView,
 };
 pub use systems::{
-    run, schedule, view, Progress, RebuildCounts, RenderError, RenderRows, RenderSchedule,
-    RenderSettings, StepTimes,
+    run, schedule, view, Progress, RebuildCounts, RenderRows, RenderSchedule, RenderSettings,
+    StepTimes,
 };

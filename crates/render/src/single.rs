@@ -39,15 +39,7 @@ fn affine(m: glam::DAffine3) -> geometry::Affine {
     glam::Affine3A::from_mat3_translation(m.matrix3.as_mat3(), m.translation.as_vec3())
 }
 
-#[path = "kernel/data.rs"]
-mod data;
-#[path = "kernel/tile.rs"]
-mod tile;
-#[path = "kernel/trace.rs"]
-mod trace;
+#[path = "kernel/mod.rs"]
+mod kernel;
 
-pub use data::{RenderCamera, RenderGeometry, SceneView};
-pub use trace::{
-    render_frame, render_pass, render_rows, shade_pixel, trace, trace_observed, LightEval,
-    PixelTrace,
-};
+pub use kernel::*;

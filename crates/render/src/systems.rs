@@ -7,14 +7,16 @@
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
 use glam::DVec3;
-use lumen_geometry::{CameraError, PinholeCamera};
+use lumen_geometry::PinholeCamera;
 use lumen_scene::{
     Affine, Ambient, Background, Camera, DirectionalLight, Placement, PointLight, Shape, SpotLight,
     SurfaceMaterial,
 };
 use lumen_shading::double::Light;
 
+pub use crate::anchor::anchor;
 use crate::double;
+pub use crate::error::RenderError;
 use crate::frame::{Frame, RowFrame};
 pub use crate::pass::Progress;
 use crate::pass::{Precision, RenderOptions, RenderStats};
@@ -65,20 +67,6 @@ pub struct RenderSettings {
 /// those rows as the whole frame has.
 #[derive(Resource, Clone, Debug, Default, PartialEq, Eq)]
 pub struct RenderRows(pub Vec<u32>);
-
-/// Why the world could not be rendered.
-#[derive(Resource, Clone, Debug, PartialEq, thiserror::Error)]
-pub enum RenderError {
-    /// The world has no `Camera` resource.
-    #[error("the scene has no camera")]
-    NoCamera,
-    /// The camera is unusable.
-    #[error("camera: {0}")]
-    Camera(#[from] CameraError),
-    /// The camera is unusable in double precision.
-    #[error("camera: {0}")]
-    CameraF64(#[from] lumen_geometry::double::CameraError),
-}
 
 /// The last render's ray counts.
 #[derive(Resource, Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -483,22 +471,6 @@ pub fn render(
 /// The world point render data are relative to (the origin without a camera); see [`anchor`].
 fn anchor_of(camera: Option<&Camera>) -> DVec3 {
     camera.map_or(DVec3::ZERO, anchor)
-}
-
-/// The world point the render data of a scene seen by `camera` are relative to: the camera's
-/// eye rounded to a grid whose spacing is the power of two at or above four times the distance
-/// from the eye to `look_at`. Every position is then at most a few view distances from it, so
-/// f32 holds the visible scene as finely wherever it sits, and a scene near the origin keeps
-/// the origin (its f32 values are then the file's own).
-pub fn anchor(camera: &Camera) -> DVec3 {
-    let view = (camera.look_at - camera.eye).length();
-    let grid = (4.0 * view).log2().ceil().exp2();
-    let anchor = (camera.eye / grid).round() * grid;
-    if anchor.is_finite() {
-        anchor
-    } else {
-        camera.eye
-    }
 }
 
 /// What the render system made: the whole frame, or the rows of [`RenderRows`].

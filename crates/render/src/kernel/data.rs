@@ -5,9 +5,9 @@ use glam::{DAffine3, DVec3};
 use lumen_geometry::PrimId;
 use lumen_scene::{Affine, Placement, Shape};
 
-use super::geometry::{self, Geometry, GeometryBuilder, PinholeCamera};
+use super::geometry::{self, Geometry, GeometryBuilder, Hit, PinholeCamera, Ray, ScreenBins};
 use super::shading::{Light, Material};
-use super::{affine, real, real3, Vec3};
+use super::{affine, real, real3, Real, Vec3};
 
 /// The intersection data: every primitive of every object, and which object each belongs to.
 #[derive(Resource)]
@@ -132,6 +132,28 @@ pub struct SceneView<'a> {
     pub lights: &'a [Light],
     /// Camera, ambient and background.
     pub camera: &'a RenderCamera,
+}
+
+impl SceneView<'_> {
+    /// The camera ray through image position `(x, y)` (as `ray_at` makes it) and its nearest
+    /// hit, from the screen bins when there are some: the tree's hit, bit for bit, either way.
+    #[inline]
+    pub(super) fn camera_hit(
+        &self,
+        bins: Option<&ScreenBins>,
+        x: Real,
+        y: Real,
+    ) -> (Ray, Option<Hit>) {
+        let geometry = &self.geometry.geometry;
+        match bins {
+            Some(bins) => bins.cast(geometry, x, y),
+            None => {
+                let ray = self.camera.camera.ray_at(x, y);
+                let hit = geometry.intersect(&ray);
+                (ray, hit)
+            }
+        }
+    }
 }
 
 /// Adds one object's primitives, relative to `anchor`; returns how many.

@@ -13,7 +13,6 @@ use super::geometry::{
     Hit, OccluderHint, Ray, ScreenBins, ShadowOrigins, ShadowPacket, ShadowTarget,
 };
 use super::shading::{face_forward, Light, LightLanes, Surfaces, TermSums, LANES};
-use super::trace::camera_hit;
 use super::{to_f32, Real, Vec3};
 use crate::pass::{RenderStats, Tile, TILE_PIXELS};
 
@@ -68,7 +67,7 @@ pub(super) fn centre_tile(
     let mut origins = ShadowOrigins::default();
     for (k, (ray, hit)) in rays[..n].iter_mut().zip(&mut hits[..n]).enumerate() {
         let (i, j) = (tile.x0 + (k % tw) as u32, tile.rows[k / tw]);
-        (*ray, *hit) = camera_hit(view, bins, i as Real + 0.5, j as Real + 0.5);
+        (*ray, *hit) = view.camera_hit(bins, i as Real + 0.5, j as Real + 0.5);
         if let Some(h) = hit {
             origins.add(h);
         }

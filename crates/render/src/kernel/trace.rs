@@ -180,29 +180,9 @@ fn centre_rows(
     } else {
         run_pass_rows(cam.width(), rows, options, progress, |i, j, stats| {
             let (x, y) = (i as Real + 0.5, j as Real + 0.5);
-            let (ray, hit) = camera_hit(view, bins, x, y);
+            let (ray, hit) = view.camera_hit(bins, x, y);
             to_f32(trace_hit(view, &ray, hit, stats, |_| {}).value)
         })
-    }
-}
-
-/// The camera ray through image position `(x, y)` (as `ray_at` makes it) and its nearest
-/// hit, from the screen bins when there are some: the tree's hit, bit for bit, either way.
-#[inline]
-pub(super) fn camera_hit(
-    view: &SceneView<'_>,
-    bins: Option<&ScreenBins>,
-    x: Real,
-    y: Real,
-) -> (Ray, Option<Hit>) {
-    let geometry = &view.geometry.geometry;
-    match bins {
-        Some(bins) => bins.cast(geometry, x, y),
-        None => {
-            let ray = view.camera.camera.ray_at(x, y);
-            let hit = geometry.intersect(&ray);
-            (ray, hit)
-        }
     }
 }
 
@@ -300,7 +280,7 @@ fn stratified<'a>(
         let mut sum = Vec3::ZERO;
         for &(dx, dy) in &cells {
             let (x, y) = (i as Real + dx as Real, j as Real + dy as Real);
-            let (ray, hit) = camera_hit(view, bins, x, y);
+            let (ray, hit) = view.camera_hit(bins, x, y);
             sum += trace_hit(view, &ray, hit, stats, |_| {}).value;
         }
         to_f32(sum * scale)
