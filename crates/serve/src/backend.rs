@@ -5,6 +5,7 @@ use std::sync::Arc;
 
 use serde_json::Value;
 
+use crate::query::query_value;
 use crate::sse::Hub;
 
 /// A request the backend refuses: the HTTP status and the plain-text message.
@@ -62,7 +63,22 @@ impl<'q> Pixel<'q> {
 
     /// The pixel's `x`, `y`, inside a `width` x `height` image.
     pub fn within(&self, width: u32, height: u32) -> Result<(u32, u32), Refusal> {
-        crate::http::pixel(self.query, width, height)
+        let query = self.query;
+        let coord = |name: &str, limit: u32| -> Result<u32, Refusal> {
+            let v = query_value(query, name)
+                .ok_or_else(|| Refusal::new(400, format!("the query needs {name}=N")))?;
+            let n: u32 = v
+                .parse()
+                .map_err(|_| Refusal::new(400, format!("{name}={v:?} is not a pixel index")))?;
+            if n >= limit {
+                return Err(Refusal::new(
+                    400,
+                    format!("{name}={n} is outside the {width}x{height} image"),
+                ));
+            }
+            Ok(n)
+        };
+        Ok((coord("x", width)?, coord("y", height)?))
     }
 }
 

@@ -1,6 +1,7 @@
 //! The HTTP API: request checks (Host, Origin, sizes, queries) and the routes.
 
 use crate::backend::{ImageFormat, Layer, Pixel, Refusal, Shared};
+pub use crate::query::query_value;
 use crate::wire::Request;
 
 /// Largest request body accepted (an edit is a few dozen bytes).
@@ -191,32 +192,9 @@ impl From<Refusal> for Answer {
     }
 }
 
-/// The value of `name` in a query string (`a=1&b=2`); no endpoint needs escapes.
-pub fn query_value<'q>(query: &'q str, name: &str) -> Option<&'q str> {
-    query
-        .split('&')
-        .filter_map(|kv| kv.split_once('='))
-        .find(|(k, _)| *k == name)
-        .map(|(_, v)| v)
-}
-
 /// The pixel `x`, `y` of the query, inside a `width` x `height` image.
 pub fn pixel(query: &str, width: u32, height: u32) -> Result<(u32, u32), Refusal> {
-    let coord = |name: &str, limit: u32| -> Result<u32, Refusal> {
-        let v = query_value(query, name)
-            .ok_or_else(|| Refusal::new(400, format!("the query needs {name}=N")))?;
-        let n: u32 = v
-            .parse()
-            .map_err(|_| Refusal::new(400, format!("{name}={v:?} is not a pixel index")))?;
-        if n >= limit {
-            return Err(Refusal::new(
-                400,
-                format!("{name}={n} is outside the {width}x{height} image"),
-            ));
-        }
-        Ok(n)
-    };
-    Ok((coord("x", width)?, coord("y", height)?))
+    Pixel::new(query).within(width, height)
 }
 
 fn arrows(shared: &Shared, query: &str) -> Result<Answer, Answer> {

@@ -18,6 +18,7 @@ mod assets;
 pub mod backend;
 pub mod conn;
 pub mod http;
+mod query;
 pub mod sse;
 pub mod wire;
 
