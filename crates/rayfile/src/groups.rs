@@ -6,8 +6,8 @@ use std::path::Path;
 use glam::{DAffine3, DVec3};
 
 use super::directive::Directive;
-use super::objects::{v3, vec};
 use super::reader::{Reader, Version};
+use super::vectors::{v3, vec};
 use super::{error, identity_of, read, RayError, MAX_GROUP_DEPTH, MAX_INCLUDE_DEPTH};
 
 pub(super) fn check_invertible(file: &Path, d: &Directive, m: DAffine3) -> Result<(), RayError> {

@@ -49,6 +49,7 @@ mod groups;
 mod lex;
 mod objects;
 mod reader;
+mod vectors;
 
 use lex::Token;
 use reader::Reader;

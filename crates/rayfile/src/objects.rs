@@ -3,24 +3,13 @@
 
 use std::path::Path;
 
-use glam::{DAffine3, DMat3, DVec3};
+use glam::{DAffine3, DMat3};
 use lumen_scene::format::{Camera, Light, Material, Matrix, Object, Triple};
 
 use super::directive::Directive;
 use super::reader::{Reader, Reference};
+use super::vectors::{triple, v3, vec};
 use super::{error, RayError, DEFAULT_SIZE};
-
-pub(super) fn v3(n: &[f64]) -> Triple {
-    (n[0], n[1], n[2])
-}
-
-pub(super) fn vec(t: Triple) -> DVec3 {
-    DVec3::new(t.0, t.1, t.2)
-}
-
-pub(super) fn triple(v: DVec3) -> Triple {
-    (v.x, v.y, v.z)
-}
 
 /// `Some(s)` if `m` is a rotation times the uniform scale `s > 0`.
 pub(super) fn similarity_scale(m: DMat3) -> Option<f64> {

@@ -8,7 +8,7 @@ use lumen_scene::format::{Camera, Light, Material, Materials, Object, Scene, Tri
 
 use super::directive::{directives, Directive};
 use super::lex::{self, Token};
-use super::objects::v3;
+use super::vectors::v3;
 use super::{error, Options, RayError, RayScene, Unsupported};
 
 /// A material reference to check once every material is known.
