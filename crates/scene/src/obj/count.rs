@@ -2,7 +2,7 @@
 //! how many `v`, `vn`, `vt` and `f` lines each chunk has (what a chunk's parse needs to know
 //! of the chunks before it).
 
-use super::plain::plain_keyword;
+use super::lines::{plain_keyword, split_lines, words};
 
 /// Splits the text at the first `\n` at or after every `chunk_bytes` bytes, dropping
 /// those `\n`s: the lines of the chunks are the lines of the text.
@@ -49,28 +49,6 @@ pub(super) fn count_lines(chunk: &[u8]) -> (usize, Counts, usize) {
         }
     }
     (lines, counts, faces)
-}
-
-/// The lines of `text` (split at every `\n`, as `text.split(|&b| b == b'\n')` does: a final
-/// `\n` ends with an empty line), found with memchr.
-pub(super) fn split_lines(text: &[u8]) -> impl Iterator<Item = &[u8]> {
-    let mut rest = Some(text);
-    std::iter::from_fn(move || {
-        let text = rest?;
-        match memchr::memchr(b'\n', text) {
-            Some(end) => {
-                rest = text.get(end + 1..);
-                text.get(..end)
-            }
-            None => rest.take(),
-        }
-    })
-}
-
-/// The words of a line.
-pub(super) fn words(line: &[u8]) -> impl Iterator<Item = &[u8]> {
-    line.split(|b| b.is_ascii_whitespace())
-        .filter(|w| !w.is_empty())
 }
 
 /// How many of each thing the lines before a part of the file define.

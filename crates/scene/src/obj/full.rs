@@ -3,7 +3,7 @@
 
 use lumen_geometry::Vec3;
 
-use super::count::words;
+use super::lines::words;
 use super::parser::{push_limited, Parser};
 use super::plain::short_decimal;
 use super::NONE;

@@ -20,6 +20,7 @@
 
 mod count;
 mod full;
+mod lines;
 mod merge;
 mod parser;
 mod plain;

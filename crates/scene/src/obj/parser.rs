@@ -3,7 +3,8 @@
 
 use lumen_geometry::Vec3;
 
-use super::count::{split_lines, Counts};
+use super::count::Counts;
+use super::lines::split_lines;
 use super::{LineError, NONE};
 
 /// The state of a parse: what has been defined so far (in this part of the file, after

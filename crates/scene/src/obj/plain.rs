@@ -4,6 +4,7 @@
 
 use lumen_geometry::Vec3;
 
+use super::lines::plain_keyword;
 use super::parser::{is_full, Parser};
 use super::NONE;
 
@@ -81,18 +82,6 @@ pub(super) fn is_separator(b: &u8) -> bool {
 #[inline(always)]
 pub(super) fn ends_word(line: &[u8], end: usize) -> bool {
     line.get(end).is_none_or(is_separator)
-}
-
-/// The keyword of a line that starts with `v`, `vn` or `f` and a space, and where its words
-/// start; None for any other line (whose first word [`words`] finds).
-#[inline(always)]
-pub(super) fn plain_keyword(line: &[u8]) -> Option<(&'static [u8], usize)> {
-    match line {
-        [b'v', b' ', ..] => Some((b"v", 1)),
-        [b'v', b'n', b' ', ..] => Some((b"vn", 2)),
-        [b'f', b' ', ..] => Some((b"f", 1)),
-        _ => None,
-    }
 }
 
 impl Parser {
