@@ -1,9 +1,7 @@
-//! The pass over one float type: compiled once by [`crate::single`] and once by
-//! [`crate::double`], each of which gives it `Real`, `Vec3`, the conversions and the matching
-//! instantiations of `lumen-geometry` and `lumen-shading`.
-
-// The kernel files name these as `super::…`: the instantiation's types and conversions.
-use super::{affine, geometry, real, real3, shading, to_f32, Real, Vec3};
+//! The pass over one float type: compiled once by `single.rs` and once by
+//! `double.rs`, each of which gives it `Real`, `Vec3`, the conversions and the matching
+//! instantiations of `lumen-geometry` and `lumen-shading` (the kernel files take them from
+//! `super::super`).
 
 mod data;
 mod tile;

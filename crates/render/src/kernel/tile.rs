@@ -2,18 +2,18 @@
 //! rays first, then per light one shadow packet for the tile's hits and the light evaluated at
 //! all of them at once (structure of arrays), then the shadow rays lane by lane.
 //!
-//! Each pixel gets the value [`super::trace::trace_observed`] gives it, bit for bit: the lanes
+//! Each pixel gets the value `trace_observed` (in `trace.rs`) gives it, bit for bit: the lanes
 //! evaluate the model's scalar formulas (`lumen_shading`'s `lanes`), and the shadow packets
 //! give the single-ray answers.
 
 use std::cell::Cell;
 
-use super::data::SceneView;
-use super::geometry::{
+use super::super::geometry::{
     Hit, OccluderHint, Ray, ScreenBins, ShadowOrigins, ShadowPacket, ShadowTarget,
 };
-use super::shading::{face_forward, Light, LightLanes, Surfaces, TermSums, LANES};
-use super::{to_f32, Real, Vec3};
+use super::super::shading::{face_forward, Light, LightLanes, Surfaces, TermSums, LANES};
+use super::super::{to_f32, Real, Vec3};
+use super::data::SceneView;
 use crate::pass::{RenderStats, Tile, TILE_PIXELS};
 
 const _: () = assert!(

@@ -8,11 +8,13 @@
 
 use std::cell::Cell;
 
+use super::super::geometry::{Hit, OccluderHint, Ray, ScreenBins};
+use super::super::shading::{
+    face_forward, light_terms, reflect, shade, LightSample, LightTerms, Terms,
+};
+use super::super::{to_f32, Real, Vec3};
 use super::data::SceneView;
-use super::geometry::{Hit, OccluderHint, Ray, ScreenBins};
-use super::shading::{face_forward, light_terms, reflect, shade, LightSample, LightTerms, Terms};
 use super::tile::centre_tile;
-use super::{to_f32, Real, Vec3};
 use crate::frame::Frame;
 use crate::pass::{
     camera_binning, in_pool, packet_tiles, run_pass, run_pass_rows, run_pass_tiles, CameraBinning,
