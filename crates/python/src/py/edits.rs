@@ -10,14 +10,13 @@ use lumen_session::edit::{CameraField, Edit, LightField, LightRef, MaterialField
 use lumen_session::edit_json::{self, BadEdit};
 use lumen_session::summary;
 use lumen_session::EditError;
-use numpy::PyReadonlyArray2;
 use pyo3::exceptions::{PyKeyError, PyOSError, PyRuntimeError};
 use pyo3::prelude::*;
 
 use crate::paths;
 use crate::py::errors;
 use crate::py::run::detached;
-use crate::py::session::{Session, State, DICT};
+use crate::py::state::{Session, State, DICT};
 use crate::py::values::{self, PyValue};
 
 /// A light by its index in file order or by its name.
@@ -93,20 +92,6 @@ pub fn camera(
 ) -> PyResult<()> {
     let field = field(py, CameraField::new(name_of_field, value.into()))?;
     apply(py, scene, Edit::Camera(field))
-}
-
-/// `scene.add_mesh(...)`.
-pub fn add_mesh(
-    py: Python<'_>,
-    scene: &Session,
-    vertices: PyReadonlyArray2<'_, f64>,
-    faces: PyReadonlyArray2<'_, i64>,
-    material: String,
-    normals: Option<PyReadonlyArray2<'_, f64>>,
-    name: Option<String>,
-) -> PyResult<()> {
-    let object = values::mesh(&vertices, &faces, normals.as_ref(), material, name)?;
-    apply(py, scene, Edit::Add(object))
 }
 
 /// Applies an edit in the form the page posts to `lumen serve`'s `/api/edit`, read by

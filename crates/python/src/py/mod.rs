@@ -9,6 +9,7 @@ mod page;
 mod run;
 mod session;
 mod shown;
+mod state;
 mod values;
 
 use pyo3::prelude::*;
@@ -16,7 +17,7 @@ use pyo3::prelude::*;
 /// The native half of `lumen_rt`.
 #[pymodule]
 fn _lumen(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<session::Session>()?;
+    m.add_class::<state::Session>()?;
     m.add_class::<shown::Feed>()?;
     m.add("SceneError", m.py().get_type::<errors::SceneError>())?;
     m.add_function(wrap_pyfunction!(edits::load, m)?)?;

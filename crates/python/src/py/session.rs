@@ -1,9 +1,8 @@
-//! The native scene: a [`lumen_session::Session`] behind a lock shared with the inspectors'
-//! render worker (`py::shown`), with the render, AOV, probe and image calls. Edits, getters
-//! and the dict form are in `py::edits`.
+//! The native scene's Python methods: the render, AOV, probe and image calls here; edits,
+//! getters and the dict form in `py::edits`; the inspectors' worker in `py::shown`. What the
+//! scene holds (a [`lumen_session::Session`] behind a lock) is in `py::state`.
 
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
 
 use lumen_render::aov::{render_aovs, Aov};
 use lumen_render::output::{self, OutputFormat};
@@ -11,66 +10,17 @@ use lumen_render::request::{RenderPlan, RenderRequest};
 use lumen_render::{Frame, LayerName, Precision, RenderOptions};
 use lumen_session::edit::Edit;
 use lumen_session::Rendered;
-use numpy::ndarray::Array3;
 use numpy::{PyArray3, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 
-use crate::image::flatten;
 use crate::py::edits::{self, PyLightRef};
 use crate::py::run::{interruptible, Report};
-use crate::py::shown::{self, Feed, Held, Shown};
-use crate::py::values::{self, PyValue};
+use crate::py::shown::{self, Feed};
+use crate::py::state::{Held, Session, State};
+use crate::py::values::{self, to_numpy, PyValue};
 use crate::py::{errors, inspect};
-
-/// The name a scene from a dict has in the session (its messages drop it).
-pub const DICT: &str = "<dict>";
-
-/// One scene kept live for Python (`lumen_rt.Scene` wraps it).
-#[pyclass(module = "lumen_rt._lumen", name = "Session", frozen)]
-pub struct Session {
-    /// Shared with the inspectors' worker, which renders it.
-    pub(crate) state: Arc<Mutex<State>>,
-    /// The inspectors' worker and feeds.
-    pub(crate) shown: Shown,
-}
-
-/// What the lock guards.
-pub struct State {
-    /// The world, the scene as loaded and the edits.
-    pub session: lumen_session::Session,
-    /// The scene file; `None` for a scene made from a dict.
-    pub origin: Option<PathBuf>,
-    /// What the reader approximated or skipped.
-    pub warnings: Vec<String>,
-    /// The size set with `scene.width` / `scene.height`; a render's own arguments win.
-    pub size: (Option<u32>, Option<u32>),
-    /// The camera's size as the scene gives it.
-    pub camera_size: (u32, u32),
-    /// The steps of the last render and what each took, in milliseconds.
-    pub timings: Vec<(&'static str, f64)>,
-}
-
-impl State {
-    /// Whether the scene came from a dict.
-    pub fn is_dict(&self) -> bool {
-        self.origin.is_none()
-    }
-
-    /// The size a render with `size` overrides has.
-    fn size_for(&self, size: (Option<u32>, Option<u32>)) -> (Option<u32>, Option<u32>) {
-        (size.0.or(self.size.0), size.1.or(self.size.1))
-    }
-
-    /// The size of a render without size arguments: the overrides, or the camera's.
-    pub fn image_size(&self) -> (u32, u32) {
-        (
-            self.size.0.unwrap_or(self.camera_size.0),
-            self.size.1.unwrap_or(self.camera_size.1),
-        )
-    }
-}
 
 impl Session {
     /// The state held off from the inspectors' worker, its render data brought up to date for
@@ -79,26 +29,6 @@ impl Session {
         let mut held = self.hold(py);
         update_view(py, &mut held, checked)?;
         Ok(held)
-    }
-
-    /// A session over `session`, read from `origin` (`None`: a dict).
-    pub fn new(
-        session: lumen_session::Session,
-        origin: Option<PathBuf>,
-        warnings: Vec<String>,
-    ) -> Session {
-        let camera = session.desc().camera;
-        Session {
-            state: Arc::new(Mutex::new(State {
-                camera_size: (camera.width, camera.height),
-                session,
-                origin,
-                warnings,
-                size: (None, None),
-                timings: Vec::new(),
-            })),
-            shown: Shown::default(),
-        }
     }
 }
 
@@ -161,14 +91,6 @@ fn update_view(py: Python<'_>, state: &mut State, checked: &Checked) -> PyResult
         render_state(py, state, checked, None)?;
     }
     Ok(())
-}
-
-/// A frame as a numpy `(H, W, 3)` float32 array that owns the frame's buffer.
-pub(crate) fn to_numpy<'py>(py: Python<'py>, frame: Frame) -> PyResult<Bound<'py, PyArray3<f32>>> {
-    let flat = flatten(frame);
-    let array = Array3::from_shape_vec((flat.height, flat.width, 3), flat.values)
-        .map_err(|e| PyRuntimeError::new_err(format!("lumen: internal error: {e}")))?;
-    Ok(numpy::PyArray3::from_owned_array(py, array))
 }
 
 /// The size arguments of a call that only sizes the image.
@@ -461,7 +383,8 @@ impl Session {
         normals: Option<PyReadonlyArray2<'_, f64>>,
         name: Option<String>,
     ) -> PyResult<()> {
-        edits::add_mesh(py, self, vertices, faces, material, normals, name)
+        let object = values::mesh(&vertices, &faces, normals.as_ref(), material, name)?;
+        edits::apply(py, self, Edit::Add(object))
     }
 
     /// The material names, in file order.

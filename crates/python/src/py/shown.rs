@@ -4,20 +4,19 @@
 //! [`Feed`]; every call of the scene from Python holds the worker off for its length
 //! ([`Session::hold`]), so a read or an edit waits for the tiles in flight, not for a render.
 
-use std::ops::{Deref, DerefMut};
-use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+use std::sync::Arc;
 use std::time::Duration;
 
 use lumen_render::{Frame, Progress, RenderOptions};
-use lumen_session::worker::{lock as lock_std, Event, Hold, Listener, Owner, Worker};
+use lumen_session::worker::{lock as lock_std, Event, Listener, Owner, Worker};
 use lumen_session::{RenderFailure, Rendered};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 
 use crate::pool;
 use crate::py::run::lock;
-use crate::py::session::{to_numpy, Session, State};
-use crate::py::values;
+use crate::py::state::{News, Session, State};
+use crate::py::values::{self, to_numpy};
 
 impl Owner for State {
     fn session(&self) -> &lumen_session::Session {
@@ -58,79 +57,7 @@ impl Owner for State {
     }
 }
 
-/// The worker of a scene's inspectors and what each has not yet shown.
-#[derive(Default)]
-pub struct Shown {
-    worker: Mutex<Option<Arc<Worker<State>>>>,
-    feeds: Arc<Mutex<Vec<Arc<News>>>>,
-}
-
-/// One inspector's news, and the condition variable its thread waits on.
-#[derive(Default)]
-pub struct News {
-    flags: Mutex<Flags>,
-    cond: Condvar,
-}
-
-/// What a waiting inspector thread looks at.
-#[derive(Default)]
-struct Flags {
-    /// The worker published since the inspector last took its news.
-    published: bool,
-    /// `Feed.wake()` was called since the last wait ended.
-    woken: bool,
-}
-
-impl News {
-    fn published(&self) {
-        lock_std(&self.flags).published = true;
-        self.cond.notify_all();
-    }
-}
-
-/// The scene's state for one call from Python: while it is held the inspectors' render
-/// under way is abandoned and none starts (it starts again after, if one is owed).
-pub struct Held<'a> {
-    // Dropped first: the lock is let go before the worker is let go.
-    guard: MutexGuard<'a, State>,
-    hold: Option<Hold<State>>,
-}
-
-impl Held<'_> {
-    /// The call changed the scene: the inspectors render it.
-    pub fn changed(&mut self) {
-        if let Some(hold) = &mut self.hold {
-            hold.changed(&self.guard.session);
-        }
-    }
-}
-
-impl Deref for Held<'_> {
-    type Target = State;
-
-    fn deref(&self) -> &State {
-        &self.guard
-    }
-}
-
-impl DerefMut for Held<'_> {
-    fn deref_mut(&mut self) -> &mut State {
-        &mut self.guard
-    }
-}
-
 impl Session {
-    /// The state, held off from the inspectors' worker (see [`Held`]).
-    pub fn hold(&self, py: Python<'_>) -> Held<'_> {
-        let hold = self.worker().map(|w| w.hold());
-        let guard = lock(py, &self.state);
-        Held { guard, hold }
-    }
-
-    fn worker(&self) -> Option<Arc<Worker<State>>> {
-        lock_std(&self.shown.worker).clone()
-    }
-
     fn running(&self) -> PyResult<Arc<Worker<State>>> {
         self.worker()
             .ok_or_else(|| PyRuntimeError::new_err("no inspector of this scene is open"))

@@ -1,14 +1,18 @@
 //! Scene values as Python sees them: the session's summary values (materials, lights, the
 //! camera) as dicts through serde, edit values from Python numbers and tuples, meshes from
-//! numpy arrays.
+//! numpy arrays, and frames as numpy arrays.
 
 use std::sync::Arc;
 
+use lumen_render::Frame;
 use lumen_scene::format::{MeshData, Object};
 use lumen_session::edit::Value;
-use numpy::PyReadonlyArray2;
+use numpy::ndarray::Array3;
+use numpy::{PyArray3, PyReadonlyArray2};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+
+use crate::image::flatten;
 
 /// An edit's value: one number, or three.
 #[derive(FromPyObject)]
@@ -99,4 +103,12 @@ pub fn mesh(
         transform: Default::default(),
         matrix: None,
     })
+}
+
+/// A frame as a numpy `(H, W, 3)` float32 array that owns the frame's buffer.
+pub fn to_numpy<'py>(py: Python<'py>, frame: Frame) -> PyResult<Bound<'py, PyArray3<f32>>> {
+    let flat = flatten(frame);
+    let array = Array3::from_shape_vec((flat.height, flat.width, 3), flat.values)
+        .map_err(|e| PyRuntimeError::new_err(format!("lumen: internal error: {e}")))?;
+    Ok(numpy::PyArray3::from_owned_array(py, array))
 }
