@@ -174,13 +174,7 @@ where
     let w = width as usize;
     run_bands(w, count, options, progress, |r0, band, stats| {
         let rows = band.len() / w;
-        // Tile by tile across the band: neighbouring rays in both directions run one
-        // after another, so the BVH nodes and triangles they visit stay in cache.
-        for x0 in (0..w).step_by(TILE_WIDTH) {
-            // Per tile, not only per band (see `run_pass_tiles`).
-            if progress.is_some_and(Progress::cancelled) {
-                return;
-            }
+        for_tiles(w, progress, |x0, _| {
             for r in 0..rows {
                 let j = row_of(r0 + r);
                 let row = &mut band[r * w..(r + 1) * w];
@@ -188,7 +182,7 @@ where
                     *px = per_pixel(i as u32, j, stats);
                 }
             }
-        }
+        })
     })
 }
 
@@ -221,13 +215,7 @@ where
         let mut values: Vec<T> = std::iter::repeat_with(T::default)
             .take(TILE_PIXELS)
             .collect();
-        for x0 in (0..w).step_by(TILE_WIDTH) {
-            // Checked per tile, not only per band: at many rays per pixel a band of 8 rows
-            // takes seconds, and Ctrl-C in Python or a newer scene in `serve` should not wait.
-            if progress.is_some_and(Progress::cancelled) {
-                return;
-            }
-            let x1 = (x0 + TILE_WIDTH).min(w);
+        for_tiles(w, progress, |x0, x1| {
             (tile.x0, tile.x1) = (x0 as u32, x1 as u32);
             let tw = x1 - x0;
             per_tile(&tile, stats, &mut values[..tw * n_rows]);
@@ -237,8 +225,23 @@ where
                     *px = std::mem::take(v);
                 }
             }
-        }
+        })
     })
+}
+
+/// Calls `tile(x0, x1)` for the columns `x0..x1` of each tile across a band `w` pixels wide,
+/// left to right: neighbouring rays in both directions run one after another, so the BVH nodes
+/// and triangles they visit stay in cache. Stops before a tile once `progress` is cancelled:
+/// checked per tile, not only per band, since at many rays per pixel a band of 8 rows takes
+/// seconds, and Ctrl-C in Python or a newer scene in `serve` should not wait.
+#[inline(always)]
+fn for_tiles(w: usize, progress: Option<&Progress>, mut tile: impl FnMut(usize, usize)) {
+    for x0 in (0..w).step_by(TILE_WIDTH) {
+        if progress.is_some_and(Progress::cancelled) {
+            return;
+        }
+        tile(x0, (x0 + TILE_WIDTH).min(w));
+    }
 }
 
 /// The bands of the parallel loop: `count` rows of `w` pixels in bands of [`BAND_ROWS`], each

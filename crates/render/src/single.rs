@@ -1,7 +1,7 @@
 //! The pass in f32: the default, and the only precision of probes, AOVs and overlays
 //! (re-exported at the crate root).
 //!
-//! `kernel/data.rs` and `kernel/trace.rs` are compiled once here and once in
+//! The files of `kernel/` are compiled once here and once in
 //! [`crate::double`], over the matching instantiations of `lumen-geometry` and
 //! `lumen-shading`, so the f64 reference runs the very same shading routine.
 // The shared source converts and casts between types that differ only in the f64 build.
