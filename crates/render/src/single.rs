@@ -1,7 +1,7 @@
 //! The pass in f32: the default, and the only precision of probes, AOVs and overlays
 //! (re-exported at the crate root).
 //!
-//! `kernel/data.rs` and `kernel/trace.rs` are compiled once here and once in
+//! The files of `kernel/` are compiled once here and once in
 //! [`crate::double`], over the matching instantiations of `lumen-geometry` and
 //! `lumen-shading`, so the f64 reference runs the very same shading routine.
 // The shared source converts and casts between types that differ only in the f64 build.
@@ -39,15 +39,7 @@ fn affine(m: glam::DAffine3) -> geometry::Affine {
     glam::Affine3A::from_mat3_translation(m.matrix3.as_mat3(), m.translation.as_vec3())
 }
 
-#[path = "kernel/data.rs"]
-mod data;
-#[path = "kernel/tile.rs"]
-mod tile;
-#[path = "kernel/trace.rs"]
-mod trace;
+#[path = "kernel/mod.rs"]
+mod kernel;
 
-pub use data::{RenderCamera, RenderGeometry, SceneView};
-pub use trace::{
-    render_frame, render_pass, render_rows, shade_pixel, trace, trace_observed, LightEval,
-    PixelTrace,
-};
+pub use kernel::*;

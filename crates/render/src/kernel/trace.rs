@@ -8,11 +8,13 @@
 
 use std::cell::Cell;
 
+use super::super::geometry::{Hit, OccluderHint, Ray, ScreenBins};
+use super::super::shading::{
+    face_forward, light_terms, reflect, shade, LightSample, LightTerms, Terms,
+};
+use super::super::{to_f32, Real, Vec3};
 use super::data::SceneView;
-use super::geometry::{Hit, OccluderHint, Ray, ScreenBins};
-use super::shading::{face_forward, light_terms, reflect, shade, LightSample, LightTerms, Terms};
 use super::tile::centre_tile;
-use super::{to_f32, Real, Vec3};
 use crate::frame::Frame;
 use crate::pass::{
     camera_binning, in_pool, packet_tiles, run_pass, run_pass_rows, run_pass_tiles, CameraBinning,
@@ -180,29 +182,9 @@ fn centre_rows(
     } else {
         run_pass_rows(cam.width(), rows, options, progress, |i, j, stats| {
             let (x, y) = (i as Real + 0.5, j as Real + 0.5);
-            let (ray, hit) = camera_hit(view, bins, x, y);
+            let (ray, hit) = view.camera_hit(bins, x, y);
             to_f32(trace_hit(view, &ray, hit, stats, |_| {}).value)
         })
-    }
-}
-
-/// The camera ray through image position `(x, y)` (as `ray_at` makes it) and its nearest
-/// hit, from the screen bins when there are some: the tree's hit, bit for bit, either way.
-#[inline]
-pub(super) fn camera_hit(
-    view: &SceneView<'_>,
-    bins: Option<&ScreenBins>,
-    x: Real,
-    y: Real,
-) -> (Ray, Option<Hit>) {
-    let geometry = &view.geometry.geometry;
-    match bins {
-        Some(bins) => bins.cast(geometry, x, y),
-        None => {
-            let ray = view.camera.camera.ray_at(x, y);
-            let hit = geometry.intersect(&ray);
-            (ray, hit)
-        }
     }
 }
 
@@ -300,7 +282,7 @@ fn stratified<'a>(
         let mut sum = Vec3::ZERO;
         for &(dx, dy) in &cells {
             let (x, y) = (i as Real + dx as Real, j as Real + dy as Real);
-            let (ray, hit) = camera_hit(view, bins, x, y);
+            let (ray, hit) = view.camera_hit(bins, x, y);
             sum += trace_hit(view, &ray, hit, stats, |_| {}).value;
         }
         to_f32(sum * scale)
