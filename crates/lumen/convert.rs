@@ -18,12 +18,8 @@ pub struct ConvertArgs {
     /// Frame number for a script's `frame` constant.
     #[arg(long, default_value_t = 0)]
     frame: i64,
-    /// Image width in pixels, overriding the scene's camera.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=lumen_render::request::MAX_SIDE as i64))]
-    width: Option<u32>,
-    /// Image height in pixels, overriding the scene's camera.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=lumen_render::request::MAX_SIDE as i64))]
-    height: Option<u32>,
+    #[command(flatten)]
+    size: crate::load::SizeArgs,
     #[command(flatten)]
     input: InputArgs,
 }
@@ -31,8 +27,8 @@ pub struct ConvertArgs {
 /// Reads, checks and writes the scene; a RON file keeps mesh paths as they are.
 pub fn convert(args: &ConvertArgs) -> Result<(), CliError> {
     let mut scene = load_format(&args.scene, &args.input, args.frame)?;
-    scene.camera.width = args.width.unwrap_or(scene.camera.width);
-    scene.camera.height = args.height.unwrap_or(scene.camera.height);
+    scene.camera.width = args.size.width.unwrap_or(scene.camera.width);
+    scene.camera.height = args.size.height.unwrap_or(scene.camera.height);
     // Refuse to write a scene lumen would not load.
     let desc = lumen_scene::check(&scene, &args.scene)?;
     match lumen_gltf::WriteFormat::from_path(&args.output) {

@@ -89,7 +89,7 @@ pub fn render_frames(args: &RenderArgs, frames: Frames) -> Result<(), CliError> 
         // Warnings about the scene are the same for every frame: print them once.
         let quiet = args.quiet || Some(&frame) != mine.first();
         let desc = load_scene_with(&args.scene, &args.input.quiet(quiet), frame)?;
-        let mut world = crate::world_for(&desc, args.width, args.height, Some(threads));
+        let mut world = crate::world_for(&desc, args.size, Some(threads));
         crate::apply_options(&mut world, args)?;
         let path = frame_path(&args.output, frame);
         let camera = *world.resource::<lumen_scene::Camera>();

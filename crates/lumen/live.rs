@@ -149,7 +149,12 @@ pub fn render_watch(args: &RenderArgs, options: RenderOptions) -> Result<(), Cli
         .transpose()?;
     let load = loader(args.scene.clone(), args.input.quiet(args.quiet));
     let loaded = load()?;
-    let session = Session::new(loaded, &args.scene, options, (args.width, args.height));
+    let session = Session::new(
+        loaded,
+        &args.scene,
+        options,
+        (args.size.width, args.size.height),
+    );
     // The session's threads tell this one; the files are written here.
     let (tx, rx) = mpsc::channel();
     let listener: Listener = Box::new(move |event| {

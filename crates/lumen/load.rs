@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use lumen_load::LoadOptions;
+use lumen_render::request::MAX_SIDE;
 use lumen_scene::{Loaded, SceneDesc};
 
 use crate::CliError;
@@ -28,6 +29,17 @@ pub struct InputArgs {
     /// Do not print warnings (set from the subcommand's --quiet).
     #[arg(skip)]
     pub quiet: bool,
+}
+
+/// `--width` and `--height` (flattened into the subcommands that make an image).
+#[derive(clap::Args, Clone, Copy, Debug, Default)]
+pub struct SizeArgs {
+    /// Image width in pixels, overriding the scene's camera.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
+    pub width: Option<u32>,
+    /// Image height in pixels, overriding the scene's camera.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
+    pub height: Option<u32>,
 }
 
 impl InputArgs {

@@ -75,12 +75,8 @@ struct RenderArgs {
     /// Worker threads (default: all cores). The image is the same for every count.
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_THREADS as i64))]
     threads: Option<u32>,
-    /// Image width in pixels, overriding the scene's camera.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
-    width: Option<u32>,
-    /// Image height in pixels, overriding the scene's camera.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
-    height: Option<u32>,
+    #[command(flatten)]
+    size: load::SizeArgs,
     /// Print nothing but errors.
     #[arg(short, long)]
     quiet: bool,
@@ -145,12 +141,8 @@ struct DebugArgs {
     /// Do not draw markers for the lights themselves.
     #[arg(long)]
     no_light_markers: bool,
-    /// Image width, overriding the scene's camera.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
-    width: Option<u32>,
-    /// Image height, overriding the scene's camera.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
-    height: Option<u32>,
+    #[command(flatten)]
+    size: load::SizeArgs,
     #[command(flatten)]
     input: load::InputArgs,
 }
@@ -165,12 +157,8 @@ struct ProbeArgs {
     /// Print JSON instead of text.
     #[arg(long)]
     json: bool,
-    /// Image width, overriding the scene's camera.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
-    width: Option<u32>,
-    /// Image height, overriding the scene's camera.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_SIDE as i64))]
-    height: Option<u32>,
+    #[command(flatten)]
+    size: load::SizeArgs,
     #[command(flatten)]
     input: load::InputArgs,
 }
@@ -319,7 +307,7 @@ fn render(args: &RenderArgs) -> Result<(), CliError> {
         .as_deref()
         .map(display::Display::connect)
         .transpose()?;
-    let mut world = world_for(&desc, args.width, args.height, args.threads);
+    let mut world = world_for(&desc, args.size, args.threads);
     apply_options(&mut world, args)?;
     let frame = render_world(&mut world, &args.scene, !args.quiet)?;
     output::write(&frame, &args.output)?;
@@ -372,7 +360,7 @@ fn render_world(world: &mut World, scene: &Path, progress: bool) -> Result<Frame
 fn debug(args: &DebugArgs) -> Result<(), CliError> {
     OutputFormat::from_path(&args.output)?;
     let desc = load::load_scene_with(&args.scene, &args.input, 0)?;
-    let mut world = world_for(&desc, args.width, args.height, None);
+    let mut world = world_for(&desc, args.size, None);
     let frame = render_world(&mut world, &args.scene, true)?;
     let lights = if args.lights.is_empty() {
         None
@@ -392,7 +380,7 @@ fn debug(args: &DebugArgs) -> Result<(), CliError> {
 
 fn probe(args: &ProbeArgs) -> Result<(), CliError> {
     let desc = load::load_scene_with(&args.scene, &args.input, 0)?;
-    let mut world = world_for(&desc, args.width, args.height, None);
+    let mut world = world_for(&desc, args.size, None);
     lumen_render::run(&mut world);
     let view = inspect::view(&world)?;
     let cam = &view.camera.camera;
@@ -439,8 +427,8 @@ fn render_options(args: &RenderArgs) -> Result<lumen_render::RenderOptions, CliE
         spp: args.spp.map(i64::from),
         adaptive: args.adaptive.map(f64::from),
         precision: Some(precision),
-        width: args.width.map(i64::from),
-        height: args.height.map(i64::from),
+        width: args.size.width.map(i64::from),
+        height: args.size.height.map(i64::from),
         threads: args.threads.map(i64::from),
         aovs: args.aov.clone(),
         per_light: args.aov_per_light,
@@ -455,16 +443,11 @@ fn render_options(args: &RenderArgs) -> Result<lumen_render::RenderOptions, CliE
 }
 
 /// The scene's world with the command line's overrides applied.
-fn world_for(
-    desc: &SceneDesc,
-    width: Option<u32>,
-    height: Option<u32>,
-    threads: Option<u32>,
-) -> World {
+fn world_for(desc: &SceneDesc, size: load::SizeArgs, threads: Option<u32>) -> World {
     let mut world = desc.to_world();
     let mut camera = *world.resource::<Camera>();
-    camera.width = width.unwrap_or(camera.width);
-    camera.height = height.unwrap_or(camera.height);
+    camera.width = size.width.unwrap_or(camera.width);
+    camera.height = size.height.unwrap_or(camera.height);
     world.insert_resource(camera);
     world.insert_resource(RenderSettings {
         options: lumen_render::RenderOptions {

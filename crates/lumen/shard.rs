@@ -223,7 +223,7 @@ pub fn render_part(args: &RenderArgs, (k, n): (u32, u32)) -> Result<(), CliError
         return Err(ShardError::Usage("--aov cannot be combined with --shard".into()).into());
     }
     let (desc, scene) = load_both(&args.scene, &args.input.quiet(args.quiet))?;
-    let mut world = crate::world_for(&desc, args.width, args.height, args.threads);
+    let mut world = crate::world_for(&desc, args.size, args.threads);
     crate::apply_options(&mut world, args)?;
     let camera = *world.resource::<lumen_scene::Camera>();
     let meta = ShardMeta {
