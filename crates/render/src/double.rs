@@ -42,10 +42,7 @@ fn affine(m: glam::DAffine3) -> geometry::Affine {
     m
 }
 
-#[path = "kernel/mod.rs"]
-mod kernel;
-
-pub use kernel::*;
+crate::kernel!();
 
 use crate::error::RenderError;
 

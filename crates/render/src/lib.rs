@@ -13,6 +13,27 @@
 // `single` and `double` compile the same kernel files, once per precision: that is the point.
 #![allow(clippy::duplicate_mod)]
 
+/// The pass's modules and what they export, declared in `single` and again in `double`: the
+/// same files compiled once per precision, with `Real`, `Vec3`, the conversions and the matching
+/// instantiations of `lumen-geometry` and `lumen-shading` that each module sets.
+macro_rules! kernel {
+    () => {
+        #[path = "kernel/data.rs"]
+        mod data;
+        #[path = "kernel/tile.rs"]
+        mod tile;
+        #[path = "kernel/trace.rs"]
+        mod trace;
+
+        pub use data::{RenderCamera, RenderGeometry, SceneView};
+        pub use trace::{
+            render_frame, render_pass, render_rows, shade_pixel, trace, trace_observed, LightEval,
+            PixelTrace,
+        };
+    };
+}
+pub(crate) use kernel;
+
 mod anchor;
 pub mod aov;
 pub mod double;

@@ -39,7 +39,4 @@ fn affine(m: glam::DAffine3) -> geometry::Affine {
     glam::Affine3A::from_mat3_translation(m.matrix3.as_mat3(), m.translation.as_vec3())
 }
 
-#[path = "kernel/mod.rs"]
-mod kernel;
-
-pub use kernel::*;
+crate::kernel!();

@@ -5,11 +5,11 @@ use glam::{DAffine3, DVec3};
 use lumen_geometry::PrimId;
 use lumen_scene::{Affine, Placement, Shape};
 
-use super::super::geometry::{
+use super::geometry::{
     self, Geometry, GeometryBuilder, Hit, PinholeCamera, Ray, ScreenBins,
 };
-use super::super::shading::{Light, Material};
-use super::super::{affine, real, real3, Real, Vec3};
+use super::shading::{Light, Material};
+use super::{affine, real, real3, Real, Vec3};
 
 /// The intersection data: every primitive of every object, and which object each belongs to.
 #[derive(Resource)]

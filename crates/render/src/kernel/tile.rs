@@ -8,11 +8,11 @@
 
 use std::cell::Cell;
 
-use super::super::geometry::{
+use super::geometry::{
     Hit, OccluderHint, Ray, ScreenBins, ShadowOrigins, ShadowPacket, ShadowTarget,
 };
-use super::super::shading::{face_forward, Light, LightLanes, Surfaces, TermSums, LANES};
-use super::super::{to_f32, Real, Vec3};
+use super::shading::{face_forward, Light, LightLanes, Surfaces, TermSums, LANES};
+use super::{to_f32, Real, Vec3};
 use super::data::SceneView;
 use crate::pass::{RenderStats, Tile, TILE_PIXELS};
 

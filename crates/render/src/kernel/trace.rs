@@ -8,11 +8,11 @@
 
 use std::cell::Cell;
 
-use super::super::geometry::{Hit, OccluderHint, Ray, ScreenBins};
-use super::super::shading::{
+use super::geometry::{Hit, OccluderHint, Ray, ScreenBins};
+use super::shading::{
     face_forward, light_terms, reflect, shade, LightSample, LightTerms, Terms,
 };
-use super::super::{to_f32, Real, Vec3};
+use super::{to_f32, Real, Vec3};
 use super::data::SceneView;
 use super::tile::centre_tile;
 use crate::frame::Frame;
