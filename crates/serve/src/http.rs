@@ -1,7 +1,7 @@
 //! The HTTP API: request checks (Host, Origin, sizes, queries) and the routes.
 
 use crate::backend::{ImageFormat, Layer, Pixel, Refusal, Shared};
-pub use crate::query::query_value;
+use crate::query::query_value;
 use crate::wire::Request;
 
 /// Largest request body accepted (an edit is a few dozen bytes).
@@ -190,11 +190,6 @@ impl From<Refusal> for Answer {
     fn from(r: Refusal) -> Answer {
         Answer::text(r.status, r.message)
     }
-}
-
-/// The pixel `x`, `y` of the query, inside a `width` x `height` image.
-pub fn pixel(query: &str, width: u32, height: u32) -> Result<(u32, u32), Refusal> {
-    Pixel::new(query).within(width, height)
 }
 
 fn arrows(shared: &Shared, query: &str) -> Result<Answer, Answer> {
