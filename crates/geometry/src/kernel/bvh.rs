@@ -232,11 +232,14 @@ impl Node8 {
 
     /// Fills `order` for the first `used` slots (the others, empty, go last).
     pub(super) fn set_order(&mut self, used: usize) {
+        // Each slot's centre sums, once, rather than per comparison of the sort.
+        let sums: [[Real; 3]; WIDTH] =
+            std::array::from_fn(|s| std::array::from_fn(|axis| self.min[axis][s] + self.max[axis][s]));
         for octant in 0..8 {
-            let key = |s: usize| {
+            let keys: [Real; WIDTH] = std::array::from_fn(|s| {
                 (0..3)
                     .map(|axis| {
-                        let c = self.min[axis][s] + self.max[axis][s];
+                        let c = sums[s][axis];
                         if octant >> axis & 1 != 0 {
                             -c
                         } else {
@@ -244,9 +247,9 @@ impl Node8 {
                         }
                     })
                     .sum::<Real>()
-            };
+            });
             let mut slots: [usize; WIDTH] = std::array::from_fn(|s| s);
-            slots[..used].sort_by(|&a, &b| key(a).total_cmp(&key(b)).then(a.cmp(&b)));
+            slots[..used].sort_by(|&a, &b| keys[a].total_cmp(&keys[b]).then(a.cmp(&b)));
             let bits =
                 (slots.iter().enumerate()).fold(0u32, |b, (k, &s)| b | (s as u32) << (3 * k));
             self.order[3 * octant..3 * octant + 3].copy_from_slice(&bits.to_le_bytes()[..3]);
@@ -434,4 +437,54 @@ impl Best {
         slot: NO_SLOT,
         bary: [0.0; 3],
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tests::Rng;
+
+    /// The order of one octant by the definition: slots sorted by their centre's key along the
+    /// octant's diagonal, computed afresh for every comparison, ties by slot.
+    fn order_by_definition(n: &Node8, used: usize, octant: usize) -> Vec<usize> {
+        let key = |s: usize| -> Real {
+            let c = |axis: usize| {
+                let c = n.min[axis][s] + n.max[axis][s];
+                if octant >> axis & 1 != 0 {
+                    -c
+                } else {
+                    c
+                }
+            };
+            // `sum` as the builder has always summed (its signed zero decides ties).
+            (0..3).map(c).sum::<Real>()
+        };
+        let mut slots: Vec<usize> = (0..used).collect();
+        slots.sort_by(|&a, &b| key(a).total_cmp(&key(b)).then(a.cmp(&b)));
+        slots
+    }
+
+    #[test]
+    fn child_orders_sort_slots_along_each_octants_diagonal() {
+        let mut rng = Rng::new(7);
+        for round in 0..500 {
+            let used = 1 + round % WIDTH;
+            let mut n = Node8::EMPTY;
+            for s in 0..used {
+                // Coarse values, so that ties between slots happen and are broken by slot.
+                let lo = Vec3::new(
+                    rng.int(-4, 4) as Real,
+                    rng.int(-4, 4) as Real,
+                    rng.int(-4, 4) as Real,
+                );
+                n.set_box(s, (lo, lo + Vec3::splat(rng.int(0, 2) as Real)));
+            }
+            n.set_order(used);
+            for octant in 0..8 {
+                let bits = n.order(octant);
+                let got: Vec<usize> = (0..used).map(|k| (bits >> (3 * k)) as usize & 7).collect();
+                assert_eq!(got, order_by_definition(&n, used, octant), "round {round}");
+            }
+        }
+    }
 }
