@@ -9,7 +9,8 @@
 //! set above the resident set before the build, from /proc/self/status after resetting the
 //! peak through /proc/self/clear_refs; Linux only, else 0). `binned` times only our builder
 //! (for profiling) and prints a hash of its tree, then the same for lumen's settings (leaves of
-//! one block of four, the gapped tree `build_bvh2_with` gives the collapse).
+//! one block of four, the gapped tree `build_bvh2_with` gives), and lumen's own build straight
+//! into 8-wide nodes (`build_wide`) with the same settings.
 
 /// The builder under test, compiled into the example (it is crate-private in the library).
 #[path = "../src/binned/mod.rs"]
@@ -21,6 +22,44 @@ use glam::{Vec3, Vec3A};
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
 use obvhs::BvhBuildParams;
+
+/// A node of the direct 8-wide build as the bench keeps it: its children's indices and each
+/// leaf slot's primitive count.
+struct Children;
+
+impl binned::Writer for Children {
+    type Node = ([u32; binned::WIDE], [u8; binned::WIDE]);
+    const EMPTY: Self::Node = ([0; binned::WIDE], [0; binned::WIDE]);
+
+    fn mixed(&self) -> bool {
+        false
+    }
+
+    fn rank(&self, _: u32) -> usize {
+        0
+    }
+
+    fn node(&self, kids: &[binned::Kid]) -> Self::Node {
+        let mut node = Self::EMPTY;
+        for (slot, kid) in kids.iter().enumerate() {
+            node.0[slot] = match kid.of {
+                binned::KidOf::Node(i) => i,
+                binned::KidOf::Leaf { block, counts } => {
+                    node.1[slot] = counts.iter().sum::<u32>() as u8;
+                    block
+                }
+            };
+        }
+        node
+    }
+
+    fn shift(&self, node: &mut Self::Node, nodes: u32, _: u32) {
+        // The bench does not read the indices: shifted alike, they cost what lumen's cost.
+        for c in node.0.iter_mut() {
+            *c += nodes;
+        }
+    }
+}
 
 /// Leaf size limit given to both builders (lumen's default quality passes fast_build's 8).
 const MAX_LEAF: u32 = 8;
@@ -133,7 +172,7 @@ fn cpu_seconds() -> f64 {
 
 /// Wall time of `runs` calls of `build`: (median, min, max), and the mean CPU time per call
 /// (less sensitive than wall time to other jobs on a shared machine).
-fn time(runs: usize, mut build: impl FnMut() -> Bvh2) -> (Duration, Duration, Duration, f64) {
+fn time<T>(runs: usize, mut build: impl FnMut() -> T) -> (Duration, Duration, Duration, f64) {
     let cpu = cpu_seconds();
     let mut t: Vec<Duration> = (0..runs)
         .map(|_| {
@@ -231,6 +270,29 @@ fn main() {
             "tree: hash {:016x}, SAH {:.4}",
             tree_hash(&gapped),
             binned::sah_cost(&gapped, 2.0)
+        );
+        // What lumen builds: the same splits straight into 8-wide nodes (children only).
+        let wide = || {
+            let grain = (boxes.len() >= 16 * 1024).then_some(boxes.len() / 64);
+            binned::build_wide(boxes.len(), |i| boxes[i], 4, grain, |_: &Aabb| Children)
+        };
+        let (m, min, _, cpu) = time(runs, wide);
+        let w: Option<binned::Wide<_>> = wide();
+        let (nodes, blocks, depth, leaf_prims, prims) = w.map_or((0, 0, 0, 0, 0), |w| {
+            let in_leaves = w.nodes.iter().flat_map(|n| n.1).map(u32::from).sum::<u32>();
+            (
+                w.nodes.len(),
+                w.sources.len(),
+                w.depth,
+                in_leaves,
+                w.order.len(),
+            )
+        });
+        println!(
+            "direct 8-wide, leaves of 4: median {:.4} s (min {:.4}), CPU {cpu:.3} s; {nodes} nodes, \
+             {blocks} blocks, depth {depth}, {leaf_prims} of {prims} primitives in leaf slots",
+            m.as_secs_f64(),
+            min.as_secs_f64()
         );
         return;
     }

@@ -11,7 +11,8 @@
 //! * Primitives: [`Sphere`], infinite [`Plane`], [`Triangle`] (optionally with vertex normals)
 //!   and indexed [`TriangleMesh`]es placed by an affine transform.
 //! * [`GeometryBuilder`] collects them (PrimIds in insertion order) and builds a [`Geometry`]:
-//!   an 8-wide BVH (collapsed from our parallel binned-SAH binary tree) over spheres, triangles
+//!   an 8-wide BVH (our parallel binned-SAH builder, splitting straight into 8-wide nodes) over
+//!   spheres, triangles
 //!   and ellipsoids, planes tested beside it.
 //! * Robustness: watertight triangle test, cancellation-free sphere test, hit points carrying a
 //!   per-axis error bound that [`Geometry::occluded`] uses to leave surfaces without any fixed
@@ -83,8 +84,6 @@ macro_rules! kernel {
         mod bvh;
         #[path = "kernel/camera.rs"]
         mod camera;
-        #[path = "kernel/collapse.rs"]
-        mod collapse;
         #[path = "kernel/ellipsoid.rs"]
         mod ellipsoid;
         #[path = "kernel/float.rs"]
@@ -101,6 +100,9 @@ macro_rules! kernel {
         mod shapes;
         #[path = "kernel/walk.rs"]
         mod walk;
+        #[cfg(test)]
+        #[path = "kernel/wide_tests.rs"]
+        mod wide_tests;
 
         pub use camera::{CameraError, PinholeCamera};
         pub use ellipsoid::Ellipsoid;

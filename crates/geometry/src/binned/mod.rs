@@ -1,4 +1,6 @@
-//! A parallel binned-SAH builder of obvhs binary BVHs (replaces obvhs' PLOC `build_bvh2`).
+//! A parallel binned-SAH builder: of obvhs binary BVHs (replaces obvhs' PLOC `build_bvh2`;
+//! the tests and `examples/build_bench.rs`), and straight into 8-wide nodes (`wide.rs`, what
+//! the BVH is built with), both from the same node splits (`split.rs`).
 //!
 //! Top-down: each node bins its primitives' centroids on all three axes, takes the cheapest SAH
 //! split (or makes a leaf when that is cheaper and small enough) and partitions a compact array
@@ -14,9 +16,7 @@
 //! mapped), so its unused tails cost no memory; the only other temporary is the primitive
 //! array (32 bytes per primitive).
 //!
-//! The tree is left with those gaps (unreachable slots) for the collapse into 8-wide nodes,
-//! which only follows child indices: closing them was a sequential copy of the whole array
-//! that faulted in fresh pages (35 ms of a 1M-triangle build). [`build_bvh2`] closes them, for
+//! [`build_bvh2_with`] leaves those gaps (unreachable slots); [`build_bvh2`] closes them, for
 //! the tests and for anything that needs a dense obvhs tree.
 
 mod bins;
@@ -24,6 +24,7 @@ mod refs;
 mod split;
 #[cfg(test)]
 mod tests;
+mod wide;
 
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::{Bvh2, DEFAULT_MAX_STACK_DEPTH};
@@ -31,6 +32,7 @@ use rayon::prelude::*;
 
 use refs::{span_of, Ref, INDEX_TAG};
 use split::Builder;
+pub(crate) use wide::{build_wide, Kid, KidOf, Wide, Writer, WIDE};
 
 /// Most bins per axis; a node of `n` primitives uses `4 + n / 8` up to this (from 224 on).
 /// One bin per primitive, as this builder had, found trees 0.2 % cheaper by SAH on the

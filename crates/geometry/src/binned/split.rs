@@ -10,6 +10,7 @@ use super::refs::{span_of, Bounds, Ref, Span};
 use super::{CHUNK, C_TRAV, MAX_BINS, PAR_BIN, PAR_BUILD, SAH_DEPTH, SMALL};
 
 /// What a node becomes.
+#[derive(Clone, Copy)]
 pub(super) enum Split {
     /// A leaf of all its primitives.
     Leaf,

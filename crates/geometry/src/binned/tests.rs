@@ -21,7 +21,7 @@ fn triangles(n: usize, size: f32, seed: u64) -> Vec<Aabb> {
         .collect()
 }
 
-/// Checks everything the collapser relies on, plus obvhs' own validation; returns the
+/// Checks the binary tree's invariants, plus obvhs' own validation; returns the
 /// leaf sizes.
 fn check(bvh: &Bvh2, boxes: &[Aabb], max_leaf: u32) -> Vec<u32> {
     let n = boxes.len();
@@ -87,7 +87,7 @@ fn random_boxes_valid() {
         let bvh = build_bvh2(&boxes, max_leaf);
         let leaves = check(&bvh, &boxes, max_leaf);
         assert_eq!(leaves.iter().sum::<u32>() as usize, n);
-        // The tree the collapse reads is this one with gaps: as many reachable nodes.
+        // The gapped form is this tree with unreachable slots: as many reachable nodes.
         let (gapped, reachable) = build_bvh2_with(n, |i| boxes[i], max_leaf, 1);
         assert_eq!(reachable, bvh.nodes.len());
         assert_eq!(gapped.nodes.len(), 2 * n - 1);

@@ -1,20 +1,89 @@
-//! The BVH's build: the binary SAH builder (`crate::binned`) over the primitives' boxes, the
-//! collapse into 8-wide nodes (`collapse.rs`), then the leaf blocks gathered in leaf order.
+//! The BVH's build: the direct 8-wide binned-SAH builder (`crate::binned`, `wide.rs`) over
+//! the primitives' boxes, writing our nodes through [`Writer8`], then the leaf blocks
+//! gathered in leaf order.
 
 use rayon::prelude::*;
 
-use super::bvh::{Block, Bvh, BvhPrim, Kinds, MAX_LEAF, NO_NORMALS, PAD_ULPS, WIDTH};
-use super::collapse::{collapse, Collapsed};
+use crate::binned::{build_wide, Kid, KidOf, Wide, Writer, WIDE};
+
+use super::bvh::{
+    Block, Bvh, BvhPrim, Kinds, LeafCounts, Node8, INNER, MAX_LEAF, NO_NORMALS, PAD_ULPS, WIDTH,
+};
 use super::shapes::BLOCK;
 use super::{f32_box, real3, Real, Vec3};
 
-/// Scenes of fewer primitives are collapsed in one walk (a parallel pass would cost more than
-/// it saves).
-const PARALLEL_COLLAPSE: usize = 16 * 1024;
+// The builder's children per node are ours.
+const _: () = assert!(WIDE == WIDTH);
 
-/// Subtrees of at most this many primitives are collapsed as parallel tasks (see `collapse`).
-pub(super) fn grain(count: usize) -> Option<u32> {
-    (count >= PARALLEL_COLLAPSE).then_some((count / 64) as u32)
+/// Scenes of fewer primitives are built in one sequential walk of the nodes (their large
+/// splits still bin and split their halves in parallel).
+const PARALLEL_BUILD: usize = 16 * 1024;
+
+/// Subtrees of at most this many primitives are built as parallel tasks (see `binned/wide.rs`).
+pub(super) fn grain(count: usize) -> Option<usize> {
+    (count >= PARALLEL_BUILD).then_some(count / 64)
+}
+
+/// Makes [`Node8`]s from the builder's children: boxes padded by `pad` (in the working
+/// precision; the f32 build boxes contain the primitives, see `f32_box`), leaves by kind.
+pub(super) struct Writer8<'a, P> {
+    pub(super) prim_at: &'a P,
+    pub(super) kinds: Kinds,
+    pub(super) pad: Vec3,
+}
+
+impl<P: Fn(usize) -> BvhPrim + Sync> Writer for Writer8<'_, P> {
+    type Node = Node8;
+    const EMPTY: Node8 = Node8::EMPTY;
+
+    fn mixed(&self) -> bool {
+        let k = self.kinds;
+        (k.triangles as u8 + k.spheres as u8 + k.external as u8) > 1
+    }
+
+    fn rank(&self, i: u32) -> usize {
+        match (
+            self.kinds.triangles,
+            self.kinds.spheres,
+            self.kinds.external,
+        ) {
+            (_, false, false) => 0,
+            (false, true, false) => 1,
+            (false, false, true) => 2,
+            _ => (self.prim_at)(i as usize).rank(),
+        }
+    }
+
+    fn node(&self, kids: &[Kid]) -> Node8 {
+        let mut node = Node8::EMPTY;
+        for (slot, kid) in kids.iter().enumerate() {
+            let b = kid.bounds;
+            let lo = real3(b.min.into()) - self.pad;
+            let hi = real3(b.max.into()) + self.pad;
+            node.set_box(slot, (lo, hi));
+            match kid.of {
+                KidOf::Node(child) => node.child[slot] = child,
+                KidOf::Leaf { block, counts } => {
+                    let blocks = counts.map(|k| (k as usize).div_ceil(BLOCK));
+                    node.child[slot] = block;
+                    node.meta[slot] = LeafCounts::meta(blocks[0], blocks[1], blocks[2]);
+                }
+            }
+        }
+        node.set_order(kids.len());
+        node
+    }
+
+    fn shift(&self, node: &mut Node8, nodes: u32, blocks: u32) {
+        for slot in 0..WIDTH {
+            if node.meta[slot] != INNER {
+                node.child[slot] += blocks;
+            } else if node.child[slot] != 0 {
+                // Child 0 is an empty slot: no node's child is its piece's first node.
+                node.child[slot] += nodes;
+            }
+        }
+    }
 }
 
 impl Bvh {
@@ -38,47 +107,58 @@ impl Bvh {
         }
         // A block per primitive at most, four slots per block, two flag bits above them.
         assert!(count < 1 << 28, "too many primitives for a BVH");
-        let box_at = |i: usize| {
-            let (lo, hi) = prim_at(i).bounds();
-            f32_box(lo, hi)
-        };
-        let (mut bvh2, bvh2_nodes) =
-            crate::binned::build_bvh2_with(count, box_at, MAX_LEAF, BLOCK as u32);
-        // The root box is the exact union of the f32 boxes (which contain the primitives), and
-        // every coordinate lies between its corners, so its corners hold the largest
-        // magnitudes. Relative to the scene, so no absolute epsilon; see PAD_ULPS. The leaf
-        // boxes are padded when the 8-wide nodes are written, so the build sees the exact boxes.
-        let root = bvh2.nodes[0].aabb;
-        let magnitude = root.min.abs().max(root.max.abs());
-        let pad = real3(magnitude.into()) * (PAD_ULPS * Real::EPSILON);
-        let order = std::mem::take(&mut bvh2.primitive_indices);
-        // Every node opens at least one inner binary node (or is the single-leaf root).
-        let node_capacity = bvh2_nodes / 2 + 1;
-        let Collapsed {
-            nodes,
-            order,
-            sources,
-            depth,
-        } = collapse(
-            bvh2,
-            &prim_at,
-            order,
-            (kinds, pad),
-            grain(count),
-            node_capacity,
-        );
+        let (wide, magnitude) = build_nodes(count, kinds, &prim_at, grain(count))?;
         // No `shrink_to_fit`: its realloc copied the nodes (15 ms for 1M triangles), while the
         // unused tail of the estimate was never touched, so it holds no memory.
-        let (blocks, normals) = gather(&sources, &order, &prim_at, !normal_pool.is_empty());
+        let (blocks, normals) = gather(
+            &wide.sources,
+            &wide.order,
+            &prim_at,
+            !normal_pool.is_empty(),
+        );
         Some(Bvh {
-            nodes,
+            nodes: wide.nodes,
             blocks,
             normals,
             normal_pool,
-            stack_need: (WIDTH - 1) * depth + 1,
-            magnitude: magnitude.max_element() as Real,
+            stack_need: (WIDTH - 1) * wide.depth + 1,
+            magnitude,
         })
     }
+}
+
+/// The nodes over the `count` primitives `prim_at(0..count)`, and the largest
+/// coordinate magnitude of their root box, with the grain of `binned::build_wide` (None
+/// when `count` is 0).
+pub(super) fn build_nodes<P>(
+    count: usize,
+    kinds: Kinds,
+    prim_at: &P,
+    grain: Option<usize>,
+) -> Option<(Wide<Node8>, Real)>
+where
+    P: Fn(usize) -> BvhPrim + Sync,
+{
+    let box_at = |i: usize| {
+        let (lo, hi) = prim_at(i).bounds();
+        f32_box(lo, hi)
+    };
+    let mut magnitude = 0.0;
+    // The root box is the exact union of the f32 boxes (which contain the primitives), and
+    // every coordinate lies between its corners, so its corners hold the largest
+    // magnitudes. Relative to the scene, so no absolute epsilon; see PAD_ULPS. The boxes are
+    // padded as the nodes are written, so the build sees the exact boxes.
+    let writer = |root: &obvhs::aabb::Aabb| {
+        let m = root.min.abs().max(root.max.abs());
+        magnitude = m.max_element() as Real;
+        Writer8 {
+            prim_at,
+            kinds,
+            pad: real3(m.into()) * (PAD_ULPS * Real::EPSILON),
+        }
+    };
+    let wide = build_wide(count, box_at, MAX_LEAF, grain, writer)?;
+    Some((wide, magnitude))
 }
 
 /// The blocks of `sources` (ranges of `order`), and their lanes' vertex normal indices when

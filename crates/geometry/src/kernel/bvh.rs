@@ -48,7 +48,8 @@ pub(super) struct LeafCounts {
 }
 
 impl LeafCounts {
-    /// Leaf slots hold at most [`MERGED`] primitives, so at most 2 blocks of a kind: 2 bits each.
+    /// Leaf slots hold at most two blocks' worth of primitives (a leaf of the builder, or the two
+    /// leaves of a node left unopened merged), so at most 2 blocks of a kind: 2 bits each.
     pub(super) fn meta(tri: usize, sph: usize, ext: usize) -> u8 {
         debug_assert!(tri < 4 && sph < 4 && ext < 4 && tri + sph + ext > 0);
         (tri | (sph << 2) | (ext << 4)) as u8
@@ -180,11 +181,6 @@ impl Block {
         self.id[l] = id;
     }
 }
-
-/// Most primitives in a merged leaf slot: an inner binary node left unopened when its 8-wide
-/// parent is full, whose two children are leaves of at most this many primitives together,
-/// becomes one leaf slot of two blocks rather than a node of two leaves.
-pub(super) const MERGED: u32 = 2 * BLOCK as u32;
 
 /// Children per node.
 pub(super) const WIDTH: usize = 8;

@@ -367,8 +367,8 @@ pub struct Geometry {
 /// How long [`GeometryBuilder::build`] took, and its BVH part (for benchmarks).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct BuildTimes {
-    /// The BVH: the binned-SAH binary tree, its collapse into 8-wide nodes, and the primitives
-    /// written in leaf order.
+    /// The BVH: the binned-SAH build of the 8-wide nodes, and the primitives written in leaf
+    /// order.
     pub bvh: Duration,
     /// The whole build: also the degeneracy test of every input and the PrimId table.
     pub total: Duration,

@@ -67,7 +67,7 @@ fn mixed_builder(seed: u64, n: usize) -> GeometryBuilder {
 
 #[test]
 fn the_prim_table_does_not_depend_on_the_thread_count() {
-    // 100k inputs: several chunks of the sort, and enough for the parallel collapse.
+    // 100k inputs: several chunks of the sort, and enough for the parallel build's tasks.
     let builder = mixed_builder(5, 100_000);
     let tables: Vec<_> = [1, 2, 7]
         .map(|threads| {
