@@ -140,13 +140,27 @@ fn status_bytes(field: &str) -> u64 {
 }
 
 /// Runs `build` once and returns its result and its peak resident memory above the start.
-fn peak_memory(build: impl FnOnce() -> Bvh2) -> (Bvh2, u64) {
+fn peak_memory<T>(build: impl FnOnce() -> T) -> (T, u64) {
     // "5" resets VmHWM to the current resident set (Linux >= 4.0).
     let _ = std::fs::write("/proc/self/clear_refs", "5");
     let before = status_bytes("VmRSS:");
     let bvh = build();
     let peak = status_bytes("VmHWM:");
     (bvh, peak.saturating_sub(before))
+}
+
+/// Peak resident bytes above the start during `build`, and resident bytes above the start once
+/// its result is dropped.
+fn wide_peak<T>(build: impl FnOnce() -> T) -> (u64, u64) {
+    let before = status_bytes("VmRSS:");
+    let (out, peak) = peak_memory(build);
+    drop(out);
+    (peak, status_bytes("VmRSS:").saturating_sub(before))
+}
+
+/// Bytes as MB.
+fn mb(bytes: u64) -> f64 {
+    bytes as f64 / 1e6
 }
 
 /// Bytes of the Bvh2's node and index arrays (the output, as allocated).
@@ -245,6 +259,22 @@ fn main() {
     );
 
     if only_binned {
+        // Peak and resident memory left after each of lumen's two builds (fresh heap first).
+        let grain = (boxes.len() >= 16 * 1024).then_some(boxes.len() / 64);
+        let wide = || binned::build_wide(boxes.len(), |i| boxes[i], 4, grain, |_: &Aabb| Children);
+        let gapped = || binned::build_bvh2_with(boxes.len(), |i| boxes[i], 4, 4).0;
+        for (name, peak, left) in [
+            ("direct 8-wide", wide_peak(wide)),
+            ("binary", wide_peak(gapped)),
+        ]
+        .map(|(n, (p, l))| (n, p, l))
+        {
+            println!(
+                "{name}: peak {:.1} MB above the start, {:.1} MB left resident after",
+                mb(peak),
+                mb(left)
+            );
+        }
         // For profiling: just our builder.
         let (m, _, _, cpu) = time(runs, || binned::build_bvh2(&boxes, MAX_LEAF));
         println!("binned: median {:.3} s, CPU {cpu:.3} s", m.as_secs_f64());
