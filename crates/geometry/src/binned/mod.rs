@@ -30,7 +30,7 @@ use obvhs::aabb::Aabb;
 use obvhs::bvh2::{Bvh2, DEFAULT_MAX_STACK_DEPTH};
 use rayon::prelude::*;
 
-use refs::{span_of, Ref, INDEX_TAG};
+use refs::{records, span_of, INDEX_TAG};
 use split::Builder;
 pub(crate) use wide::{build_wide, Kid, KidOf, Wide, Writer, WIDE};
 
@@ -102,12 +102,7 @@ pub(crate) fn build_bvh2_with(
     }
     // Node indices (up to 2n - 1) are u32, and a record keeps 30 bits of index.
     assert!(n < INDEX_TAG as usize, "too many primitives for a Bvh2");
-    let mut refs: Vec<Ref> = lumen_pages::vec_with_capacity(n);
-    refs.par_extend(
-        (0..n)
-            .into_par_iter()
-            .map(|i| Ref::new(&box_at(i), i as u32)),
-    );
+    let mut refs = records(n, box_at);
     let span = span_of(&refs);
     // Zeroed by the allocator: the slots no subtree uses are never touched, so never mapped.
     let mut bvh = Bvh2::zeroed(n);

@@ -131,6 +131,18 @@ pub(super) struct Span {
     pub(super) cent: Bounds,
 }
 
+/// One record per box `box_at(0..n)`, each asked for once, in parallel (`n` below
+/// [`INDEX_TAG`], as both builders check).
+pub(super) fn records(n: usize, box_at: impl Fn(usize) -> Aabb + Sync) -> Vec<Ref> {
+    let mut refs: Vec<Ref> = lumen_pages::vec_with_capacity(n);
+    refs.par_extend(
+        (0..n)
+            .into_par_iter()
+            .map(|i| Ref::new(&box_at(i), i as u32)),
+    );
+    refs
+}
+
 /// Box and centroid bounds of `refs` (in parallel chunks when large; min/max do not depend on
 /// the order they combine in).
 pub(super) fn span_of(refs: &[Ref]) -> Span {

@@ -18,7 +18,7 @@
 use obvhs::aabb::Aabb;
 use rayon::prelude::*;
 
-use super::refs::{span_of, Ref, Span, INDEX_TAG};
+use super::refs::{records, span_of, Ref, Span, INDEX_TAG};
 use super::split::{Builder, Scratch, Split};
 use super::PAR_BUILD;
 
@@ -99,12 +99,7 @@ pub(crate) fn build_wide<W: Writer>(
         n < INDEX_TAG as usize,
         "too many primitives for the builder"
     );
-    let mut refs: Vec<Ref> = lumen_pages::vec_with_capacity(n);
-    refs.par_extend(
-        (0..n)
-            .into_par_iter()
-            .map(|i| Ref::new(&box_at(i), i as u32)),
-    );
+    let mut refs = records(n, box_at);
     let span = span_of(&refs);
     let root = span.bounds.aabb();
     let w = writer(&root);
