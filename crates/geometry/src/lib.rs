@@ -12,8 +12,7 @@
 //!   and indexed [`TriangleMesh`]es placed by an affine transform.
 //! * [`GeometryBuilder`] collects them (PrimIds in insertion order) and builds a [`Geometry`]:
 //!   an 8-wide BVH (our parallel binned-SAH builder, splitting straight into 8-wide nodes) over
-//!   spheres, triangles
-//!   and ellipsoids, planes tested beside it.
+//!   spheres, triangles and ellipsoids, planes tested beside it.
 //! * Robustness: watertight triangle test, cancellation-free sphere test, hit points carrying a
 //!   per-axis error bound that [`Geometry::occluded`] uses to leave surfaces without any fixed
 //!   epsilon, so shadows are free of acne at every scale.

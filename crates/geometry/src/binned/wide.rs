@@ -500,37 +500,51 @@ fn jobs<'p, N>(piece: &'p Piece<N>, node_at: usize, block_at: usize, out: &mut V
 fn flatten<W: Writer>(w: &W, root: &Piece<W::Node>) -> (Vec<W::Node>, Vec<(u32, u32)>) {
     let mut list = Vec::new();
     jobs(root, 0, 0, &mut list);
-    // The piece holding each final node or block: the last whose first index is not above.
-    let owner = |i: usize, at: fn(&Job<W::Node>) -> usize| list.partition_point(|j| at(j) <= i) - 1;
-    let mut nodes: Vec<W::Node> = lumen_pages::vec_with_capacity(root.nodes());
-    nodes.par_extend(
-        (0..root.nodes())
-            .into_par_iter()
-            .with_min_len(256)
-            .map(|i| {
-                let job = &list[owner(i, |j| j.node_at)];
-                let mut node = match job.piece {
-                    Piece::Task(t) => t.nodes[i - job.node_at],
-                    Piece::Skeleton { node, .. } => *node,
-                };
-                w.shift(&mut node, job.node_at as u32, job.block_at as u32);
-                node
-            }),
+    let nodes = placed(
+        &list,
+        root.nodes(),
+        256,
+        |j| j.node_at,
+        |job, k| {
+            let mut node = match job.piece {
+                Piece::Task(t) => t.nodes[k],
+                Piece::Skeleton { node, .. } => *node,
+            };
+            w.shift(&mut node, job.node_at as u32, job.block_at as u32);
+            node
+        },
     );
-    let mut sources: Vec<(u32, u32)> = lumen_pages::vec_with_capacity(root.blocks());
-    sources.par_extend(
-        (0..root.blocks())
-            .into_par_iter()
-            .with_min_len(1024)
-            .map(|i| {
-                // Pieces without blocks of their own share their first index with the next piece.
-                let job = &list[owner(i, |j| j.block_at)];
-                let own = match job.piece {
-                    Piece::Task(t) => &t.sources,
-                    Piece::Skeleton { sources, .. } => sources,
-                };
-                own[i - job.block_at]
-            }),
+    // Pieces without blocks of their own share their first index with the next piece.
+    let sources = placed(
+        &list,
+        root.blocks(),
+        1024,
+        |j| j.block_at,
+        |job, k| {
+            let own = match job.piece {
+                Piece::Task(t) => &t.sources,
+                Piece::Skeleton { sources, .. } => sources,
+            };
+            own[k]
+        },
     );
     (nodes, sources)
+}
+
+/// The `total` items of one final array, in parallel (at least `min_len` per work item): item
+/// `i` is `item(job, k)` of the job holding it (the last whose first index `at(job)` is not
+/// above `i`), `k` its index within that job's items.
+fn placed<N: Sync, T: Send>(
+    list: &[Job<'_, N>],
+    total: usize,
+    min_len: usize,
+    at: impl Fn(&Job<'_, N>) -> usize + Sync,
+    item: impl Fn(&Job<'_, N>, usize) -> T + Sync,
+) -> Vec<T> {
+    let mut out: Vec<T> = lumen_pages::vec_with_capacity(total);
+    out.par_extend((0..total).into_par_iter().with_min_len(min_len).map(|i| {
+        let job = &list[list.partition_point(|j| at(j) <= i) - 1];
+        item(job, i - at(job))
+    }));
+    out
 }
